@@ -1,0 +1,9 @@
+# One folder per board: its static driver objects and the wiring that hands them
+# to the control loop. CMake picks the board at configure time (VF_BOARD).
+if(VF_BOARD STREQUAL "host")
+  add_subdirectory(host)
+elseif(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${VF_BOARD}/CMakeLists.txt)
+  add_subdirectory(${VF_BOARD})
+else()
+  message(FATAL_ERROR "VF_BOARD='${VF_BOARD}' has no folder under boards/")
+endif()

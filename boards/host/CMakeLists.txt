@@ -1,0 +1,1 @@
+# Host board: wiring added with the runtime (issue 4).

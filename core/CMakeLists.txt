@@ -1,0 +1,23 @@
+# The fixture math and the control loop. No heap, no exceptions, no RTTI,
+# single-precision float. Depends on Eigen only (and hal/ for the loop binding).
+add_library(vfcore STATIC
+  src/admittance.cpp
+  src/scaling.cpp
+  src/path.cpp
+  src/closest_point.cpp
+  src/fixture.cpp
+)
+target_include_directories(vfcore PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(vfcore PUBLIC Eigen3::Eigen PRIVATE vf_warnings)
+target_compile_options(vfcore
+  PRIVATE -fno-exceptions -fno-rtti
+  # fp-contract=off is PUBLIC: every user of the core headers gets the same
+  # unfused arithmetic, so replays are bit-identical on x86-64 and Cortex-M4F.
+  PUBLIC -ffp-contract=off)
+target_compile_definitions(vfcore PUBLIC
+  EIGEN_NO_MALLOC
+  # No SIMD and no over-alignment: the same operation order on every target.
+  EIGEN_DONT_VECTORIZE
+  EIGEN_MAX_STATIC_ALIGN_BYTES=0)

@@ -1,0 +1,84 @@
+#pragma once
+// A reference path (eq. (8)) as a polyline in the base frame, with arc length,
+// in storage of fixed capacity. Vertices are grouped in blocks of
+// kSegmentsPerBlock segments, each with a bounding sphere, so that the
+// closest-point tracker can bound the distance to whole blocks cheaply.
+#include "vf/types.hpp"
+
+#include <cstddef>
+
+namespace vf {
+
+constexpr std::size_t kDefaultPathCapacity = 1024;
+constexpr std::size_t kSegmentsPerBlock = 8;
+
+constexpr std::size_t path_block_count(std::size_t vertex_capacity) {
+  return vertex_capacity < 2 ? 1 : (vertex_capacity - 2) / kSegmentsPerBlock + 1;
+}
+
+struct PathBlock {
+  Vec3 center;
+  Real radius_m;
+};
+
+enum class PathAppend : std::uint8_t { Ok, Full, NotFinite, Duplicate };
+
+// The polyline. Storage is provided by PathBuffer<N>; everything that reads a
+// path takes `const Path&`, independent of its capacity.
+class Path {
+ public:
+  Path(const Path&) = delete;
+  Path& operator=(const Path&) = delete;
+
+  std::size_t size() const { return count_; }
+  std::size_t capacity() const { return capacity_; }
+  std::size_t segment_count() const { return count_ < 2 ? 0 : count_ - 1; }
+  std::size_t block_count() const {
+    return segment_count() == 0 ? 0 : (segment_count() - 1) / kSegmentsPerBlock + 1;
+  }
+  const Vec3& vertex(std::size_t i) const { return vertices_[i]; }
+  // Arc length from the first vertex to vertex i, m.
+  Real arc_length(std::size_t i) const { return arc_length_m_[i]; }
+  Real length_m() const { return count_ == 0 ? Real(0) : arc_length_m_[count_ - 1]; }
+  const PathBlock& block(std::size_t b) const { return blocks_[b]; }
+  // Bumped by every change, so that a tracker notices edits.
+  std::uint32_t revision() const { return revision_; }
+
+  // Appends a vertex. Refuses non-finite points, a point that repeats the last
+  // one (a zero-length segment has no tangent), and points beyond capacity.
+  PathAppend append(const Vec3& p);
+  void clear();
+
+  // The point at arc length s (clamped to the path).
+  Vec3 point_at(Real s_m) const;
+
+ protected:
+  Path(Vec3* vertices, Real* arc_length_m, PathBlock* blocks, std::size_t capacity)
+      : vertices_(vertices), arc_length_m_(arc_length_m), blocks_(blocks), capacity_(capacity) {}
+  ~Path() = default;
+
+ private:
+  void update_block(std::size_t b);
+
+  Vec3* vertices_;
+  Real* arc_length_m_;
+  PathBlock* blocks_;
+  std::size_t capacity_;
+  std::size_t count_ = 0;
+  std::uint32_t revision_ = 0;
+};
+
+template <std::size_t Capacity = kDefaultPathCapacity>
+class PathBuffer final : public Path {
+  static_assert(Capacity >= 2, "a path needs room for at least one segment");
+
+ public:
+  PathBuffer() : Path(vertices_, arc_length_m_, blocks_, Capacity) {}
+
+ private:
+  Vec3 vertices_[Capacity];
+  Real arc_length_m_[Capacity];
+  PathBlock blocks_[path_block_count(Capacity)];
+};
+
+}  // namespace vf

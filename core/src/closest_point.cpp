@@ -1,0 +1,246 @@
+#include "vf/closest_point.hpp"
+
+#include <cmath>
+
+namespace vf {
+namespace {
+
+struct SegmentHit {
+  Real distance2;
+  Real t;
+};
+
+// Closest point of segment [a, b] to x: t in [0, 1] along it.
+SegmentHit hit_segment(const Vec3& a, const Vec3& b, const Vec3& x) {
+  const Vec3 d = b - a;
+  const Real len2 = d.squaredNorm();
+  Real t = (x - a).dot(d) / len2;  // len2 > 0: Path refuses zero-length segments
+  Vec3 q;
+  if (!(t > Real(0))) {
+    t = 0;
+    q = a;
+  } else if (t >= Real(1)) {
+    t = 1;
+    q = b;  // the vertex itself, so both segments at a corner agree exactly
+  } else {
+    q = a + t * d;
+  }
+  return {(x - q).squaredNorm(), t};
+}
+
+ClosestPoint make_result(const Path& path, std::size_t segment, Real t, Real distance2) {
+  ClosestPoint r;
+  const Vec3& a = path.vertex(segment);
+  const Vec3& b = path.vertex(segment + 1);
+  const Vec3 d = b - a;
+  r.point = t >= Real(1) ? b : (t > Real(0) ? Vec3(a + t * d) : a);
+  r.tangent = d / std::sqrt(d.squaredNorm());
+  const Real length = path.arc_length(segment + 1) - path.arc_length(segment);
+  r.s_m = path.arc_length(segment) + t * length;
+  r.distance_m = std::sqrt(distance2);
+  r.segment = segment;
+  r.valid = true;
+  return r;
+}
+
+ClosestPoint single_vertex(const Path& path, const Vec3& x) {
+  ClosestPoint r;
+  r.point = path.vertex(0);
+  r.distance_m = std::sqrt((x - r.point).squaredNorm());
+  r.valid = true;
+  return r;
+}
+
+std::size_t first_segment(std::size_t block) { return block * kSegmentsPerBlock; }
+std::size_t end_segment(const Path& path, std::size_t block) {
+  const std::size_t end = first_segment(block) + kSegmentsPerBlock;
+  return end < path.segment_count() ? end : path.segment_count();
+}
+
+}  // namespace
+
+ClosestPoint closest_point_global(const Path& path, const Vec3& x) {
+  if (path.size() == 0 || !is_finite(x)) return {};
+  if (path.size() == 1) return single_vertex(path, x);
+  std::size_t best = 0;
+  SegmentHit best_hit = hit_segment(path.vertex(0), path.vertex(1), x);
+  for (std::size_t i = 1; i < path.segment_count(); ++i) {
+    const SegmentHit h = hit_segment(path.vertex(i), path.vertex(i + 1), x);
+    if (h.distance2 < best_hit.distance2) {
+      best = i;
+      best_hit = h;
+    }
+  }
+  return make_result(path, best, best_hit.t, best_hit.distance2);
+}
+
+void ClosestPointTracker::set_key(std::size_t block, Real key) {
+  std::size_t node = leaves_ + block;
+  tree_[node] = key;
+  while (node > 1) {
+    node /= 2;
+    const Real l = tree_[2 * node];
+    const Real r = tree_[2 * node + 1];
+    tree_[node] = l < r ? l : r;
+  }
+}
+
+void ClosestPointTracker::rebuild_tree() {
+  for (std::size_t node = leaves_ - 1; node >= 1; --node) {
+    const Real l = tree_[2 * node];
+    const Real r = tree_[2 * node + 1];
+    tree_[node] = l < r ? l : r;
+  }
+}
+
+bool ClosestPointTracker::find_below(std::size_t node, std::size_t node_lo, std::size_t node_hi,
+                                     std::size_t lo, std::size_t hi, Real threshold,
+                                     std::size_t* block) const {
+  // Node covers blocks [node_lo, node_hi); query is [lo, hi). Depth <= log2(leaves).
+  if (hi <= node_lo || node_hi <= lo || !(tree_[node] < threshold)) return false;
+  if (node >= leaves_) {
+    *block = node - leaves_;
+    return true;
+  }
+  const std::size_t mid = node_lo + (node_hi - node_lo) / 2;
+  return find_below(2 * node, node_lo, mid, lo, hi, threshold, block) ||
+         find_below(2 * node + 1, mid, node_hi, lo, hi, threshold, block);
+}
+
+bool ClosestPointTracker::find_block_below(std::size_t lo, std::size_t hi, Real threshold,
+                                           std::size_t* block) const {
+  if (lo >= hi) return false;
+  return find_below(1, 0, leaves_, lo, hi, threshold, block);
+}
+
+ClosestPoint ClosestPointTracker::search_global(const Path& path, const Vec3& x) {
+  ++stats_.global_searches;
+  travelled_m_ = 0;
+  for (std::size_t node = 0; node < 2 * leaves_; ++node) tree_[node] = kInfinity;
+  std::size_t best = 0;
+  SegmentHit best_hit{kInfinity, 0};
+  for (std::size_t b = 0; b < block_count_; ++b) {
+    Real block_best2 = kInfinity;
+    for (std::size_t i = first_segment(b); i < end_segment(path, b); ++i) {
+      const SegmentHit h = hit_segment(path.vertex(i), path.vertex(i + 1), x);
+      if (h.distance2 < block_best2) block_best2 = h.distance2;
+      if (h.distance2 < best_hit.distance2) {
+        best = i;
+        best_hit = h;
+      }
+    }
+    tree_[leaves_ + b] = std::sqrt(block_best2);
+  }
+  rebuild_tree();
+  return make_result(path, best, best_hit.t, best_hit.distance2);
+}
+
+ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
+  if (path.size() == 0 || !is_finite(x)) {
+    initialized_ = false;
+    return {};
+  }
+  if (path.size() == 1) {
+    initialized_ = false;
+    return single_vertex(path, x);
+  }
+  if (block_count_ > leaves_) initialized_ = false;  // cannot happen with matching buffers
+  const bool path_changed = path.revision() != path_revision_;
+  if (path_changed) {
+    const std::size_t old_blocks = block_count_;
+    block_count_ = path.block_count();
+    path_revision_ = path.revision();
+    if (block_count_ > leaves_ || block_count_ < old_blocks) {
+      initialized_ = false;
+    } else if (initialized_ && old_blocks > 0) {
+      // Appended vertices: the last old block and all new ones have no bound yet.
+      for (std::size_t b = old_blocks - 1; b < block_count_; ++b) set_key(b, -kInfinity);
+    }
+  }
+  if (block_count_ > leaves_) {
+    block_count_ = leaves_;  // never index past the tree; search what fits
+  }
+  if (!initialized_) {
+    block_count_ = path.block_count() < leaves_ ? path.block_count() : leaves_;
+    last_ = search_global(path, x);
+    last_x_ = x;
+    initialized_ = true;
+    return last_;
+  }
+
+  travelled_m_ += std::sqrt((x - last_x_).squaredNorm());
+  last_x_ = x;
+  if (travelled_m_ > Real(0.25)) {
+    // Rebase T so that key - T keeps sub-micrometre resolution.
+    for (std::size_t b = 0; b < block_count_; ++b) tree_[leaves_ + b] -= travelled_m_;
+    rebuild_tree();
+    travelled_m_ = 0;
+  }
+
+  // The window: the block holding s_hat and its neighbour on the nearer side.
+  const std::size_t home = last_.segment / kSegmentsPerBlock;
+  const bool lower_half = (last_.segment % kSegmentsPerBlock) < kSegmentsPerBlock / 2;
+  std::size_t w_lo = (lower_half && home > 0) ? home - 1 : home;
+  std::size_t w_hi = (!lower_half && home + 1 < block_count_) ? home + 2 : home + 1;
+
+  std::size_t best = first_segment(w_lo);
+  SegmentHit best_hit{kInfinity, 0};
+  for (std::size_t b = w_lo; b < w_hi; ++b) {
+    Real block_best2 = kInfinity;
+    for (std::size_t i = first_segment(b); i < end_segment(path, b); ++i) {
+      const SegmentHit h = hit_segment(path.vertex(i), path.vertex(i + 1), x);
+      if (h.distance2 < block_best2) block_best2 = h.distance2;
+      if (h.distance2 < best_hit.distance2) {
+        best = i;
+        best_hit = h;
+      }
+    }
+    set_key(b, travelled_m_ + std::sqrt(block_best2));
+  }
+
+  // Certify: every other block must be at least as far as the window's best.
+  Real best_distance = std::sqrt(best_hit.distance2);
+  std::size_t checks = 0;
+  std::size_t scans = 0;
+  std::size_t candidate = 0;
+  while (find_block_below(0, w_lo, travelled_m_ + best_distance, &candidate) ||
+         find_block_below(w_hi, block_count_, travelled_m_ + best_distance, &candidate)) {
+    if (checks == kMaxSphereChecksPerTick) {
+      last_ = search_global(path, x);
+      return last_;
+    }
+    ++checks;
+    ++stats_.block_checks;
+    const PathBlock& sphere = path.block(candidate);
+    const Real sphere_bound = std::sqrt((x - sphere.center).squaredNorm()) - sphere.radius_m;
+    if (sphere_bound >= best_distance) {
+      set_key(candidate, travelled_m_ + sphere_bound);
+      continue;
+    }
+    if (scans == kMaxBlockScansPerTick) {
+      last_ = search_global(path, x);
+      return last_;
+    }
+    ++scans;
+    ++stats_.block_scans;
+    Real block_best2 = kInfinity;
+    for (std::size_t i = first_segment(candidate); i < end_segment(path, candidate); ++i) {
+      const SegmentHit h = hit_segment(path.vertex(i), path.vertex(i + 1), x);
+      if (h.distance2 < block_best2) block_best2 = h.distance2;
+      if (h.distance2 < best_hit.distance2) {
+        best = i;
+        best_hit = h;
+      }
+    }
+    const Real block_distance = std::sqrt(block_best2);
+    set_key(candidate, travelled_m_ + block_distance);
+    if (block_distance < best_distance) {
+      best_distance = block_distance;
+      ++stats_.jumps;
+    }
+  }
+  last_ = make_result(path, best, best_hit.t, best_hit.distance2);
+  return last_;
+}
+
+}  // namespace vf

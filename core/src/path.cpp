@@ -1,0 +1,67 @@
+#include "vf/path.hpp"
+
+#include <cmath>
+
+namespace vf {
+
+PathAppend Path::append(const Vec3& p) {
+  if (!is_finite(p)) return PathAppend::NotFinite;
+  if (count_ == capacity_) return PathAppend::Full;
+  if (count_ > 0) {
+    const Real step = std::sqrt((p - vertices_[count_ - 1]).squaredNorm());
+    if (!(step > kDegenerateNorm)) return PathAppend::Duplicate;
+    arc_length_m_[count_] = arc_length_m_[count_ - 1] + step;
+  } else {
+    arc_length_m_[0] = Real(0);
+  }
+  vertices_[count_] = p;
+  ++count_;
+  ++revision_;
+  if (count_ >= 2) update_block((count_ - 2) / kSegmentsPerBlock);
+  return PathAppend::Ok;
+}
+
+void Path::clear() {
+  count_ = 0;
+  ++revision_;
+}
+
+void Path::update_block(std::size_t b) {
+  // Block b holds segments [b*K, (b+1)*K), i.e. vertices [b*K, (b+1)*K].
+  const std::size_t first = b * kSegmentsPerBlock;
+  std::size_t last = first + kSegmentsPerBlock;
+  if (last > count_ - 1) last = count_ - 1;
+  Vec3 lo = vertices_[first];
+  Vec3 hi = vertices_[first];
+  for (std::size_t i = first + 1; i <= last; ++i) {
+    lo = lo.cwiseMin(vertices_[i]);
+    hi = hi.cwiseMax(vertices_[i]);
+  }
+  const Vec3 center = Real(0.5) * (lo + hi);
+  Real radius2 = 0;
+  for (std::size_t i = first; i <= last; ++i) {
+    const Real d2 = (vertices_[i] - center).squaredNorm();
+    if (d2 > radius2) radius2 = d2;
+  }
+  // Segments lie in the convex hull of their vertices, hence in the sphere.
+  // The small relative pad covers the rounding of the radius itself.
+  blocks_[b] = {center, std::sqrt(radius2) * Real(1.0001) + Real(1e-9)};
+}
+
+Vec3 Path::point_at(Real s_m) const {
+  if (count_ == 0) return Vec3::Zero();
+  if (!(s_m > Real(0))) return vertices_[0];
+  if (s_m >= arc_length_m_[count_ - 1]) return vertices_[count_ - 1];
+  // Binary search for the segment holding s.
+  std::size_t lo = 0;
+  std::size_t hi = count_ - 1;
+  while (hi - lo > 1) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (arc_length_m_[mid] <= s_m) lo = mid; else hi = mid;
+  }
+  const Real len = arc_length_m_[hi] - arc_length_m_[lo];
+  const Real t = (s_m - arc_length_m_[lo]) / len;
+  return vertices_[lo] + t * (vertices_[hi] - vertices_[lo]);
+}
+
+}  // namespace vf

@@ -1,0 +1,21 @@
+# CppUTest suites, one executable per suite, each registered with CTest.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
+
+add_library(vf_test_support OBJECT support/test_main.cpp support/allocation_counter.cpp)
+target_include_directories(vf_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vf_test_support PUBLIC vfcore PkgConfig::CPPUTEST PRIVATE vf_warnings)
+# Count direct calls to the C allocator from our own objects too.
+target_link_options(vf_test_support INTERFACE
+  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+
+# vf_add_suite(<name> <sources...>): a CppUTest executable and its CTest entry.
+function(vf_add_suite name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE vf_test_support vf_warnings)
+  add_test(NAME ${name} COMMAND ${name} -c)
+endfunction()
+
+vf_add_suite(test_admittance test_admittance.cpp)
+vf_add_suite(test_closest_point test_closest_point.cpp)
+vf_add_suite(test_fixture test_fixture.cpp)

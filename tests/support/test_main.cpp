@@ -1,0 +1,5 @@
+#include <Eigen/Core>
+
+#include <CppUTest/CommandLineTestRunner.h>
+
+int main(int argc, char** argv) { return CommandLineTestRunner::RunAllTests(argc, argv); }

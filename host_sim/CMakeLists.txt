@@ -1,1 +1,21 @@
+# Host tools: the simulated world and the command-line programs. Host code may
+# use the standard library, exceptions and the heap; the core it drives may not.
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
+# The parts of vfsim that tests link too.
+add_library(vfsim_law STATIC
+  src/toml_reader.cpp
+  src/fixture_toml.cpp
+  src/csv.cpp
+  src/law_command.cpp
+)
+target_include_directories(vfsim_law PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(vfsim_law PUBLIC vfcore tomlplusplus::tomlplusplus PRIVATE vf_warnings)
+
+add_executable(vfsim src/vfsim_main.cpp)
+target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_warnings)
+
+# Host benchmark (not a test): ns per tick.
+add_executable(vfbench src/bench_main.cpp)
+target_link_libraries(vfbench PRIVATE vfcore CLI11::CLI11 vf_warnings)

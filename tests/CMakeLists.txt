@@ -19,3 +19,11 @@ endfunction()
 vf_add_suite(test_admittance test_admittance.cpp)
 vf_add_suite(test_closest_point test_closest_point.cpp)
 vf_add_suite(test_fixture test_fixture.cpp)
+
+# vfsim law, through the library the tool is built from.
+if(TARGET vfsim_law)
+  vf_add_suite(test_law_cli test_law_cli.cpp)
+  target_link_libraries(test_law_cli PRIVATE vfsim_law)
+  target_compile_definitions(test_law_cli PRIVATE
+    VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+endif()

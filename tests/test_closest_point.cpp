@@ -187,3 +187,25 @@ TEST(ClosestPoint, testThatEmptyPathOrNaNPositionIsInvalid) {
   CHECK_FALSE(tracker.update(path, Vec3(std::nanf(""), 0, 0)).valid);
   CHECK_TRUE(tracker.update(path, Vec3(0.5F, 1, 0)).valid);
 }
+
+// In the wedge outside a corner two neighbouring segments tie exactly (both
+// clamp to the shared vertex). The tracker must break that tie like the global
+// search (lower index), wherever its window or blocks start, or the tangent
+// of eq. (11) would depend on the tracker's history.
+TEST(ClosestPoint, testThatTrackerBreaksCornerTiesLikeGlobalSearch) {
+  vf_test::Rng rng(5);
+  int ticks = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    vf::PathBuffer<256> path;
+    vf::ClosestPointTrackerBuffer<256> tracker;
+    random_polyline(path, rng, 3 + static_cast<std::size_t>(trial), 0.01F);
+    for (int t = 0; t < 50; ++t, ++ticks) {
+      const Vec3 x = rng.vec3(-0.06F, 0.06F);
+      const vf::ClosestPoint tracked = tracker.update(path, x);
+      const vf::ClosestPoint global = vf::closest_point_global(path, x);
+      CHECK_EQUAL(global.segment, tracked.segment);
+      CHECK_TRUE(global.distance_m == tracked.distance_m);
+    }
+  }
+  CHECK_EQUAL(10000, ticks);
+}

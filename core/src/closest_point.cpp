@@ -239,6 +239,17 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       ++stats_.jumps;
     }
   }
+  if (best > 0 && !(best_hit.t > Real(0))) {
+    // The answer is the segment's first vertex, which the previous segment
+    // shares: in the wedge outside a corner both tie exactly. Ties go to the
+    // lower index, as in the global search, so the answer never depends on
+    // where the window or a block happens to start.
+    const SegmentHit previous = hit_segment(path.vertex(best - 1), path.vertex(best), x);
+    if (previous.distance2 <= best_hit.distance2) {
+      best -= 1;
+      best_hit = previous;
+    }
+  }
   last_ = make_result(path, best, best_hit.t, best_hit.distance2);
   return last_;
 }

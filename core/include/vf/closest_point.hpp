@@ -14,9 +14,11 @@
 //   at most kMaxSphereChecksPerTick sphere bounds and kMaxBlockScansPerTick
 //   exact block scans per tick; beyond that, and on start-up, it searches
 //   globally.
-// So the answer equals the global minimiser of eq. (9) whenever that is unique;
-// on exact ties it keeps the window's (earlier) segment, which is what keeps
-// s_hat continuous along a hairpin.
+// So the answer equals the global minimiser of eq. (9) whenever that is unique.
+// Ties between neighbouring segments (the tool in the wedge outside a corner,
+// where both clamp to the shared vertex) go to the lower index, exactly as in
+// closest_point_global. A tie between distant parts of the path keeps the
+// window's answer, which is what keeps s_hat continuous along a hairpin.
 #include "vf/path.hpp"
 
 namespace vf {

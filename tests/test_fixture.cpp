@@ -78,16 +78,24 @@ TEST(Fixture, testThatTickDoesNotAllocate) {
   }
 }
 
-// The counter itself must see an allocation, or the test above proves nothing.
+// The counter itself must see allocations, or the test above proves nothing.
+// (Each kind must count at least once; the allocator underneath may add its
+// own bookkeeping allocations, as it does under the sanitizers.)
 TEST(Fixture, testThatAllocationCounterSeesAllocations) {
-  std::size_t seen = 0;
+  std::size_t seen_new = 0;
+  std::size_t seen_malloc = 0;
   {
     vf_test::AllocationCounter counter;
     int* p = new int(3);
-    void* m = std::malloc(16);
-    seen = counter.count();
-    std::free(m);
+    seen_new = counter.count();
     delete p;
   }
-  CHECK_EQUAL(2U, seen);
+  {
+    vf_test::AllocationCounter counter;
+    void* m = std::malloc(16);
+    seen_malloc = counter.count();
+    std::free(m);
+  }
+  CHECK_TRUE(seen_new >= 1);
+  CHECK_TRUE(seen_malloc >= 1);
 }

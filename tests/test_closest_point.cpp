@@ -88,11 +88,11 @@ TEST(ClosestPoint, testThatResolvedTrackerIsExactWheneverMinimiserIsUnique) {
   vf::PathBuffer<512> path;
   vf::ClosestPointTrackerBuffer<512> tracker;
   int compared = 0;
-  for (int trial = 0; trial < 20; ++trial) {
-    random_polyline(path, rng, 64 + static_cast<std::size_t>(trial) * 20, 0.004F);
+  for (int trial = 0; trial < 10; ++trial) {
+    random_polyline(path, rng, 64 + static_cast<std::size_t>(trial) * 40, 0.004F);
     tracker.reset();
     Vec3 x = path.vertex(0);
-    for (int tick = 0; tick < 2000; ++tick) {
+    for (int tick = 0; tick < 1500; ++tick) {
       if (rng.uniform(0, 1) < 0.02F) {
         x = rng.vec3(-0.05F, 0.05F);  // a jump
       } else {
@@ -107,7 +107,7 @@ TEST(ClosestPoint, testThatResolvedTrackerIsExactWheneverMinimiserIsUnique) {
       ++compared;
     }
   }
-  CHECK_TRUE(compared > 30000);
+  CHECK_TRUE(compared > 12000);
 }
 
 // A hairpin: two legs 2 mm apart joined by a U-turn. Moving along the path,

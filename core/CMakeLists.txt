@@ -6,6 +6,10 @@ add_library(vfcore STATIC
   src/path.cpp
   src/closest_point.cpp
   src/fixture.cpp
+  src/protocol/crc16.cpp
+  src/protocol/cobs.cpp
+  src/protocol/frame.cpp
+  src/protocol/messages.cpp
 )
 target_include_directories(vfcore PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -21,3 +25,18 @@ target_compile_definitions(vfcore PUBLIC
   # No SIMD and no over-alignment: the same operation order on every target.
   EIGEN_DONT_VECTORIZE
   EIGEN_MAX_STATIC_ALIGN_BYTES=0)
+
+# The controller runtime behind the HAL (issue 4): sensing, servo, vision
+# input, the tick, the host link. Kept apart so that vfcore stays HAL-free.
+add_library(vfruntime STATIC
+  src/runtime/low_pass.cpp
+  src/runtime/sensing.cpp
+  src/runtime/servo.cpp
+  src/runtime/vision.cpp
+  src/runtime/task_loader.cpp
+  src/runtime/controller.cpp
+  src/runtime/host_link.cpp
+  src/runtime/runtime.cpp
+)
+target_link_libraries(vfruntime PUBLIC vfcore vfhal PRIVATE vf_warnings)
+target_compile_options(vfruntime PRIVATE -fno-exceptions -fno-rtti)

@@ -1,0 +1,326 @@
+#pragma once
+// The messages of the vfcore link (docs/protocol.md has the byte layout of
+// each). Plain structs of fixed size; integers little-endian on the wire and
+// float as IEEE-754 binary32 little-endian. Each struct names its id; one
+// field list per message (messages.cpp) drives both encoding and decoding, so
+// the two cannot disagree.
+#include "vf/protocol/crc16.hpp"
+#include "vf/protocol/frame.hpp"
+
+#include <limits>
+
+namespace vf::protocol {
+
+enum class MessageId : std::uint8_t {
+  Ack = 0x01,
+  Nack = 0x02,
+  Command = 0x10,
+  ParamSet = 0x11,
+  TaskUpload = 0x12,
+  TrackerMeasurement = 0x13,
+  CameraCalibration = 0x14,
+  Telemetry = 0x20,
+  FaultReport = 0x21,
+  HilActuation = 0x30,  // firmware -> HIL world: PWM duties
+  HilSensing = 0x31,    // HIL world -> firmware: encoder counts and force ADC codes
+};
+
+const char* message_name(std::uint8_t id);
+bool is_known_message(std::uint8_t id);
+// The payload sizes the frame layer accepts for an id (variable-length
+// messages: header plus 0..max entries; the payload decoder checks the count).
+bool payload_size_allowed(std::uint8_t id, std::size_t size);
+
+enum class NackReason : std::uint8_t {
+  Malformed = 1,        // payload inconsistent (count vs size, bad enum value)
+  UnknownParam = 2,     // detail: index of the entry in the ParamSet
+  OutOfRange = 3,       // detail: index of the entry (ParamSet) or segment/vertex
+  Busy = 4,             // not allowed in the current run state
+  TaskInvalid = 5,      // detail: segment index, or vertex index
+  NoTask = 6,           // start without a committed task
+  Faulted = 7,          // a fault is latched; send ClearFault first
+  UnknownCommand = 8,
+  UnsupportedKind = 9,  // detail: segment index
+  OutOfSequence = 10,   // a task part that does not follow the previous one
+  NotAccepted = 11,     // a valid message this node does not take (e.g. Telemetry)
+};
+const char* nack_reason_name(std::uint8_t reason);
+
+struct Ack {
+  static constexpr MessageId kId = MessageId::Ack;
+  std::uint8_t acked_id = 0;
+  std::uint16_t acked_sequence = 0;
+};
+
+struct Nack {
+  static constexpr MessageId kId = MessageId::Nack;
+  std::uint8_t acked_id = 0;
+  std::uint16_t acked_sequence = 0;
+  std::uint8_t reason = 0;   // NackReason
+  std::uint16_t detail = 0;  // which entry, segment or vertex (see NackReason)
+};
+
+enum class CommandCode : std::uint8_t { Start = 1, Stop = 2, Tare = 3, ClearFault = 4 };
+
+struct Command {
+  static constexpr MessageId kId = MessageId::Command;
+  std::uint8_t command = 0;  // CommandCode
+};
+
+// Runtime parameters. Values are float on the wire; integer parameters
+// (decimation, mode) carry an integral float.
+enum class ParamId : std::uint8_t {
+  AdmittanceC = 1,         // c, (m/s)/N
+  CTau = 2,                // c_tau, [0, 1]
+  KD = 3,                  // k_d, 1/m
+  ScalingS1 = 4,           // s1 of eq. (31)
+  ScalingS2 = 5,           // s2, s/m
+  ScalingKappa = 6,        // kappa, m/s
+  VMax = 7,                // v_max, m/s
+  ServoKp = 8,             // k_p of eq. (16), N/m, all axes
+  ServoKv = 9,             // k_v of eq. (16), N s/m, all axes
+  TelemetryDecimation = 10,  // send every Nth tick, 1..1000
+  ForceCutoffHz = 11,      // force low-pass corner
+  VelocityCutoffHz = 12,   // velocity estimate low-pass corner
+  VisionTimeoutS = 13,     // a measurement older than this is stale
+  ParamRampS = 14,         // bumpless ramp time of c, c_tau, k_d and scaling
+  VisionMode = 15,         // 0 off, 1 paper, 2 accumulate
+  AccumulateSpacingM = 16,  // minimum vertex spacing in accumulate mode
+  MaxFollowingErrorM = 17,  // clamp of |x_d - x| (anti-windup)
+};
+const char* param_name(std::uint8_t id);
+
+constexpr std::size_t kMaxParamsPerMessage = 16;
+
+struct ParamEntry {
+  std::uint8_t param = 0;  // ParamId
+  float value = 0;
+};
+
+struct ParamSet {
+  static constexpr MessageId kId = MessageId::ParamSet;
+  std::uint8_t count = 0;
+  ParamEntry entries[kMaxParamsPerMessage];
+};
+
+// Fixture kinds on the wire. The numbers are the protocol's, independent of
+// the order of vf::FixtureKind; the runtime maps them and Nacks a kind it
+// does not implement (UnsupportedKind).
+enum class WireFixtureKind : std::uint8_t {
+  None = 0,
+  Target = 1,
+  Curve = 2,
+  Plane = 3,
+  Tube = 4,
+  Cone = 5,
+};
+
+// vf::AdvanceKind and vf::FineScheme on the wire.
+enum class WireAdvance : std::uint8_t { Never = 0, Sphere = 1, ArcLength = 2, Reached = 3 };
+enum class WireFineScheme : std::uint8_t { Free = 0, Hard = 1, Velocity = 2, Acceleration = 3 };
+enum WireSegmentFlags : std::uint8_t { kConeFromTube = 1U << 0 };
+
+constexpr std::size_t kMaxTaskSegments = 8;
+constexpr std::size_t kGeometryParams = 6;
+constexpr std::size_t kMaxVerticesPerChunk = 16;
+
+enum class TaskPart : std::uint8_t { Begin = 1, Segment = 2, Vertices = 3, Commit = 4 };
+
+// Wire convention for kappa and v_max (TaskUpload, ParamSet): a negative
+// value stands for infinity (no knee, no clamp).
+inline float limit_from_wire(float v) { return v < 0 ? std::numeric_limits<float>::infinity() : v; }
+
+// The task-wide part of vf::FixtureConfig (TaskPart::Begin).
+struct WireTaskHeader {
+  std::uint16_t task_id = 0;
+  std::uint8_t segment_count = 0;   // 1: the segment is the fixture; 2..8: a vf task
+  std::uint16_t vertex_count = 0;   // path vertices to follow (shared by all segments)
+  std::uint16_t blend_samples = 10; // direction blend at a switch (tasks)
+  float c = 0;       // (m/s)/N
+  float s1 = 1;
+  float s2 = 0;      // s/m
+  float kappa = -1;  // m/s; negative: infinity (no knee)
+  float v_max = -1;  // m/s; negative: infinity (no clamp)
+};
+
+// One segment: the fields of vf::TaskSegment (TaskPart::Segment).
+//   geometry[6]: Plane: point (3), normal (3); Tube: radius_m, epsilon_m;
+//                Cone: start (3), alpha_deg, epsilon_m; otherwise unused (0).
+struct WireSegment {
+  std::uint8_t index = 0;
+  std::uint8_t kind = 0;           // WireFixtureKind
+  std::uint8_t advance = 0;        // WireAdvance
+  std::uint8_t flags = 0;          // WireSegmentFlags
+  std::uint8_t scheme = 1;         // WireFineScheme (Target, Cone)
+  std::uint8_t shape_n = 1;        // n of eqs. (19), (28) (Tube, Cone)
+  std::uint16_t smoothing_samples = 5;
+  float c_tau = 1;
+  float k_d = 0;                   // 1/m
+  float target[3] = {0, 0, 0};     // x_t, m
+  float geometry[kGeometryParams] = {0, 0, 0, 0, 0, 0};
+  float advance_center[3] = {0, 0, 0};
+  float advance_radius_m = 0;
+  float advance_s_m = 0;
+  float sphere_radius_m = 0;       // positioning: rho
+  float k_c = 5;
+  float k_v[3] = {20, 40, 40};
+  float k_p[3] = {25, 400, 400};
+  float reference_speed_mps = 0;
+  float slow_radius_m = 0;
+  float slow_floor_mps = 0.0001F;
+  float tolerance_m = 0;
+};
+
+struct TaskUpload {
+  static constexpr MessageId kId = MessageId::TaskUpload;
+  std::uint8_t part = 0;  // TaskPart
+  WireTaskHeader header;  // Begin
+  WireSegment segment;    // Segment
+  // Vertices: path vertices [first_vertex, first_vertex + chunk_count)
+  std::uint16_t first_vertex = 0;
+  std::uint8_t chunk_count = 0;
+  float vertices[kMaxVerticesPerChunk][3] = {};
+  // Commit
+  std::uint16_t task_id = 0;
+  std::uint16_t vertex_crc = 0;  // vertex_crc() of every vertex, in order
+};
+
+// CRC-16/MCRF4XX continued over vertices as they are sent (x, y, z as
+// binary32 little-endian, 12 bytes each). Start from kCrcInit.
+std::uint16_t vertex_crc(std::uint16_t crc, const float (*vertices)[3], std::size_t count);
+
+enum class MeasurementFrame : std::uint8_t { Base = 0, Pixels = 1 };
+enum MeasurementFlags : std::uint8_t { kHasHalfWidth = 1U << 0 };
+
+struct TrackerMeasurement {
+  static constexpr MessageId kId = MessageId::TrackerMeasurement;
+  std::uint32_t sequence = 0;          // the tracker's frame counter
+  std::uint64_t capture_time_us = 0;   // the tracker's clock
+  std::uint8_t frame = 0;              // MeasurementFrame
+  std::uint8_t flags = 0;              // MeasurementFlags
+  float point[3] = {0, 0, 0};    // closest path point: m (Base) or px (Pixels, z unused)
+  float tangent[3] = {0, 0, 0};  // unit tangent there (Pixels: image plane, z unused)
+  float half_width = 0;          // tube half-width, m or px, if kHasHalfWidth
+};
+
+// Pixels -> base frame: p_base = R (metres_per_pixel (u, v, 0)) + offset.
+struct CameraCalibration {
+  static constexpr MessageId kId = MessageId::CameraCalibration;
+  float metres_per_pixel = 0;
+  float rotation[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major, camera -> base
+  float offset_m[3] = {0, 0, 0};
+};
+
+enum TelemetryFlags : std::uint8_t {
+  kTelemetryClamped = 1U << 0,       // v_max clamp hit
+  kTelemetryVisionStale = 1U << 1,
+  kTelemetryDutySaturated = 1U << 2,  // some axis at its duty limit
+  kTelemetryMotorsEnabled = 1U << 3,
+  kTelemetryBrake = 1U << 4,
+};
+
+// The decimated state record of the runtime.
+struct Telemetry {
+  static constexpr MessageId kId = MessageId::Telemetry;
+  std::uint32_t tick = 0;
+  std::uint64_t time_us = 0;
+  std::uint8_t run_state = 0;   // vf::runtime::RunState
+  std::uint8_t mode = 0;        // vf::Mode of the fixture
+  std::uint8_t flags = 0;       // TelemetryFlags
+  std::uint8_t segment_index = 0;
+  std::uint32_t faults = 0;     // latched fault bits
+  float x_m[3] = {0, 0, 0};     // sensed position
+  float v_mps[3] = {0, 0, 0};   // estimated velocity
+  float f_n[3] = {0, 0, 0};     // force, base frame, filtered
+  float v_cmd_mps[3] = {0, 0, 0};  // fixture output after scaling
+  float error_m[3] = {0, 0, 0};    // e
+  float x_d_m[3] = {0, 0, 0};      // servo set-point
+  float duty[3] = {0, 0, 0};
+  float k_f = 0;
+  float c_tau_eff = 0;
+  float s_hat_m = 0;
+  std::uint32_t vision_sequence = 0;
+  float vision_age_s = 0;
+  std::uint32_t frames_dropped = 0;  // the runtime's decoder, all error counters
+  std::uint32_t path_vertices = 0;
+};
+
+struct FaultReport {
+  static constexpr MessageId kId = MessageId::FaultReport;
+  std::uint32_t tick = 0;
+  std::uint16_t code = 0;   // vf::runtime::Fault bit index
+  std::uint8_t axis = 0;    // 0xFF when not axis-specific
+  std::uint8_t reserved = 0;
+  float value = 0;          // the offending value (or 0)
+  std::uint32_t latched = 0;  // all latched fault bits
+};
+
+enum HilActuationFlags : std::uint8_t { kHilEnabled = 1U << 0, kHilBrake = 1U << 1 };
+
+struct HilActuation {
+  static constexpr MessageId kId = MessageId::HilActuation;
+  std::uint32_t tick = 0;
+  std::uint8_t flags = 0;  // HilActuationFlags
+  float duty[3] = {0, 0, 0};
+};
+
+struct HilSensing {
+  static constexpr MessageId kId = MessageId::HilSensing;
+  std::uint32_t tick = 0;  // the actuation tick this answers (lock-step)
+  std::uint32_t encoder_counts[3] = {0, 0, 0};
+  std::uint8_t encoder_status = 0;  // vf::hal::EncoderStatus bits
+  std::uint8_t force_status = 0;    // vf::hal::ForceAdcStatus bits
+  std::uint8_t force_channels = 0;
+  std::int32_t force_codes[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+};
+
+// Payload encoding: returns the payload size (0 on an invalid count, which
+// only a caller bug produces). Decoding: false when the payload is
+// inconsistent (size vs count, a count beyond its maximum).
+#define VF_PROTOCOL_MESSAGE(M)                                               \
+  std::size_t encode_payload(const M& m, std::uint8_t (&out)[kMaxPayload]); \
+  bool decode_payload(const std::uint8_t* data, std::size_t size, M& m);
+VF_PROTOCOL_MESSAGE(Ack)
+VF_PROTOCOL_MESSAGE(Nack)
+VF_PROTOCOL_MESSAGE(Command)
+VF_PROTOCOL_MESSAGE(ParamSet)
+VF_PROTOCOL_MESSAGE(TaskUpload)
+VF_PROTOCOL_MESSAGE(TrackerMeasurement)
+VF_PROTOCOL_MESSAGE(CameraCalibration)
+VF_PROTOCOL_MESSAGE(Telemetry)
+VF_PROTOCOL_MESSAGE(FaultReport)
+VF_PROTOCOL_MESSAGE(HilActuation)
+VF_PROTOCOL_MESSAGE(HilSensing)
+#undef VF_PROTOCOL_MESSAGE
+
+// Decodes a frame's payload as M; false when the id differs or the payload
+// is inconsistent.
+template <class M>
+bool decode_message(const FrameView& frame, M& m) {
+  return frame.id == static_cast<std::uint8_t>(M::kId) &&
+         decode_payload(frame.payload, frame.payload_size, m);
+}
+
+// Numbers a sender's frames and builds them.
+class MessageEncoder {
+ public:
+  // Encodes m as the next frame into out; returns the wire size (0 when the
+  // capacity is too small, and then the sequence number is not used up).
+  template <class M>
+  std::size_t encode(const M& m, std::uint8_t* out, std::size_t capacity) {
+    std::uint8_t payload[kMaxPayload];
+    const std::size_t n = encode_payload(m, payload);
+    if (n == 0) return 0;
+    const std::size_t size =
+        encode_frame(static_cast<std::uint8_t>(M::kId), next_sequence_, payload, n, out, capacity);
+    if (size != 0) ++next_sequence_;
+    return size;
+  }
+  std::uint16_t next_sequence() const { return next_sequence_; }
+  void set_next_sequence(std::uint16_t s) { next_sequence_ = s; }
+
+ private:
+  std::uint16_t next_sequence_ = 0;
+};
+
+}  // namespace vf::protocol

@@ -1,0 +1,129 @@
+#pragma once
+// The controller: one tick reads the devices and runs
+//   sense -> vision -> fixture (with scaling) -> servo -> PWM,
+// reporting every stage into one StateRecord (what telemetry sends). It holds
+// no heap and calls no transcendental function per tick: everything of that
+// kind is computed at configuration time with + - * / and sqrt only, so a
+// replay has the same bits on x86-64 and on a Cortex-M4F.
+#include "vf/fixture.hpp"
+#include "vf/hal/motor_pwm.hpp"
+#include "vf/runtime/reply.hpp"
+#include "vf/runtime/sensing.hpp"
+#include "vf/runtime/servo.hpp"
+#include "vf/runtime/task_loader.hpp"
+#include "vf/runtime/vision.hpp"
+
+namespace vf::runtime {
+
+enum class RunState : std::uint8_t {
+  Idle = 0,     // motors disabled, brake on
+  Taring = 1,   // measuring the force bias; motors disabled, brake on
+  Running = 2,  // the fixture drives the servo
+  Fault = 3,    // latched until ClearFault; motors disabled, brake on
+};
+const char* run_state_name(RunState s);
+
+// Latched fault bits (the supervisor of issue 8 adds more).
+enum FaultBit : std::uint32_t {
+  kFaultEncoder = 1U << 0,         // the encoder driver reported a fault or timeout
+  kFaultForceSaturated = 1U << 1,  // a force channel at a rail
+  kFaultForceTimeout = 1U << 2,
+  kFaultNonFinite = 1U << 3,       // position, force, fixture output or duty not finite
+  kFaultWatchdogReset = 1U << 4,   // the last reset came from the watchdog
+};
+constexpr std::size_t kFaultBitCount = 5;
+const char* fault_name(std::size_t bit);
+
+constexpr Real kMinRateHz = 100;    // the paper's control rate
+constexpr Real kMaxRateHz = 10000;
+
+struct ControllerConfig {
+  Real rate_hz = 1000;
+  SensingConfig sensing;
+  ServoConfig servo;
+  // The fixture before any task upload (kind None: isotropic v = c f).
+  // control_period_s is overwritten with 1 / rate_hz.
+  FixtureConfig fixture;
+  VisionMode vision_mode = VisionMode::Off;
+  Real vision_timeout_s = 0.1F;       // about 3 frames at 30 Hz
+  Real accumulate_spacing_m = 1e-4F;  // accumulate mode: closer points are skipped
+  Real param_ramp_s = 0.05F;          // c, c_tau and scaling ramp over this time
+  std::uint16_t telemetry_decimation = 10;
+};
+
+ConfigError check(const ControllerConfig& c);
+
+struct StateRecord {
+  std::uint32_t tick = 0;
+  std::uint64_t time_us = 0;
+  RunState run_state = RunState::Idle;
+  std::uint32_t faults = 0;       // latched
+  std::uint32_t new_faults = 0;   // latched at this tick
+  SensedState sensed;
+  VisionMeasurement vision;       // the latest measurement, base frame
+  Real vision_age_s = 0;
+  bool vision_stale = true;
+  FixtureOutput fixture;          // after scaling (v is the servo's v_d while running)
+  ServoOutput servo;
+  Vec3 duty = Vec3::Zero();       // what was written to the PWM
+  bool motors_enabled = false;
+  bool brake = true;
+  std::uint32_t path_vertices = 0;
+  std::uint32_t path_full_drops = 0;  // accumulate mode: points refused by a full path
+};
+
+class Controller {
+ public:
+  Controller(Path& path, ClosestPointTracker& tracker);
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  // Checks and applies a configuration (only while not Running). A watchdog
+  // reset latches kFaultWatchdogReset.
+  ConfigError configure(const ControllerConfig& config, bool watchdog_reset = false);
+
+  void tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorPwm& motors,
+            std::uint64_t now_us);
+
+  // Requests (from the host link or a test).
+  Reply command(std::uint8_t code);
+  Reply set_params(const protocol::ParamSet& m);
+  Reply task(const protocol::TaskUpload& m);
+  Reply measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us);
+  Reply camera(const protocol::CameraCalibration& m);
+
+  const StateRecord& state() const { return state_; }
+  const ControllerConfig& config() const { return config_; }
+  Real period_s() const { return period_s_; }
+  const FixtureConfig& fixture_config() const { return fixture_.config(); }
+  const Path& path() const { return path_; }
+
+ private:
+  void install_fixture(const FixtureConfig& config);
+  void advance_ramp();
+  FixtureOutput paper_step(const FixtureInput& in) const;
+  void latch(std::uint32_t bits);
+  Reply check_param(const protocol::ParamEntry& e) const;
+  void apply_param(const protocol::ParamEntry& e, FixtureConfig& target);
+
+  Path& path_;
+  ClosestPointTracker& tracker_;
+  ControllerConfig config_;
+  Real period_s_ = 0.001F;
+  Sensing sensing_;
+  JointServo servo_;
+  VisionInput vision_;
+  TaskLoader loader_;
+  VirtualFixture fixture_;
+  bool task_ready_ = true;
+  RunState after_tare_ = RunState::Idle;
+  // Bumpless parameter ramp: admittance and scaling move linearly from
+  // ramp_from_ to ramp_to_ over ramp_ticks_.
+  Admittance ramp_from_a_, ramp_to_a_;
+  Scaling ramp_from_s_, ramp_to_s_;
+  std::uint32_t ramp_ticks_ = 0;
+  std::uint32_t ramp_done_ = 0;
+  StateRecord state_;
+};
+
+}  // namespace vf::runtime

@@ -1,0 +1,61 @@
+#pragma once
+// The host side of the runtime: decodes what arrives on the host serial port
+// and hands it to the Controller (tasks, parameters, commands, tracker
+// measurements, camera calibration), answers with Ack/Nack, and sends the
+// decimated Telemetry and a FaultReport for every newly latched fault.
+// Bounded work per tick: at most kMaxBytesPerPoll bytes are read, and frames
+// go out through a fixed queue (a frame that does not fit is dropped whole,
+// never sent in part).
+#include "vf/hal/serial_port.hpp"
+#include "vf/protocol/frame.hpp"
+#include "vf/protocol/messages.hpp"
+#include "vf/runtime/controller.hpp"
+
+namespace vf::runtime {
+
+struct LinkCounters {
+  std::uint32_t overruns = 0;       // the port reported lost bytes
+  std::uint32_t tx_dropped = 0;     // frames that did not fit the queue
+  std::uint32_t nacks_sent = 0;
+  std::uint32_t telemetry_sent = 0;
+};
+
+protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dropped);
+
+class HostLink {
+ public:
+  static constexpr std::size_t kMaxBytesPerPoll = 512;
+  static constexpr std::size_t kTxQueueBytes = 2048;
+
+  explicit HostLink(Controller& controller) : controller_(controller) {}
+  HostLink(const HostLink&) = delete;
+  HostLink& operator=(const HostLink&) = delete;
+
+  // Before the tick: reads and handles what arrived.
+  void poll(hal::SerialPort& port, std::uint64_t now_us);
+  // After the tick: queues telemetry and fault reports, and writes what the
+  // port takes.
+  void publish(hal::SerialPort& port);
+
+  const protocol::DecoderCounters& decoder_counters() const { return decoder_.counters(); }
+  const protocol::SequenceCounters& sequence_counters() const { return rx_sequence_.counters(); }
+  const LinkCounters& counters() const { return counters_; }
+
+ private:
+  void dispatch(const protocol::FrameView& frame, std::uint64_t now_us);
+  void reply(const protocol::FrameView& frame, const Reply& r);
+  template <class M>
+  void send(const M& m);
+  void flush(hal::SerialPort& port);
+
+  Controller& controller_;
+  protocol::FrameDecoder decoder_;
+  protocol::SequenceTracker rx_sequence_;
+  protocol::MessageEncoder encoder_;
+  std::uint8_t queue_[kTxQueueBytes] = {};
+  std::size_t queue_size_ = 0;
+  std::uint32_t decimation_count_ = 0;
+  LinkCounters counters_;
+};
+
+}  // namespace vf::runtime

@@ -1,0 +1,61 @@
+#pragma once
+// The joint servo of eq. (16): per axis, a PD on the set-point x_d, which is
+// integrated from the fixture's velocity v_d, with velocity feed-forward:
+//   u = k_p (x_d - x) + k_v (v_d - x'),   x_d = integral of v_d,
+// then u becomes a PWM duty (duty = u / newtons_per_duty), clamped to the
+// duty limit. Anti-windup: on an axis whose duty saturates, x_d does not
+// advance in the direction that deepens the saturation, and |x_d - x| never
+// exceeds max_following_error_m.
+#include "vf/runtime/config_error.hpp"
+#include "vf/types.hpp"
+
+namespace vf::runtime {
+
+struct ServoGains {
+  Vec3 k_p = Vec3::Constant(2000.0F);  // N/m
+  Vec3 k_v = Vec3::Constant(40.0F);    // N s/m
+};
+
+struct ServoConfig {
+  ServoGains gains;
+  Vec3 newtons_per_duty = Vec3::Constant(20.0F);  // motor force at duty 1, N
+  Real duty_limit = 1;                            // (0, 1]
+  Real max_following_error_m = 0.002F;
+};
+
+ConfigError check(const ServoConfig& c);
+
+struct ServoOutput {
+  Vec3 x_d_m = Vec3::Zero();   // set-point
+  Vec3 v_d_mps = Vec3::Zero(); // the fixture's velocity (feed-forward)
+  Vec3 u_n = Vec3::Zero();     // PD output before saturation, N
+  Vec3 duty = Vec3::Zero();    // clamped to [-duty_limit, duty_limit]
+  std::uint8_t saturated = 0;  // bit i: axis i at its duty limit
+  std::uint8_t held = 0;       // bit i: anti-windup held x_d on axis i
+};
+
+class JointServo {
+ public:
+  ConfigError configure(const ServoConfig& config, Real period_s);
+  // x_d = x and no memory: the next step starts without a bump.
+  void reset(const Vec3& x_m);
+  ServoOutput step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps);
+  // Changes k_p and k_v without a bump in u: x_d is re-seeded so that the
+  // last step's u is unchanged under the new gains,
+  //   x_d' = x + (k_p (x_d - x) + (k_v - k_v') (v_d - v)) / k_p'.
+  ConfigError set_gains(const ServoGains& gains);
+  ConfigError set_max_following_error(Real max_following_error_m);
+  const ServoConfig& config() const { return config_; }
+  const ServoOutput& last() const { return last_; }
+
+ private:
+  ServoConfig config_;
+  Real period_s_ = 0.001F;
+  Vec3 duty_per_newton_ = Vec3::Constant(0.05F);
+  Vec3 x_d_ = Vec3::Zero();
+  Vec3 last_x_ = Vec3::Zero();
+  Vec3 last_v_ = Vec3::Zero();
+  ServoOutput last_;
+};
+
+}  // namespace vf::runtime

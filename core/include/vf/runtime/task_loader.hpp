@@ -1,0 +1,49 @@
+#pragma once
+// Assembles a task from TaskUpload parts (Begin, Segment..., Vertices...,
+// Commit) into a vf::FixtureConfig and the path buffer. The path is written
+// in place, so uploads are only accepted while the robot does not move (the
+// Controller checks); a task counts only once Commit has checked every part
+// and the vertex CRC.
+#include "vf/fixture.hpp"
+#include "vf/runtime/reply.hpp"
+
+namespace vf::runtime {
+
+static_assert(protocol::kMaxTaskSegments == vf::kMaxTaskSegments,
+              "the wire and the core agree on the number of task segments");
+
+// Wire segment -> vf::TaskSegment. Returns false for a kind, advance or
+// scheme the core does not have.
+bool segment_from_wire(const protocol::WireSegment& w, TaskSegment& out);
+
+class TaskLoader {
+ public:
+  explicit TaskLoader(Path& path) : path_(path) {}
+  // `period_s` becomes FixtureConfig::control_period_s.
+  Reply handle(const protocol::TaskUpload& m, Real period_s);
+  bool loading() const { return state_ == State::Loading; }
+  // The last committed task (kind None until one is).
+  const FixtureConfig& committed() const { return committed_; }
+  std::uint16_t committed_id() const { return committed_id_; }
+  std::uint32_t commits() const { return commits_; }
+
+ private:
+  enum class State : std::uint8_t { Idle, Loading };
+  Reply begin(const protocol::WireTaskHeader& h);
+  Reply segment(const protocol::WireSegment& s);
+  Reply vertices(const protocol::TaskUpload& m);
+  Reply commit(const protocol::TaskUpload& m, Real period_s);
+
+  Path& path_;
+  State state_ = State::Idle;
+  protocol::WireTaskHeader header_;
+  TaskSegment segments_[vf::kMaxTaskSegments];
+  std::uint8_t received_mask_ = 0;
+  std::uint16_t next_vertex_ = 0;
+  std::uint16_t crc_ = 0;
+  FixtureConfig committed_;
+  std::uint16_t committed_id_ = 0;
+  std::uint32_t commits_ = 0;
+};
+
+}  // namespace vf::runtime

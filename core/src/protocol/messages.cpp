@@ -1,0 +1,397 @@
+#include "vf/protocol/messages.hpp"
+
+#include "vf/protocol/crc16.hpp"
+
+#include <cstring>
+
+namespace vf::protocol {
+namespace {
+
+float float_from_bits(std::uint32_t bits) {
+  float f = 0;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+// Writes fields little-endian; fails (and stops writing) past kMaxPayload.
+class Writer {
+ public:
+  explicit Writer(std::uint8_t (&out)[kMaxPayload]) : out_(out) {}
+  void u8(const std::uint8_t& v) { put(v); }
+  void u16(const std::uint16_t& v) {
+    put(static_cast<std::uint8_t>(v & 0xFFU));
+    put(static_cast<std::uint8_t>(v >> 8));
+  }
+  void u32(const std::uint32_t& v) {
+    for (int shift = 0; shift < 32; shift += 8) put(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
+  }
+  void u64(const std::uint64_t& v) {
+    for (int shift = 0; shift < 64; shift += 8) put(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
+  }
+  void i32(const std::int32_t& v) { u32(static_cast<std::uint32_t>(v)); }
+  void f32(const float& v) {
+    std::uint32_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    u32(bits);
+  }
+  template <std::size_t N>
+  void f32s(const float (&v)[N]) {
+    for (const float& x : v) f32(x);
+  }
+  // A count of the entries that follow; more than `max` is a caller bug.
+  std::size_t count(const std::uint8_t& n, std::size_t max) {
+    if (n > max) ok_ = false;
+    u8(n);
+    return ok_ ? n : 0;
+  }
+  void fail() { ok_ = false; }
+  bool ok() const { return ok_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  void put(std::uint8_t b) {
+    if (size_ < kMaxPayload) {
+      out_[size_++] = b;
+    } else {
+      ok_ = false;
+    }
+  }
+  std::uint8_t (&out_)[kMaxPayload];
+  std::size_t size_ = 0;
+  bool ok_ = true;
+};
+
+// Reads the same fields; reading past the end fails and yields zeros.
+class Reader {
+ public:
+  Reader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
+  void u8(std::uint8_t& v) { v = get(); }
+  void u16(std::uint16_t& v) {
+    const std::uint8_t lo = get();
+    const std::uint8_t hi = get();
+    v = static_cast<std::uint16_t>(lo | (hi << 8));
+  }
+  void u32(std::uint32_t& v) {
+    v = 0;
+    for (int shift = 0; shift < 32; shift += 8) v |= static_cast<std::uint32_t>(get()) << shift;
+  }
+  void u64(std::uint64_t& v) {
+    v = 0;
+    for (int shift = 0; shift < 64; shift += 8) v |= static_cast<std::uint64_t>(get()) << shift;
+  }
+  void i32(std::int32_t& v) {
+    std::uint32_t bits = 0;
+    u32(bits);
+    v = static_cast<std::int32_t>(bits);  // two's complement (C++20 guarantees; every target does)
+  }
+  void f32(float& v) {
+    std::uint32_t bits = 0;
+    u32(bits);
+    v = float_from_bits(bits);
+  }
+  template <std::size_t N>
+  void f32s(float (&v)[N]) {
+    for (float& x : v) f32(x);
+  }
+  std::size_t count(std::uint8_t& n, std::size_t max) {
+    n = get();
+    if (n > max) ok_ = false;
+    return ok_ ? n : 0;
+  }
+  void fail() { ok_ = false; }
+  bool ok() const { return ok_; }
+  bool at_end() const { return pos_ == size_; }
+
+ private:
+  std::uint8_t get() {
+    if (pos_ < size_) return data_[pos_++];
+    ok_ = false;
+    return 0;
+  }
+  const std::uint8_t* data_;
+  std::size_t size_;
+  std::size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+// One field list per message, used by Writer (M const) and Reader.
+template <class Io, class M>
+void fields_ack(Io& io, M& m) {
+  io.u8(m.acked_id);
+  io.u16(m.acked_sequence);
+}
+template <class Io, class M>
+void fields_nack(Io& io, M& m) {
+  io.u8(m.acked_id);
+  io.u16(m.acked_sequence);
+  io.u8(m.reason);
+  io.u16(m.detail);
+}
+template <class Io, class M>
+void fields_command(Io& io, M& m) {
+  io.u8(m.command);
+}
+template <class Io, class M>
+void fields_param_set(Io& io, M& m) {
+  const std::size_t n = io.count(m.count, kMaxParamsPerMessage);
+  for (std::size_t i = 0; i < n; ++i) {
+    io.u8(m.entries[i].param);
+    io.f32(m.entries[i].value);
+  }
+}
+template <class Io, class H>
+void fields_task_header(Io& io, H& h) {
+  io.u16(h.task_id);
+  io.u8(h.segment_count);
+  io.u16(h.vertex_count);
+  io.u16(h.blend_samples);
+  io.f32(h.c);
+  io.f32(h.s1);
+  io.f32(h.s2);
+  io.f32(h.kappa);
+  io.f32(h.v_max);
+}
+template <class Io, class S>
+void fields_segment(Io& io, S& s) {
+  io.u8(s.index);
+  io.u8(s.kind);
+  io.u8(s.advance);
+  io.u8(s.flags);
+  io.u8(s.scheme);
+  io.u8(s.shape_n);
+  io.u16(s.smoothing_samples);
+  io.f32(s.c_tau);
+  io.f32(s.k_d);
+  io.f32s(s.target);
+  io.f32s(s.geometry);
+  io.f32s(s.advance_center);
+  io.f32(s.advance_radius_m);
+  io.f32(s.advance_s_m);
+  io.f32(s.sphere_radius_m);
+  io.f32(s.k_c);
+  io.f32s(s.k_v);
+  io.f32s(s.k_p);
+  io.f32(s.reference_speed_mps);
+  io.f32(s.slow_radius_m);
+  io.f32(s.slow_floor_mps);
+  io.f32(s.tolerance_m);
+}
+template <class Io, class M>
+void fields_task_upload(Io& io, M& m) {
+  io.u8(m.part);
+  switch (static_cast<TaskPart>(m.part)) {
+    case TaskPart::Begin:
+      fields_task_header(io, m.header);
+      return;
+    case TaskPart::Segment:
+      fields_segment(io, m.segment);
+      return;
+    case TaskPart::Vertices: {
+      io.u16(m.first_vertex);
+      const std::size_t n = io.count(m.chunk_count, kMaxVerticesPerChunk);
+      for (std::size_t i = 0; i < n; ++i) io.f32s(m.vertices[i]);
+      return;
+    }
+    case TaskPart::Commit:
+      io.u16(m.task_id);
+      io.u16(m.vertex_crc);
+      return;
+  }
+  io.fail();  // unknown part
+}
+template <class Io, class M>
+void fields_tracker_measurement(Io& io, M& m) {
+  io.u32(m.sequence);
+  io.u64(m.capture_time_us);
+  io.u8(m.frame);
+  io.u8(m.flags);
+  io.f32s(m.point);
+  io.f32s(m.tangent);
+  io.f32(m.half_width);
+}
+template <class Io, class M>
+void fields_camera_calibration(Io& io, M& m) {
+  io.f32(m.metres_per_pixel);
+  io.f32s(m.rotation);
+  io.f32s(m.offset_m);
+}
+template <class Io, class M>
+void fields_telemetry(Io& io, M& m) {
+  io.u32(m.tick);
+  io.u64(m.time_us);
+  io.u8(m.run_state);
+  io.u8(m.mode);
+  io.u8(m.flags);
+  io.u8(m.segment_index);
+  io.u32(m.faults);
+  io.f32s(m.x_m);
+  io.f32s(m.v_mps);
+  io.f32s(m.f_n);
+  io.f32s(m.v_cmd_mps);
+  io.f32s(m.error_m);
+  io.f32s(m.x_d_m);
+  io.f32s(m.duty);
+  io.f32(m.k_f);
+  io.f32(m.c_tau_eff);
+  io.f32(m.s_hat_m);
+  io.u32(m.vision_sequence);
+  io.f32(m.vision_age_s);
+  io.u32(m.frames_dropped);
+  io.u32(m.path_vertices);
+}
+template <class Io, class M>
+void fields_fault_report(Io& io, M& m) {
+  io.u32(m.tick);
+  io.u16(m.code);
+  io.u8(m.axis);
+  io.u8(m.reserved);
+  io.f32(m.value);
+  io.u32(m.latched);
+}
+template <class Io, class M>
+void fields_hil_actuation(Io& io, M& m) {
+  io.u32(m.tick);
+  io.u8(m.flags);
+  io.f32s(m.duty);
+}
+template <class Io, class M>
+void fields_hil_sensing(Io& io, M& m) {
+  io.u32(m.tick);
+  for (auto& c : m.encoder_counts) io.u32(c);
+  io.u8(m.encoder_status);
+  io.u8(m.force_status);
+  io.u8(m.force_channels);
+  for (auto& c : m.force_codes) io.i32(c);
+}
+
+// Fixed payload sizes (a test checks each against the field list above).
+constexpr std::size_t kAckSize = 3;
+constexpr std::size_t kNackSize = 6;
+constexpr std::size_t kCommandSize = 1;
+constexpr std::size_t kParamEntrySize = 5;
+constexpr std::size_t kTaskCommitSize = 5;
+constexpr std::size_t kTaskVerticesHeader = 4;
+constexpr std::size_t kTaskMaxSize = kTaskVerticesHeader + 12 * kMaxVerticesPerChunk;
+constexpr std::size_t kTrackerMeasurementSize = 42;
+constexpr std::size_t kCameraCalibrationSize = 52;
+constexpr std::size_t kTelemetrySize = 132;
+constexpr std::size_t kFaultReportSize = 16;
+constexpr std::size_t kHilActuationSize = 17;
+constexpr std::size_t kHilSensingSize = 51;
+static_assert(kTaskMaxSize <= kMaxPayload, "a full vertex chunk must fit a frame");
+
+}  // namespace
+
+std::uint16_t vertex_crc(std::uint16_t crc, const float (*vertices)[3], std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    std::uint8_t bytes[kMaxPayload];
+    Writer w(bytes);
+    w.f32s(vertices[i]);
+    crc = crc16_update(crc, bytes, w.size());
+  }
+  return crc;
+}
+
+#define VF_PROTOCOL_CODEC(M, fields)                                         \
+  std::size_t encode_payload(const M& m, std::uint8_t (&out)[kMaxPayload]) { \
+    Writer w(out);                                                           \
+    fields(w, m);                                                            \
+    return w.ok() ? w.size() : 0;                                            \
+  }                                                                          \
+  bool decode_payload(const std::uint8_t* data, std::size_t size, M& m) {    \
+    m = M{};                                                                 \
+    Reader r(data, size);                                                    \
+    fields(r, m);                                                            \
+    return r.ok() && r.at_end();                                             \
+  }
+VF_PROTOCOL_CODEC(Ack, fields_ack)
+VF_PROTOCOL_CODEC(Nack, fields_nack)
+VF_PROTOCOL_CODEC(Command, fields_command)
+VF_PROTOCOL_CODEC(ParamSet, fields_param_set)
+VF_PROTOCOL_CODEC(TaskUpload, fields_task_upload)
+VF_PROTOCOL_CODEC(TrackerMeasurement, fields_tracker_measurement)
+VF_PROTOCOL_CODEC(CameraCalibration, fields_camera_calibration)
+VF_PROTOCOL_CODEC(Telemetry, fields_telemetry)
+VF_PROTOCOL_CODEC(FaultReport, fields_fault_report)
+VF_PROTOCOL_CODEC(HilActuation, fields_hil_actuation)
+VF_PROTOCOL_CODEC(HilSensing, fields_hil_sensing)
+#undef VF_PROTOCOL_CODEC
+
+bool is_known_message(std::uint8_t id) { return message_name(id)[0] != '?'; }
+
+bool payload_size_allowed(std::uint8_t id, std::size_t size) {
+  switch (static_cast<MessageId>(id)) {
+    case MessageId::Ack: return size == kAckSize;
+    case MessageId::Nack: return size == kNackSize;
+    case MessageId::Command: return size == kCommandSize;
+    case MessageId::ParamSet:
+      return size >= 1 && size <= 1 + kParamEntrySize * kMaxParamsPerMessage;
+    case MessageId::TaskUpload: return size >= kTaskCommitSize && size <= kTaskMaxSize;
+    case MessageId::TrackerMeasurement: return size == kTrackerMeasurementSize;
+    case MessageId::CameraCalibration: return size == kCameraCalibrationSize;
+    case MessageId::Telemetry: return size == kTelemetrySize;
+    case MessageId::FaultReport: return size == kFaultReportSize;
+    case MessageId::HilActuation: return size == kHilActuationSize;
+    case MessageId::HilSensing: return size == kHilSensingSize;
+  }
+  return false;
+}
+
+const char* message_name(std::uint8_t id) {
+  switch (static_cast<MessageId>(id)) {
+    case MessageId::Ack: return "Ack";
+    case MessageId::Nack: return "Nack";
+    case MessageId::Command: return "Command";
+    case MessageId::ParamSet: return "ParamSet";
+    case MessageId::TaskUpload: return "TaskUpload";
+    case MessageId::TrackerMeasurement: return "TrackerMeasurement";
+    case MessageId::CameraCalibration: return "CameraCalibration";
+    case MessageId::Telemetry: return "Telemetry";
+    case MessageId::FaultReport: return "FaultReport";
+    case MessageId::HilActuation: return "HilActuation";
+    case MessageId::HilSensing: return "HilSensing";
+  }
+  return "?";
+}
+
+const char* nack_reason_name(std::uint8_t reason) {
+  switch (static_cast<NackReason>(reason)) {
+    case NackReason::Malformed: return "malformed";
+    case NackReason::UnknownParam: return "unknown-param";
+    case NackReason::OutOfRange: return "out-of-range";
+    case NackReason::Busy: return "busy";
+    case NackReason::TaskInvalid: return "task-invalid";
+    case NackReason::NoTask: return "no-task";
+    case NackReason::Faulted: return "faulted";
+    case NackReason::UnknownCommand: return "unknown-command";
+    case NackReason::UnsupportedKind: return "unsupported-kind";
+    case NackReason::OutOfSequence: return "out-of-sequence";
+    case NackReason::NotAccepted: return "not-accepted";
+  }
+  return "?";
+}
+
+const char* param_name(std::uint8_t id) {
+  switch (static_cast<ParamId>(id)) {
+    case ParamId::AdmittanceC: return "c";
+    case ParamId::CTau: return "c_tau";
+    case ParamId::KD: return "k_d";
+    case ParamId::ScalingS1: return "s1";
+    case ParamId::ScalingS2: return "s2";
+    case ParamId::ScalingKappa: return "kappa";
+    case ParamId::VMax: return "v_max";
+    case ParamId::ServoKp: return "k_p";
+    case ParamId::ServoKv: return "k_v";
+    case ParamId::TelemetryDecimation: return "telemetry_decimation";
+    case ParamId::ForceCutoffHz: return "force_cutoff_hz";
+    case ParamId::VelocityCutoffHz: return "velocity_cutoff_hz";
+    case ParamId::VisionTimeoutS: return "vision_timeout_s";
+    case ParamId::ParamRampS: return "param_ramp_s";
+    case ParamId::VisionMode: return "vision_mode";
+    case ParamId::AccumulateSpacingM: return "accumulate_spacing_m";
+    case ParamId::MaxFollowingErrorM: return "max_following_error_m";
+  }
+  return "?";
+}
+
+}  // namespace vf::protocol

@@ -1,0 +1,376 @@
+#include "vf/runtime/controller.hpp"
+
+namespace vf::runtime {
+namespace {
+
+using protocol::NackReason;
+using protocol::ParamId;
+
+bool is_integral(Real v) { return is_finite(v) && static_cast<Real>(static_cast<std::int32_t>(v)) == v; }
+
+// Linear interpolation that does not produce NaN from an infinite end: a
+// ramp to or from infinity jumps to the new value.
+Real ramp_value(Real from, Real to, Real w) {
+  if (!is_finite(from) || !is_finite(to)) return to;
+  return from + (to - from) * w;
+}
+
+}  // namespace
+
+const char* run_state_name(RunState s) {
+  switch (s) {
+    case RunState::Idle: return "idle";
+    case RunState::Taring: return "taring";
+    case RunState::Running: return "running";
+    case RunState::Fault: return "fault";
+  }
+  return "unknown";
+}
+
+const char* fault_name(std::size_t bit) {
+  switch (bit) {
+    case 0: return "encoder";
+    case 1: return "force-saturated";
+    case 2: return "force-timeout";
+    case 3: return "non-finite";
+    case 4: return "watchdog-reset";
+    default: return "unknown";
+  }
+}
+
+ConfigError check(const ControllerConfig& c) {
+  if (!(c.rate_hz >= kMinRateHz && c.rate_hz <= kMaxRateHz)) {
+    return ConfigError::at("rate_hz", "must be in [100, 10000] Hz");
+  }
+  ConfigError e = check(c.sensing);
+  if (!e.ok()) return e;
+  e = check(c.servo);
+  if (!e.ok()) return e;
+  FixtureConfig fixture = c.fixture;
+  fixture.control_period_s = 1 / c.rate_hz;
+  const ConfigProblem p = check_fixture_config(fixture);
+  if (!p.ok()) return ConfigError::at(p.key, p.problem, p.segment);
+  if (static_cast<std::uint8_t>(c.vision_mode) > 2) return ConfigError::at("vision_mode", "must be off, paper or accumulate");
+  if (!(is_finite(c.vision_timeout_s) && c.vision_timeout_s > 0)) {
+    return ConfigError::at("vision_timeout_s", "must be finite and > 0");
+  }
+  if (!(is_finite(c.accumulate_spacing_m) && c.accumulate_spacing_m >= 0)) {
+    return ConfigError::at("accumulate_spacing_m", "must be finite and >= 0");
+  }
+  if (!(c.param_ramp_s >= 0 && c.param_ramp_s <= 10)) return ConfigError::at("param_ramp_s", "must be in [0, 10] s");
+  if (c.telemetry_decimation < 1) return ConfigError::at("telemetry_decimation", "must be >= 1");
+  return ConfigError::none();
+}
+
+Controller::Controller(Path& path, ClosestPointTracker& tracker)
+    : path_(path), tracker_(tracker), loader_(path), fixture_(FixtureConfig(), &path, &tracker) {
+  (void)configure(ControllerConfig());
+}
+
+ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_reset) {
+  if (state_.run_state == RunState::Running || state_.run_state == RunState::Taring) {
+    return ConfigError::at("controller", "cannot be reconfigured while running");
+  }
+  const ConfigError e = check(config);
+  if (!e.ok()) return e;
+  config_ = config;
+  period_s_ = 1 / config.rate_hz;
+  (void)sensing_.configure(config.sensing, period_s_);
+  (void)servo_.configure(config.servo, period_s_);
+  install_fixture(config.fixture);
+  task_ready_ = true;
+  if (watchdog_reset) latch(kFaultWatchdogReset);
+  return e;
+}
+
+void Controller::install_fixture(const FixtureConfig& config) {
+  FixtureConfig c = config;
+  c.control_period_s = period_s_;
+  fixture_ = VirtualFixture(c, &path_, &tracker_);
+  tracker_.reset();
+  ramp_to_a_ = ramp_from_a_ = c.admittance;
+  ramp_to_s_ = ramp_from_s_ = c.scaling;
+  ramp_ticks_ = ramp_done_ = 0;
+}
+
+void Controller::latch(std::uint32_t bits) {
+  state_.new_faults |= bits & ~state_.faults;
+  state_.faults |= bits;
+}
+
+void Controller::advance_ramp() {
+  if (ramp_done_ >= ramp_ticks_) return;
+  ++ramp_done_;
+  const Real w = static_cast<Real>(ramp_done_) / static_cast<Real>(ramp_ticks_);
+  Admittance a;
+  a.c = ramp_value(ramp_from_a_.c, ramp_to_a_.c, w);
+  a.c_tau = ramp_value(ramp_from_a_.c_tau, ramp_to_a_.c_tau, w);
+  Scaling s;
+  s.s1 = ramp_value(ramp_from_s_.s1, ramp_to_s_.s1, w);
+  s.s2 = ramp_value(ramp_from_s_.s2, ramp_to_s_.s2, w);
+  s.kappa = ramp_value(ramp_from_s_.kappa, ramp_to_s_.kappa, w);
+  s.v_max = ramp_value(ramp_from_s_.v_max, ramp_to_s_.v_max, w);
+  fixture_.set_admittance(a);
+  fixture_.set_scaling(s);
+}
+
+FixtureOutput Controller::paper_step(const FixtureInput& in) const {
+  FixtureOutput out;
+  out.mode = Mode::Degenerate;
+  if (state_.vision_stale) return out;  // hold still: no current reference
+  const FixtureConfig& c = fixture_.config();
+  ClosestPoint cp;
+  cp.point = state_.vision.point_m;
+  cp.tangent = state_.vision.tangent;
+  cp.distance_m = (cp.point - in.x_a).norm();
+  cp.valid = true;
+  const Guidance g = curve_guidance(cp, in.x_a, in.f, c.k_d, c.admittance.c_tau);  // eqs. (12)-(13)
+  return apply_admittance(g, c.admittance, c.scaling, in.f);
+}
+
+void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorPwm& motors,
+                      std::uint64_t now_us) {
+  StateRecord& s = state_;
+  ++s.tick;
+  s.time_us = now_us;
+  s.new_faults = 0;
+
+  // Sense.
+  std::uint32_t counts[kAxisCount] = {0, 0, 0};
+  std::int32_t codes[kMaxForceChannels] = {};
+  const std::uint8_t encoder_status = encoders.read(counts);
+  const std::uint8_t force_status = force.read(codes);
+  const SensedState& sensed =
+      sensing_.update(counts, encoders.counter_bits(), encoder_status, codes, force_status);
+  s.sensed = sensed;
+  if ((encoder_status & (hal::kEncoderFault | hal::kEncoderTimeout)) != 0) latch(kFaultEncoder);
+  if ((force_status & hal::kForceSaturated) != 0) latch(kFaultForceSaturated);
+  if ((force_status & hal::kForceTimeout) != 0) latch(kFaultForceTimeout);
+  if (!is_finite(sensed.x_m) || !is_finite(sensed.v_mps) || !is_finite(sensed.f_n)) latch(kFaultNonFinite);
+
+  // Vision.
+  s.vision = vision_.latest();
+  s.vision_age_s = vision_.age_s(now_us);
+  s.vision_stale = !s.vision.valid || s.vision_age_s > config_.vision_timeout_s;
+  if (config_.vision_mode == VisionMode::Accumulate && vision_.take_new()) {
+    const Vec3& p = s.vision.point_m;
+    const std::size_t n = path_.size();
+    if (n == 0 || (p - path_.vertex(n - 1)).norm() >= config_.accumulate_spacing_m) {
+      if (path_.append(p) == PathAppend::Full) ++s.path_full_drops;
+    }
+  }
+  s.path_vertices = static_cast<std::uint32_t>(path_.size());
+
+  // Fixture and scaling (eqs. (6), (31)-(32)), only while running: the
+  // fixture has state (fine positioning, task progress) that must follow the
+  // commands actually executed.
+  advance_ramp();
+  if (s.faults != 0 && s.run_state != RunState::Fault) s.run_state = RunState::Fault;
+  const bool running = s.run_state == RunState::Running;
+  s.fixture = FixtureOutput();
+  Vec3 duty = Vec3::Zero();
+  if (running) {
+    const FixtureInput in{sensed.x_m, sensed.f_n};
+    s.fixture = config_.vision_mode == VisionMode::Paper ? paper_step(in) : fixture_.step(in);
+    if (!is_finite(s.fixture.v)) {
+      latch(kFaultNonFinite);
+    } else {
+      // Servo, eq. (16).
+      s.servo = servo_.step(s.fixture.v, sensed.x_m, sensed.v_mps);
+      if (is_finite(s.servo.duty)) {
+        duty = s.servo.duty;
+      } else {
+        latch(kFaultNonFinite);
+      }
+    }
+    if (s.faults != 0) {
+      s.run_state = RunState::Fault;
+      duty.setZero();
+    }
+  }
+  if (s.run_state != RunState::Running) {
+    servo_.reset(sensed.x_m);  // enabling later starts without a bump
+    s.servo = servo_.last();
+  }
+  if (s.run_state == RunState::Taring && !sensing_.taring()) {
+    if (after_tare_ == RunState::Running && s.faults == 0) fixture_.reset();
+    s.run_state = after_tare_;
+  }
+
+  // PWM: the duty first, then enable (or the other way round when stopping).
+  const bool enable = running && s.run_state == RunState::Running;
+  const float pwm[kAxisCount] = {duty.x(), duty.y(), duty.z()};
+  if (!enable) motors.set_enabled(false);
+  motors.write(pwm);
+  motors.set_brake(!enable);
+  if (enable) motors.set_enabled(true);
+  s.duty = duty;
+  s.motors_enabled = enable;
+  s.brake = !enable;
+}
+
+Reply Controller::command(std::uint8_t code) {
+  RunState& rs = state_.run_state;
+  switch (static_cast<protocol::CommandCode>(code)) {
+    case protocol::CommandCode::Start:
+      if (rs == RunState::Fault || state_.faults != 0) return Reply::nack(NackReason::Faulted);
+      if (rs == RunState::Running || rs == RunState::Taring) return Reply::ack();
+      if (!task_ready_ || loader_.loading()) return Reply::nack(NackReason::NoTask);
+      sensing_.start_tare();  // tare at start: the hand is off the handle
+      after_tare_ = RunState::Running;
+      rs = RunState::Taring;
+      return Reply::ack();
+    case protocol::CommandCode::Stop:
+      if (rs != RunState::Fault) rs = RunState::Idle;
+      return Reply::ack();
+    case protocol::CommandCode::Tare:
+      if (rs == RunState::Fault) return Reply::nack(NackReason::Faulted);
+      if (rs != RunState::Taring) after_tare_ = rs;
+      sensing_.start_tare();
+      rs = RunState::Taring;
+      return Reply::ack();
+    case protocol::CommandCode::ClearFault:
+      // Faults are detected again from the next tick's data: a cause that
+      // persists latches again at once.
+      state_.faults = 0;
+      if (rs == RunState::Fault) rs = RunState::Idle;
+      return Reply::ack();
+  }
+  return Reply::nack(NackReason::UnknownCommand, code);
+}
+
+Reply Controller::check_param(const protocol::ParamEntry& e) const {
+  const Real v = e.value;
+  const bool running = state_.run_state == RunState::Running || state_.run_state == RunState::Taring;
+  const Reply bad = Reply::nack(NackReason::OutOfRange);
+  switch (static_cast<ParamId>(e.param)) {
+    case ParamId::AdmittanceC: return is_finite(v) && v > 0 ? Reply::ack() : bad;
+    case ParamId::CTau: return v >= 0 && v <= 1 ? Reply::ack() : bad;
+    case ParamId::KD:
+      if (running) return Reply::nack(NackReason::Busy);
+      return is_finite(v) && v >= 0 ? Reply::ack() : bad;
+    case ParamId::ScalingS1: return is_finite(v) && v > 0 ? Reply::ack() : bad;
+    case ParamId::ScalingS2: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
+    case ParamId::ScalingKappa: return is_finite(v) ? Reply::ack() : bad;
+    case ParamId::VMax: return is_finite(v) && v != 0 ? Reply::ack() : bad;
+    case ParamId::ServoKp: return is_finite(v) && v > 0 ? Reply::ack() : bad;
+    case ParamId::ServoKv: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
+    case ParamId::TelemetryDecimation: return is_integral(v) && v >= 1 && v <= 1000 ? Reply::ack() : bad;
+    case ParamId::ForceCutoffHz:
+    case ParamId::VelocityCutoffHz: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
+    case ParamId::VisionTimeoutS: return is_finite(v) && v > 0 ? Reply::ack() : bad;
+    case ParamId::ParamRampS: return v >= 0 && v <= 10 ? Reply::ack() : bad;
+    case ParamId::VisionMode:
+      if (running) return Reply::nack(NackReason::Busy);
+      return is_integral(v) && v >= 0 && v <= 2 ? Reply::ack() : bad;
+    case ParamId::AccumulateSpacingM: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
+    case ParamId::MaxFollowingErrorM: return is_finite(v) && v > 0 ? Reply::ack() : bad;
+  }
+  return Reply::nack(NackReason::UnknownParam);
+}
+
+void Controller::apply_param(const protocol::ParamEntry& e, FixtureConfig& target) {
+  const Real v = e.value;
+  ServoGains gains = servo_.config().gains;
+  switch (static_cast<ParamId>(e.param)) {
+    case ParamId::AdmittanceC: target.admittance.c = v; break;
+    case ParamId::CTau: target.admittance.c_tau = v; break;
+    case ParamId::KD: target.k_d = v; break;
+    case ParamId::ScalingS1: target.scaling.s1 = v; break;
+    case ParamId::ScalingS2: target.scaling.s2 = v; break;
+    case ParamId::ScalingKappa: target.scaling.kappa = protocol::limit_from_wire(v); break;
+    case ParamId::VMax: target.scaling.v_max = protocol::limit_from_wire(v); break;
+    case ParamId::ServoKp:
+      gains.k_p.setConstant(v);
+      (void)servo_.set_gains(gains);
+      break;
+    case ParamId::ServoKv:
+      gains.k_v.setConstant(v);
+      (void)servo_.set_gains(gains);
+      break;
+    case ParamId::TelemetryDecimation:
+      config_.telemetry_decimation = static_cast<std::uint16_t>(v);
+      break;
+    case ParamId::ForceCutoffHz:
+      config_.sensing.force_cutoff_hz = v;
+      (void)sensing_.set_cutoffs(v, config_.sensing.velocity_cutoff_hz);
+      break;
+    case ParamId::VelocityCutoffHz:
+      config_.sensing.velocity_cutoff_hz = v;
+      (void)sensing_.set_cutoffs(config_.sensing.force_cutoff_hz, v);
+      break;
+    case ParamId::VisionTimeoutS: config_.vision_timeout_s = v; break;
+    case ParamId::ParamRampS: config_.param_ramp_s = v; break;
+    case ParamId::VisionMode: config_.vision_mode = static_cast<VisionMode>(static_cast<std::uint8_t>(v)); break;
+    case ParamId::AccumulateSpacingM: config_.accumulate_spacing_m = v; break;
+    case ParamId::MaxFollowingErrorM:
+      config_.servo.max_following_error_m = v;
+      (void)servo_.set_max_following_error(v);
+      break;
+  }
+  config_.servo.gains = servo_.config().gains;
+}
+
+Reply Controller::set_params(const protocol::ParamSet& m) {
+  // All or nothing: every entry is checked before any is applied.
+  for (std::size_t i = 0; i < m.count; ++i) {
+    Reply r = check_param(m.entries[i]);
+    if (!r.ok) {
+      r.detail = static_cast<std::uint16_t>(i);
+      return r;
+    }
+  }
+  FixtureConfig target = fixture_.config();
+  target.admittance = ramp_to_a_;
+  target.scaling = ramp_to_s_;
+  const Real k_d_before = target.k_d;
+  for (std::size_t i = 0; i < m.count; ++i) apply_param(m.entries[i], target);
+  if (target.k_d != k_d_before) {
+    install_fixture(target);  // not running (check_param), so no state is lost
+    return Reply::ack();
+  }
+  // Admittance and scaling: ramp from where they are now (bumpless); at once
+  // when the robot does not move.
+  ramp_from_a_ = fixture_.config().admittance;
+  ramp_from_s_ = fixture_.config().scaling;
+  ramp_to_a_ = target.admittance;
+  ramp_to_s_ = target.scaling;
+  const bool running = state_.run_state == RunState::Running;
+  const Real ticks = running ? config_.param_ramp_s / period_s_ : Real(0);
+  ramp_ticks_ = ticks < 1 ? 1 : static_cast<std::uint32_t>(ticks + Real(0.5));
+  ramp_done_ = 0;
+  if (!running) advance_ramp();
+  return Reply::ack();
+}
+
+Reply Controller::task(const protocol::TaskUpload& m) {
+  if (state_.run_state == RunState::Running || state_.run_state == RunState::Taring) {
+    return Reply::nack(NackReason::Busy);
+  }
+  const bool begin = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Begin);
+  const bool commit = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Commit);
+  const Reply r = loader_.handle(m, period_s_);
+  if (begin) {
+    task_ready_ = false;
+    tracker_.reset();
+  }
+  if (commit && r.ok) {
+    install_fixture(loader_.committed());
+    task_ready_ = true;
+  }
+  return r;
+}
+
+Reply Controller::measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
+  const MeasurementResult r = vision_.accept(m, now_us);
+  if (r == MeasurementResult::Accepted) return Reply::ack();
+  return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(r));
+}
+
+Reply Controller::camera(const protocol::CameraCalibration& m) {
+  if (state_.run_state == RunState::Running) return Reply::nack(NackReason::Busy);
+  const ConfigError e = vision_.set_calibration(from_message(m));
+  return e.ok() ? Reply::ack() : Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(e.index < 0 ? 0 : e.index));
+}
+
+}  // namespace vf::runtime

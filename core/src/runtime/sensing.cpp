@@ -1,0 +1,163 @@
+#include "vf/runtime/sensing.hpp"
+
+namespace vf::runtime {
+
+CalibrationMatrix SensingConfig::default_calibration() {
+  CalibrationMatrix c = CalibrationMatrix::Zero();
+  for (int i = 0; i < 6; ++i) c(i, i) = 0.001F;
+  return c;
+}
+
+ConfigError check(const SensingConfig& c) {
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    const EncoderAxis& a = c.axis[i];
+    const int axis = static_cast<int>(i);
+    if (!is_finite(a.counts_per_m) || a.counts_per_m <= 0) {
+      return ConfigError::at("sensing.axis.counts_per_m", "must be finite and > 0", axis);
+    }
+    if (a.sign != 1 && a.sign != -1) return ConfigError::at("sensing.axis.sign", "must be +1 or -1", axis);
+  }
+  if (c.force_channels < 1 || c.force_channels > kMaxForceChannels) {
+    return ConfigError::at("sensing.force_channels", "must be 1..8");
+  }
+  for (int col = 0; col < static_cast<int>(kMaxForceChannels); ++col) {
+    for (int row = 0; row < 6; ++row) {
+      const Real v = c.calibration(row, col);
+      if (!is_finite(v)) return ConfigError::at("sensing.calibration", "has a non-finite entry in column", col);
+      if (col >= c.force_channels && v != 0) {
+        return ConfigError::at("sensing.calibration", "is non-zero in an unused column", col);
+      }
+    }
+  }
+  const Mat3& r = c.sensor_to_base;
+  for (int i = 0; i < 9; ++i) {
+    if (!is_finite(r(i))) return ConfigError::at("sensing.sensor_to_base", "has a non-finite entry", i);
+  }
+  const Mat3 residual = r.transpose() * r - Mat3::Identity();
+  if (residual.cwiseAbs().maxCoeff() > 1e-4F || r.determinant() < 0) {
+    return ConfigError::at("sensing.sensor_to_base", "is not a rotation (R'R = I, det R = +1)");
+  }
+  if (!(is_finite(c.force_cutoff_hz) && c.force_cutoff_hz >= 0)) return ConfigError::at("sensing.force_cutoff_hz", "must be >= 0");
+  if (!(is_finite(c.velocity_cutoff_hz) && c.velocity_cutoff_hz >= 0)) return ConfigError::at("sensing.velocity_cutoff_hz", "must be >= 0");
+  if (c.tare_samples < 1) return ConfigError::at("sensing.tare_samples", "must be >= 1");
+  return ConfigError::none();
+}
+
+std::int64_t EncoderUnwrapper::update(std::uint32_t raw, std::uint8_t bits) {
+  const std::uint32_t mask = bits >= 32 ? 0xFFFFFFFFU : ((1U << bits) - 1U);
+  const std::uint32_t half = bits >= 32 ? 0x80000000U : (1U << (bits - 1U));
+  raw &= mask;
+  if (!seeded_) {
+    seeded_ = true;
+    last_raw_ = raw;
+    // Read as a signed number of `bits` bits.
+    const std::int64_t value = static_cast<std::int64_t>(raw);
+    count_ = raw >= half ? value - static_cast<std::int64_t>(mask) - 1 : value;
+    return count_;
+  }
+  // The shortest way round the counter: within half its range.
+  const std::uint32_t forward = (raw - last_raw_) & mask;
+  const std::int64_t step = forward >= half
+                                ? static_cast<std::int64_t>(forward) - static_cast<std::int64_t>(mask) - 1
+                                : static_cast<std::int64_t>(forward);
+  last_raw_ = raw;
+  count_ += step;
+  return count_;
+}
+
+ConfigError Sensing::configure(const SensingConfig& config, Real period_s) {
+  const ConfigError e = check(config);
+  if (!e.ok()) return e;
+  config_ = config;
+  period_s_ = period_s;
+  inverse_period_ = 1 / period_s;
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    metres_per_count_[i] = static_cast<Real>(config.axis[i].sign) / config.axis[i].counts_per_m;
+  }
+  velocity_filter_.set_alpha(low_pass_alpha(config.velocity_cutoff_hz, period_s));
+  force_filter_.set_alpha(low_pass_alpha(config.force_cutoff_hz, period_s));
+  torque_filter_.set_alpha(low_pass_alpha(config.force_cutoff_hz, period_s));
+  reset();
+  return e;
+}
+
+ConfigError Sensing::set_cutoffs(Real force_cutoff_hz, Real velocity_cutoff_hz) {
+  SensingConfig next = config_;
+  next.force_cutoff_hz = force_cutoff_hz;
+  next.velocity_cutoff_hz = velocity_cutoff_hz;
+  const ConfigError e = check(next);
+  if (!e.ok()) return e;
+  config_ = next;
+  velocity_filter_.set_alpha(low_pass_alpha(velocity_cutoff_hz, period_s_));
+  force_filter_.set_alpha(low_pass_alpha(force_cutoff_hz, period_s_));
+  torque_filter_.set_alpha(low_pass_alpha(force_cutoff_hz, period_s_));
+  return e;
+}
+
+void Sensing::reset() {
+  for (EncoderUnwrapper& u : unwrap_) u.reset();
+  have_previous_ = false;
+  velocity_filter_.reset(Vec3::Zero());
+  force_filter_.reset(Vec3::Zero());
+  torque_filter_.reset(Vec3::Zero());
+}
+
+void Sensing::start_tare() {
+  for (std::int64_t& s : tare_sum_) s = 0;
+  tare_count_ = 0;
+  tare_target_ = config_.tare_samples;
+}
+
+const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
+                                   std::uint8_t counter_bits, std::uint8_t encoder_status,
+                                   const std::int32_t (&codes)[kMaxForceChannels],
+                                   std::uint8_t force_status) {
+  state_.encoder_status = encoder_status;
+  state_.force_status = force_status;
+
+  // Positions and velocity.
+  Vec3 x;
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    const std::int64_t c = unwrap_[i].update(counts[i], counter_bits);
+    state_.counts[i] = c;
+    x(static_cast<int>(i)) =
+        static_cast<Real>(c - config_.axis[i].offset_counts) * metres_per_count_[i];
+  }
+  if (have_previous_) velocity_filter_.update((x - previous_x_) * inverse_period_);
+  previous_x_ = x;
+  have_previous_ = true;
+  state_.x_m = x;
+  state_.v_mps = velocity_filter_.value();
+
+  // Force: tare, calibration matrix, rotation, low-pass.
+  const std::size_t channels = config_.force_channels;
+  if (taring()) {
+    for (std::size_t i = 0; i < channels; ++i) tare_sum_[i] += codes[i];
+    ++tare_count_;
+    if (!taring()) {
+      const Real n = static_cast<Real>(tare_count_);
+      for (std::size_t i = 0; i < channels; ++i) bias_[i] = static_cast<Real>(tare_sum_[i]) / n;
+      force_filter_.reset(Vec3::Zero());
+      torque_filter_.reset(Vec3::Zero());
+    }
+    state_.taring = true;
+    state_.f_raw_n.setZero();
+    state_.f_n.setZero();
+    state_.torque_nm.setZero();
+    return state_;
+  }
+  state_.taring = false;
+  Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1> tared =
+      Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1>::Zero();
+  for (std::size_t i = 0; i < channels; ++i) {
+    tared(static_cast<int>(i)) = static_cast<Real>(codes[i]) - bias_[i];
+  }
+  const Eigen::Matrix<Real, 6, 1> wrench = config_.calibration * tared;
+  const Mat3& r = config_.sensor_to_base;
+  state_.f_raw_n = r * wrench.head<3>();
+  state_.f_n = force_filter_.update(state_.f_raw_n);
+  state_.torque_nm = torque_filter_.update(r * wrench.tail<3>());
+  return state_;
+}
+
+}  // namespace vf::runtime

@@ -1,0 +1,113 @@
+#include "vf/runtime/servo.hpp"
+
+namespace vf::runtime {
+namespace {
+
+bool all_finite_positive(const Vec3& v) { return is_finite(v) && v.minCoeff() > 0; }
+
+}  // namespace
+
+ConfigError check(const ServoConfig& c) {
+  if (!all_finite_positive(c.gains.k_p)) return ConfigError::at("servo.k_p", "must be finite and > 0");
+  if (!is_finite(c.gains.k_v) || c.gains.k_v.minCoeff() < 0) {
+    return ConfigError::at("servo.k_v", "must be finite and >= 0");
+  }
+  if (!all_finite_positive(c.newtons_per_duty)) {
+    return ConfigError::at("servo.newtons_per_duty", "must be finite and > 0");
+  }
+  if (!(c.duty_limit > 0 && c.duty_limit <= 1)) return ConfigError::at("servo.duty_limit", "must be in (0, 1]");
+  if (!(is_finite(c.max_following_error_m) && c.max_following_error_m > 0)) {
+    return ConfigError::at("servo.max_following_error_m", "must be finite and > 0");
+  }
+  return ConfigError::none();
+}
+
+ConfigError JointServo::configure(const ServoConfig& config, Real period_s) {
+  const ConfigError e = check(config);
+  if (!e.ok()) return e;
+  config_ = config;
+  period_s_ = period_s;
+  duty_per_newton_ = config.newtons_per_duty.cwiseInverse();
+  reset(x_d_);
+  return e;
+}
+
+void JointServo::reset(const Vec3& x_m) {
+  x_d_ = x_m;
+  last_x_ = x_m;
+  last_v_.setZero();
+  last_ = ServoOutput();
+  last_.x_d_m = x_m;
+}
+
+ServoOutput JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps) {
+  ServoOutput out;
+  out.v_d_mps = v_d_mps;
+  const Real limit = config_.duty_limit;
+  const Real e_max = config_.max_following_error_m;
+  for (int i = 0; i < 3; ++i) {
+    const Real k_p = config_.gains.k_p(i);
+    const Real k_v = config_.gains.k_v(i);
+    const Real v_d = v_d_mps(i);
+    // Integrate the set-point, then keep it within reach of the axis.
+    Real x_d = x_d_(i) + v_d * period_s_;
+    const Real lo = x_m(i) - e_max;
+    const Real hi = x_m(i) + e_max;
+    x_d = x_d < lo ? lo : (x_d > hi ? hi : x_d);
+    Real u = k_p * (x_d - x_m(i)) + k_v * (v_d - v_mps(i));  // eq. (16)
+    Real duty = u * duty_per_newton_(i);
+    if (duty > limit || duty < -limit) {
+      // Saturated: an x_d that moved further the way the duty already
+      // saturates only winds up, so keep the previous one on that side.
+      const bool deeper = (duty > 0) == (x_d > x_d_(i));
+      if (deeper && x_d != x_d_(i)) {
+        const Real held = x_d_(i) < lo ? lo : (x_d_(i) > hi ? hi : x_d_(i));
+        x_d = held;
+        u = k_p * (x_d - x_m(i)) + k_v * (v_d - v_mps(i));
+        duty = u * duty_per_newton_(i);
+        out.held = static_cast<std::uint8_t>(out.held | (1U << i));
+      }
+    }
+    if (duty > limit || duty < -limit) {
+      duty = duty > 0 ? limit : -limit;
+      out.saturated = static_cast<std::uint8_t>(out.saturated | (1U << i));
+    }
+    x_d_(i) = x_d;
+    out.u_n(i) = u;
+    out.duty(i) = duty;
+  }
+  out.x_d_m = x_d_;
+  last_x_ = x_m;
+  last_v_ = v_mps;
+  last_ = out;
+  return out;
+}
+
+ConfigError JointServo::set_gains(const ServoGains& gains) {
+  ServoConfig next = config_;
+  next.gains = gains;
+  const ConfigError e = check(next);
+  if (!e.ok()) return e;
+  for (int i = 0; i < 3; ++i) {
+    const Real x = last_x_(i);
+    const Real held_u = config_.gains.k_p(i) * (x_d_(i) - x) +
+                        (config_.gains.k_v(i) - gains.k_v(i)) * (last_.v_d_mps(i) - last_v_(i));
+    x_d_(i) = x + held_u / gains.k_p(i);
+  }
+  config_ = next;
+  return e;
+}
+
+}  // namespace vf::runtime
+
+namespace vf::runtime {
+
+ConfigError JointServo::set_max_following_error(Real max_following_error_m) {
+  ServoConfig next = config_;
+  next.max_following_error_m = max_following_error_m;
+  const ConfigError e = check(next);
+  if (e.ok()) config_ = next;
+  return e;
+}
+
+}  // namespace vf::runtime

@@ -1,0 +1,197 @@
+#include "vf/runtime/task_loader.hpp"
+
+namespace vf::runtime {
+namespace {
+
+using protocol::NackReason;
+
+Vec3 vec3(const float (&v)[3]) { return Vec3(v[0], v[1], v[2]); }
+
+bool kind_from_wire(std::uint8_t wire, FixtureKind& kind) {
+  switch (static_cast<protocol::WireFixtureKind>(wire)) {
+    case protocol::WireFixtureKind::None: kind = FixtureKind::None; return true;
+    case protocol::WireFixtureKind::Target: kind = FixtureKind::Target; return true;
+    case protocol::WireFixtureKind::Curve: kind = FixtureKind::Curve; return true;
+    case protocol::WireFixtureKind::Plane: kind = FixtureKind::Plane; return true;
+    case protocol::WireFixtureKind::Tube: kind = FixtureKind::Tube; return true;
+    case protocol::WireFixtureKind::Cone: kind = FixtureKind::Cone; return true;
+  }
+  return false;
+}
+
+bool advance_from_wire(std::uint8_t wire, AdvanceKind& kind) {
+  switch (static_cast<protocol::WireAdvance>(wire)) {
+    case protocol::WireAdvance::Never: kind = AdvanceKind::Never; return true;
+    case protocol::WireAdvance::Sphere: kind = AdvanceKind::Sphere; return true;
+    case protocol::WireAdvance::ArcLength: kind = AdvanceKind::ArcLength; return true;
+    case protocol::WireAdvance::Reached: kind = AdvanceKind::Reached; return true;
+  }
+  return false;
+}
+
+bool scheme_from_wire(std::uint8_t wire, FineScheme& scheme) {
+  switch (static_cast<protocol::WireFineScheme>(wire)) {
+    case protocol::WireFineScheme::Free: scheme = FineScheme::Free; return true;
+    case protocol::WireFineScheme::Hard: scheme = FineScheme::Hard; return true;
+    case protocol::WireFineScheme::Velocity: scheme = FineScheme::Velocity; return true;
+    case protocol::WireFineScheme::Acceleration: scheme = FineScheme::Acceleration; return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool segment_from_wire(const protocol::WireSegment& w, TaskSegment& out) {
+  TaskSegment s;
+  if (!kind_from_wire(w.kind, s.kind) || !advance_from_wire(w.advance, s.advance.kind) ||
+      !scheme_from_wire(w.scheme, s.positioning.scheme)) {
+    return false;
+  }
+  s.c_tau = w.c_tau;
+  s.k_d = w.k_d;
+  s.target = vec3(w.target);
+  const float* g = w.geometry;
+  switch (s.kind) {
+    case FixtureKind::Plane:
+      s.plane.point = Vec3(g[0], g[1], g[2]);
+      s.plane.normal = Vec3(g[3], g[4], g[5]);
+      break;
+    case FixtureKind::Tube:
+      s.tube.radius_m = g[0];
+      s.tube.epsilon_m = g[1];
+      s.tube.n = w.shape_n;
+      break;
+    case FixtureKind::Cone:
+      s.cone.start = Vec3(g[0], g[1], g[2]);
+      s.cone.alpha_deg = g[3];
+      s.cone.epsilon_m = g[4];
+      s.cone.n = w.shape_n;
+      s.cone.from_tube = (w.flags & protocol::kConeFromTube) != 0;
+      break;
+    default:
+      break;
+  }
+  s.advance.center = vec3(w.advance_center);
+  s.advance.radius_m = w.advance_radius_m;
+  s.advance.s_m = w.advance_s_m;
+  PositioningConfig& p = s.positioning;
+  p.sphere_radius_m = w.sphere_radius_m;
+  p.k_c = w.k_c;
+  p.k_v = vec3(w.k_v);
+  p.k_p = vec3(w.k_p);
+  p.reference_speed_mps = w.reference_speed_mps;
+  p.slow_radius_m = w.slow_radius_m;
+  p.slow_floor_mps = w.slow_floor_mps;
+  p.tolerance_m = w.tolerance_m;
+  p.smoothing_samples = w.smoothing_samples;
+  out = s;
+  return true;
+}
+
+Reply TaskLoader::handle(const protocol::TaskUpload& m, Real period_s) {
+  Reply r = Reply::nack(NackReason::Malformed);
+  switch (static_cast<protocol::TaskPart>(m.part)) {
+    case protocol::TaskPart::Begin: r = begin(m.header); break;
+    case protocol::TaskPart::Segment: r = segment(m.segment); break;
+    case protocol::TaskPart::Vertices: r = vertices(m); break;
+    case protocol::TaskPart::Commit: r = commit(m, period_s); break;
+  }
+  // Any refused part abandons the upload: the host starts again with Begin.
+  if (!r.ok) state_ = State::Idle;
+  return r;
+}
+
+Reply TaskLoader::begin(const protocol::WireTaskHeader& h) {
+  // The path is rewritten in place, so the previous task is gone from here on.
+  committed_ = FixtureConfig();
+  committed_id_ = 0;
+  path_.clear();
+  state_ = State::Idle;
+  if (h.segment_count < 1 || h.segment_count > vf::kMaxTaskSegments) {
+    return Reply::nack(NackReason::OutOfRange, h.segment_count);
+  }
+  if (h.vertex_count > path_.capacity()) return Reply::nack(NackReason::OutOfRange, h.vertex_count);
+  header_ = h;
+  received_mask_ = 0;
+  next_vertex_ = 0;
+  crc_ = protocol::kCrcInit;
+  state_ = State::Loading;
+  return Reply::ack();
+}
+
+Reply TaskLoader::segment(const protocol::WireSegment& s) {
+  if (state_ != State::Loading) return Reply::nack(NackReason::OutOfSequence);
+  if (s.index >= header_.segment_count) return Reply::nack(NackReason::OutOfRange, s.index);
+  if (!segment_from_wire(s, segments_[s.index])) return Reply::nack(NackReason::UnsupportedKind, s.index);
+  received_mask_ = static_cast<std::uint8_t>(received_mask_ | (1U << s.index));
+  return Reply::ack();
+}
+
+Reply TaskLoader::vertices(const protocol::TaskUpload& m) {
+  if (state_ != State::Loading) return Reply::nack(NackReason::OutOfSequence);
+  if (m.first_vertex != next_vertex_) return Reply::nack(NackReason::OutOfSequence, next_vertex_);
+  if (static_cast<std::size_t>(m.first_vertex) + m.chunk_count > header_.vertex_count) {
+    return Reply::nack(NackReason::OutOfRange, m.first_vertex);
+  }
+  for (std::size_t i = 0; i < m.chunk_count; ++i) {
+    const auto index = static_cast<std::uint16_t>(m.first_vertex + i);
+    if (path_.append(vec3(m.vertices[i])) != PathAppend::Ok) {
+      return Reply::nack(NackReason::TaskInvalid, index);
+    }
+  }
+  crc_ = protocol::vertex_crc(crc_, m.vertices, m.chunk_count);
+  next_vertex_ = static_cast<std::uint16_t>(next_vertex_ + m.chunk_count);
+  return Reply::ack();
+}
+
+Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s) {
+  if (state_ != State::Loading || m.task_id != header_.task_id) {
+    return Reply::nack(NackReason::OutOfSequence);
+  }
+  const std::uint8_t all = static_cast<std::uint8_t>((1U << header_.segment_count) - 1U);
+  if (received_mask_ != all) return Reply::nack(NackReason::TaskInvalid, 0xFFFF);
+  if (next_vertex_ != header_.vertex_count || m.vertex_crc != crc_) {
+    return Reply::nack(NackReason::TaskInvalid, next_vertex_);
+  }
+  FixtureConfig c;
+  c.admittance.c = header_.c;
+  c.scaling.s1 = header_.s1;
+  c.scaling.s2 = header_.s2;
+  c.scaling.kappa = protocol::limit_from_wire(header_.kappa);
+  c.scaling.v_max = protocol::limit_from_wire(header_.v_max);
+  c.control_period_s = period_s;
+  bool needs_path = false;
+  if (header_.segment_count == 1) {
+    const TaskSegment& s = segments_[0];
+    c.kind = s.kind;
+    c.admittance.c_tau = s.c_tau;
+    c.k_d = s.k_d;
+    c.target = s.target;
+    c.plane = s.plane;
+    c.tube = s.tube;
+    c.cone = s.cone;
+    c.positioning = s.positioning;
+    needs_path = uses_path(s.kind);
+  } else {
+    c.kind = FixtureKind::Task;
+    c.task.count = header_.segment_count;
+    c.task.blend_samples = header_.blend_samples;
+    for (std::size_t i = 0; i < header_.segment_count; ++i) {
+      c.task.segments[i] = segments_[i];
+      needs_path = needs_path || uses_path(segments_[i].kind);
+    }
+  }
+  if (needs_path && path_.segment_count() == 0) return Reply::nack(NackReason::TaskInvalid, 0);
+  const ConfigProblem problem = check_fixture_config(c);
+  if (!problem.ok()) {
+    return Reply::nack(NackReason::TaskInvalid,
+                       problem.segment < 0 ? 0xFFFF : static_cast<std::uint16_t>(problem.segment));
+  }
+  committed_ = c;
+  committed_id_ = header_.task_id;
+  ++commits_;
+  state_ = State::Idle;
+  return Reply::ack();
+}
+
+}  // namespace vf::runtime

@@ -1,0 +1,82 @@
+#include "vf/runtime/vision.hpp"
+
+#include "vf/admittance.hpp"
+
+namespace vf::runtime {
+
+ConfigError check(const CameraCalibration& c) {
+  if (!is_finite(c.metres_per_pixel) || c.metres_per_pixel < 0) {
+    return ConfigError::at("camera.metres_per_pixel", "must be finite and >= 0");
+  }
+  for (int i = 0; i < 9; ++i) {
+    if (!is_finite(c.rotation(i))) return ConfigError::at("camera.rotation", "has a non-finite entry", i);
+  }
+  const Mat3 residual = c.rotation.transpose() * c.rotation - Mat3::Identity();
+  if (residual.cwiseAbs().maxCoeff() > 1e-4F || c.rotation.determinant() < 0) {
+    return ConfigError::at("camera.rotation", "is not a rotation (R'R = I, det R = +1)");
+  }
+  if (!is_finite(c.offset_m)) return ConfigError::at("camera.offset_m", "must be finite");
+  return ConfigError::none();
+}
+
+CameraCalibration from_message(const protocol::CameraCalibration& m) {
+  CameraCalibration c;
+  c.metres_per_pixel = m.metres_per_pixel;
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) c.rotation(row, col) = m.rotation[row * 3 + col];
+  }
+  c.offset_m = Vec3(m.offset_m[0], m.offset_m[1], m.offset_m[2]);
+  return c;
+}
+
+ConfigError VisionInput::set_calibration(const CameraCalibration& c) {
+  const ConfigError e = check(c);
+  if (e.ok()) calibration_ = c;
+  return e;
+}
+
+MeasurementResult VisionInput::accept(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
+  const Vec3 point(m.point[0], m.point[1], m.point[2]);
+  const Vec3 tangent(m.tangent[0], m.tangent[1], m.tangent[2]);
+  const bool has_half_width = (m.flags & protocol::kHasHalfWidth) != 0;
+  if (!is_finite(point) || !is_finite(tangent) || (has_half_width && !is_finite(m.half_width))) {
+    return MeasurementResult::NotFinite;
+  }
+  if (has_half_width && m.half_width < 0) return MeasurementResult::BadHalfWidth;
+  VisionMeasurement v;
+  switch (static_cast<protocol::MeasurementFrame>(m.frame)) {
+    case protocol::MeasurementFrame::Base:
+      v.point_m = point;
+      v.tangent = unit_or_zero(tangent);
+      v.half_width_m = m.half_width;
+      break;
+    case protocol::MeasurementFrame::Pixels: {
+      const Real mpp = calibration_.metres_per_pixel;
+      if (mpp <= 0) return MeasurementResult::NoCalibration;
+      const Vec3 image_point(point.x() * mpp, point.y() * mpp, 0);
+      v.point_m = calibration_.rotation * image_point + calibration_.offset_m;
+      v.tangent = unit_or_zero(calibration_.rotation * Vec3(tangent.x(), tangent.y(), 0));
+      v.half_width_m = m.half_width * mpp;
+      break;
+    }
+    default:
+      return MeasurementResult::BadFrame;
+  }
+  if (v.tangent.isZero()) return MeasurementResult::NoTangent;
+  v.valid = true;
+  v.sequence = m.sequence;
+  v.capture_time_us = m.capture_time_us;
+  v.received_us = now_us;
+  v.has_half_width = has_half_width;
+  if (!has_half_width) v.half_width_m = 0;
+  latest_ = v;
+  new_ = true;
+  return MeasurementResult::Accepted;
+}
+
+Real VisionInput::age_s(std::uint64_t now_us) const {
+  if (!latest_.valid || now_us <= latest_.received_us) return 0;
+  return static_cast<Real>(now_us - latest_.received_us) * 1e-6F;
+}
+
+}  // namespace vf::runtime

@@ -6,6 +6,7 @@ add_library(vfcore STATIC
   src/path.cpp
   src/closest_point.cpp
   src/fixture.cpp
+  src/vision_prediction.cpp
   src/protocol/crc16.cpp
   src/protocol/cobs.cpp
   src/protocol/frame.cpp

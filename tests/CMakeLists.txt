@@ -19,6 +19,7 @@ endfunction()
 vf_add_suite(test_admittance test_admittance.cpp)
 vf_add_suite(test_closest_point test_closest_point.cpp)
 vf_add_suite(test_fixture test_fixture.cpp)
+vf_add_suite(test_vision_prediction test_vision_prediction.cpp)
 
 # vfsim law, through the library the tool is built from.
 if(TARGET vfsim_law)

@@ -28,3 +28,7 @@ if(TARGET vfsim_law)
   target_compile_definitions(test_law_cli PRIVATE
     VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
+
+# The runtime behind the HAL and the protocol (issue 4).
+vf_add_suite(test_protocol test_protocol.cpp)
+target_compile_definitions(test_protocol PRIVATE VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

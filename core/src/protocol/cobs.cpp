@@ -17,7 +17,9 @@ std::size_t cobs_encode(const std::uint8_t* data, std::size_t size, std::uint8_t
     }
     out[n++] = data[i];
     ++code;
-    if (code == 0xFF) {  // a full block of 254 bytes has no implied zero
+    // A full block of 254 bytes has no implied zero; open the next block
+    // only if data follows, so the encoding is the canonical one.
+    if (code == 0xFF && i + 1 < size) {
       out[code_at] = code;
       code_at = n++;
       code = 1;

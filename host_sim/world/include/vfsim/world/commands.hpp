@@ -1,0 +1,34 @@
+#pragma once
+// The `vfsim run` and `vfsim paper` subcommands, as library functions that
+// host_sim/src/vfsim_main.cpp wires to CLI11.
+#include <ostream>
+#include <string>
+
+namespace vfsim::world {
+
+struct RunCommandOptions {
+  int threads = 0;        // 0: one per core
+  bool plots = true;
+  bool progress = true;   // shown only when stderr is a terminal
+};
+
+// vfsim run SCENARIO.toml --out DIR: writes DIR/trace.csv, DIR/summary.json and
+// the plots. Returns 0 when every run completed its task, 1 when a run failed
+// (its trace up to that point is still written, and the failure is printed),
+// 2 on a bad scenario file or an unwritable DIR.
+int run_command(const std::string& scenario_path, const std::string& out_dir, const RunCommandOptions& opt,
+                std::ostream& out, std::ostream& err);
+
+struct PaperCommandOptions {
+  std::string scenario_dir;  // empty: the shipped host_sim/scenarios
+  int threads = 0;
+  bool plots = true;
+  bool progress = true;
+};
+
+// vfsim paper --out DIR: every scenario, the side-by-side tables on `out`,
+// DIR/report.md and DIR/results.json, one sub-directory per scenario.
+int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, std::ostream& out,
+                  std::ostream& err);
+
+}  // namespace vfsim::world

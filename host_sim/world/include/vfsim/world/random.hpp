@@ -1,0 +1,36 @@
+#pragma once
+// Deterministic random numbers for the world: every noise source owns one
+// generator whose seed is derived from the scenario seed and a stream name,
+// so adding a noise source never changes the draws of another.
+#include <cstdint>
+#include <string_view>
+
+namespace vfsim::world {
+
+// SplitMix64 finaliser: a well-mixed 64-bit hash of its input.
+std::uint64_t mix64(std::uint64_t x);
+// Seed for stream `name` (e.g. "camera") of a run, and optionally a subject
+// and trial index. Same inputs, same seed, on every platform.
+std::uint64_t derive_seed(std::uint64_t seed, std::string_view name, std::uint64_t a = 0,
+                          std::uint64_t b = 0);
+
+// xoshiro256** (Blackman & Vigna, 2018) with Box-Muller Gaussians.
+class Random {
+ public:
+  explicit Random(std::uint64_t seed = 1);
+  std::uint64_t next_u64();
+  double uniform();                       // [0, 1)
+  double uniform(double lo, double hi);   // [lo, hi)
+  double gaussian();                      // N(0, 1)
+  double gaussian(double mean, double sd) { return mean + sd * gaussian(); }
+  // A positive factor with mean 1 and coefficient of variation `cv`
+  // (log-normal): the subject-to-subject spread of a parameter.
+  double spread(double cv);
+
+ private:
+  std::uint64_t s_[4];
+  bool has_spare_ = false;
+  double spare_ = 0;
+};
+
+}  // namespace vfsim::world

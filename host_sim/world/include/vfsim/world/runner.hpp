@@ -1,0 +1,106 @@
+#pragma once
+// The lock-step runner: each tick the world (operator, force sensor, camera,
+// robot) and the controller advance together, deterministically for a seed.
+#include "vfsim/world/scenario.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace vfsim::world {
+
+// One tick of the trace (trace.csv columns, in this order).
+struct TraceRow {
+  double t_s;
+  double tip_x_m, tip_y_m;         // tool tip (what the camera sees)
+  double enc_x_m, enc_y_m;         // encoder position (what the controller sees)
+  double f_hand_x_N, f_hand_y_N;   // the operator's push
+  double f_meas_x_N, f_meas_y_N;   // the controller's measured force
+  double v_cmd_x_m_s, v_cmd_y_m_s; // fixture output
+  double v_x_m_s, v_y_m_s;         // true axis velocity
+  double duty_x, duty_y;
+  double vision_error_px;          // latest tracker measurement, |e| in pixels
+  double true_error_m;             // tip to printed path (or to target)
+  double path_x_m, path_y_m;       // nearest printed-path point
+  double half_width_px;            // tracker's tube half-width (0 if none)
+  double c_tau_eff;
+  int mode;                        // vf::Mode
+  std::uint32_t faults;
+  int phase;                       // 0 tare, 1 task
+};
+
+struct RunMetrics {
+  double time_s = 0;               // task time (after the tare)
+  bool completed = false;          // reached the end of the path / the target
+  bool reached_target = false;
+  double mean_error_px = 0;        // vision error, as the paper measures it
+  double max_error_px = 0;
+  double mean_error_m = 0;         // the same in metres
+  double mean_error_px_no_reversals = 0;  // excluding +-0.25 s around motor reversals
+  double true_mean_error_m = 0;    // ground truth: tip to printed path
+  double true_max_error_m = 0;
+  double true_mean_error_px = 0;
+  std::int64_t exits = 0;          // ticks > 1 um outside the printed tube
+  std::int64_t faults = 0;         // fault onsets
+  std::uint32_t fault_bits = 0;
+  double avoidance_time_s = 0;     // Table III
+  double path_time_s = 0;
+  double obstacle_intrusion_m = 0;
+  std::int64_t ticks = 0;
+  std::uint32_t frames = 0;
+  std::uint32_t frames_dropped = 0;
+  std::string failure;             // empty on success, else why the run stopped
+  std::string trace_sha256;        // of the trace rows (when traced)
+  double metric(const std::string& name) const;  // by the names of known_metrics()
+};
+
+struct RunOptions {
+  bool record_trace = true;
+  bool hash_trace = true;
+};
+
+struct RunResult {
+  RunMetrics metrics;
+  std::vector<TraceRow> trace;
+  int subject = 0;
+  int trial = 0;
+  double sweep_value = 0;
+};
+
+// One run of a scenario (no study expansion) for a subject and trial.
+RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& opt);
+
+// A study: every sweep value x subjects x trials.
+struct ConditionResult {
+  std::string label;               // the sweep value ("" when no sweep)
+  double value = 0;
+  std::vector<RunResult> runs;
+  std::map<std::string, double> mean;          // over all runs
+  std::map<std::string, double> subject_sd;    // sd of the subjects' means
+  std::map<std::string, std::vector<double>> subject_means;
+};
+
+struct TTestRow {
+  std::string a, b, metric;
+  double t = 0, dof = 0, p_one_sided = 1;
+};
+
+struct StudyResult {
+  std::vector<ConditionResult> conditions;
+  std::vector<TTestRow> ttests;
+  double simulated_s = 0;
+  double wall_s = 0;
+};
+
+// Runs the study on `threads` threads (1: in this thread). Runs are
+// independent and seeded by (seed, condition, subject, trial), so the result
+// does not depend on the thread count. `progress` (may be empty) gets
+// (done, total) after each run.
+StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
+                      const std::function<void(int, int)>& progress = {});
+
+std::string condition_label(double value);
+
+}  // namespace vfsim::world

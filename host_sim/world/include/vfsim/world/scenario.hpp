@@ -1,0 +1,101 @@
+#pragma once
+// SCENARIO.toml: one experiment of the paper (or your own), in SI units.
+// docs/scenario-format.md documents every table and key. Loading is strict:
+// unknown keys, wrong types and out-of-range values are errors that name the
+// file, the line, the key and what is wrong (vfsim::ConfigError).
+#include "vfsim/world/camera.hpp"
+#include "vfsim/world/controller.hpp"
+#include "vfsim/world/curve.hpp"
+#include "vfsim/world/force_sensor.hpp"
+#include "vfsim/world/human_operator.hpp"
+#include "vfsim/world/robot.hpp"
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace vfsim::world {
+
+struct PathSpec {
+  enum class Kind : std::uint8_t { Sine, Line, Polyline } kind = Kind::Sine;
+  double amplitude_m = 0.035;
+  double wavelength_m = 0.070;
+  double x_start_m = 0.035;
+  double x_end_m = -0.035;
+  double y_offset_m = 0;
+  double phase_x_m = 0;
+  double step_m = 1e-4;
+  std::vector<Vec2d> points_m;  // line: 2 points; polyline: >= 2
+  double width_m = 0;           // printed line width; > 0 makes the tracker follow both edges
+  Curve build() const;
+};
+
+struct TaskSpec {
+  enum class Kind : std::uint8_t { Follow, Avoid, Position } kind = Kind::Follow;
+  Vec2d start_m = Vec2d::Zero();
+  Vec2d target_m = Vec2d::Zero();
+  Circle obstacle;
+  double obstacle_clearance_m = 1.0e-3;
+  double leave_threshold_m = 0.5e-3;  // off the path by more than this = avoiding
+  double finish_tolerance_m = 0.5e-3;
+};
+
+struct OperatorSpec {
+  enum class Kind : std::uint8_t { Human, Autonomous } kind = Kind::Human;
+  OperatorParams human;
+  double autonomous_force_N = 10.0;
+};
+
+struct StudySpec {
+  int subjects = 1;
+  int trials = 1;
+  std::string sweep_key;             // e.g. "controller.c_tau"; empty: no sweep
+  std::vector<double> sweep_values;
+  bool active() const { return subjects > 1 || trials > 1 || !sweep_key.empty(); }
+};
+
+// The paper's reported numbers for one condition (Tables I-VI, III-B).
+struct PaperRow {
+  std::string condition;             // the sweep value as written, or "" for a single run
+  std::map<std::string, double> metrics;
+};
+
+struct OutputSpec {
+  enum class Trace : std::uint8_t { All, First, None } trace = Trace::First;
+  bool plots = true;
+};
+
+struct Scenario {
+  std::string file;
+  std::string name;
+  std::string description;
+  std::string paper_section;
+  std::uint64_t seed = 1;
+  double tick_hz = 1000;
+  double duration_s = 120;   // time limit of one run
+  double tare_s = 0.1;       // hands off, force sensor tare, before the task starts
+  PathSpec path;
+  TaskSpec task;
+  RobotParams robot;
+  ForceSensorParams force_sensor;
+  CameraParams camera;
+  ControllerConfig controller;
+  OperatorSpec op;
+  StudySpec study;
+  std::vector<PaperRow> paper;
+  OutputSpec output;
+};
+
+// Reads and validates a scenario file. Throws vfsim::ConfigError.
+Scenario load_scenario(const std::string& path);
+
+// The keys a [study] may sweep, and setting one on a scenario. Throws
+// ConfigError naming `where` for an unknown key.
+std::vector<std::string> sweepable_keys();
+void apply_sweep(Scenario& s, const std::string& key, double value, const std::string& where);
+
+// Metric names a [[paper.row]] may give.
+std::vector<std::string> known_metrics();
+
+}  // namespace vfsim::world

@@ -1,0 +1,179 @@
+#include "vfsim/world/curve.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace vfsim::world {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+Curve::Curve(std::vector<Vec2d> vertices) {
+  // Drop repeated vertices: a zero-length segment has no tangent.
+  for (const Vec2d& v : vertices) {
+    if (!vertices_.empty() && (v - vertices_.back()).norm() <= 1e-12) continue;
+    vertices_.push_back(v);
+  }
+  s_.resize(vertices_.size(), 0.0);
+  for (std::size_t i = 1; i < vertices_.size(); ++i)
+    s_[i] = s_[i - 1] + (vertices_[i] - vertices_[i - 1]).norm();
+}
+
+Curve Curve::sine(double amplitude_m, double wavelength_m, double x_start_m, double x_end_m,
+                  double y0_m, double x0_m, double step_m) {
+  if (!(wavelength_m > 0) || !(step_m > 0)) throw std::invalid_argument("sine: wavelength and step must be > 0");
+  const double span = x_end_m - x_start_m;
+  const auto n = static_cast<std::size_t>(std::ceil(std::fabs(span) / step_m));
+  std::vector<Vec2d> v;
+  v.reserve(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) {
+    const double x = x_start_m + span * static_cast<double>(i) / static_cast<double>(std::max<std::size_t>(n, 1));
+    v.emplace_back(x, y0_m + amplitude_m * std::sin(2.0 * kPi * (x - x0_m) / wavelength_m));
+  }
+  return Curve(std::move(v));
+}
+
+Curve Curve::line(const Vec2d& a, const Vec2d& b) { return Curve({a, b}); }
+
+std::size_t Curve::segment_at(double s_m) const {
+  if (s_.size() < 2) return 0;
+  auto it = std::upper_bound(s_.begin(), s_.end(), s_m);
+  std::size_t i = it == s_.begin() ? 0 : static_cast<std::size_t>(it - s_.begin()) - 1;
+  return std::min(i, s_.size() - 2);
+}
+
+Vec2d Curve::point_at(double s_m) const {
+  if (vertices_.empty()) return Vec2d::Zero();
+  if (vertices_.size() == 1) return vertices_[0];
+  const double s = std::clamp(s_m, 0.0, length_m());
+  const std::size_t i = segment_at(s);
+  const double len = s_[i + 1] - s_[i];
+  const double u = len > 0 ? (s - s_[i]) / len : 0;
+  return vertices_[i] + u * (vertices_[i + 1] - vertices_[i]);
+}
+
+Vec2d Curve::tangent_at(double s_m) const {
+  if (vertices_.size() < 2) return Vec2d::UnitX();
+  const std::size_t i = segment_at(std::clamp(s_m, 0.0, length_m()));
+  return (vertices_[i + 1] - vertices_[i]).normalized();
+}
+
+double Curve::curvature_at(double s_m, double half_window_m) const {
+  if (vertices_.size() < 3 || !(half_window_m > 0)) return 0;
+  const Vec2d a = tangent_at(s_m - half_window_m);
+  const Vec2d b = tangent_at(s_m + half_window_m);
+  const double turn = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+  return std::fabs(turn) / (2 * half_window_m);
+}
+
+CurvePoint Curve::on_segment(std::size_t i, const Vec2d& x) const {
+  const Vec2d a = vertices_[i];
+  const Vec2d d = vertices_[i + 1] - a;
+  const double len2 = d.squaredNorm();
+  const double u = std::clamp((x - a).dot(d) / len2, 0.0, 1.0);
+  CurvePoint cp;
+  cp.point = a + u * d;
+  cp.tangent = d / std::sqrt(len2);
+  cp.s_m = s_[i] + u * (s_[i + 1] - s_[i]);
+  const Vec2d r = x - cp.point;
+  cp.distance_m = r.norm();
+  const double side = cp.tangent.x() * r.y() - cp.tangent.y() * r.x();
+  cp.signed_offset_m = side >= 0 ? cp.distance_m : -cp.distance_m;
+  cp.segment = i;
+  return cp;
+}
+
+CurvePoint Curve::closest(const Vec2d& x) const {
+  CurvePoint best;
+  if (vertices_.size() < 2) return best;
+  best.distance_m = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < vertices_.size(); ++i) {
+    const CurvePoint cp = on_segment(i, x);
+    if (cp.distance_m < best.distance_m) best = cp;
+  }
+  return best;
+}
+
+CurvePoint Curve::closest_near(const Vec2d& x, std::size_t hint_segment) const {
+  if (vertices_.size() < 2) return CurvePoint{};
+  const std::size_t last = vertices_.size() - 2;
+  std::size_t lo = std::min(hint_segment, last);
+  std::size_t hi = lo;
+  CurvePoint best = on_segment(lo, x);
+  // Widen the window one segment at a time on the side that improves; the
+  // distance along a smooth curve is unimodal near the tracked point.
+  constexpr std::size_t kMaxSteps = 100000;
+  for (std::size_t step = 0; step < kMaxSteps; ++step) {
+    bool improved = false;
+    if (lo > 0) {
+      const CurvePoint cp = on_segment(lo - 1, x);
+      if (cp.distance_m <= best.distance_m) { best = cp; --lo; improved = true; }
+    }
+    if (hi < last) {
+      const CurvePoint cp = on_segment(hi + 1, x);
+      if (cp.distance_m < best.distance_m) { best = cp; ++hi; improved = true; }
+    }
+    if (!improved) break;
+  }
+  return best;
+}
+
+Curve Curve::slice(double s_from_m, double s_to_m) const {
+  std::vector<Vec2d> v;
+  v.push_back(point_at(s_from_m));
+  for (std::size_t i = 0; i < vertices_.size(); ++i)
+    if (s_[i] > s_from_m && s_[i] < s_to_m) v.push_back(vertices_[i]);
+  v.push_back(point_at(s_to_m));
+  return Curve(std::move(v));
+}
+
+Curve join(const std::vector<Curve>& parts) {
+  std::vector<Vec2d> v;
+  for (const Curve& c : parts) v.insert(v.end(), c.vertices().begin(), c.vertices().end());
+  return Curve(std::move(v));
+}
+
+Curve detour_around(const Curve& path, const Circle& circle, double clearance_m,
+                    double* leave_s_m, double* rejoin_s_m) {
+  const double r = circle.radius_m + clearance_m;
+  // First and last vertex inside the enlarged circle.
+  double s_in = -1, s_out = -1;
+  double s_acc = 0;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (i > 0) s_acc += (path.vertices()[i] - path.vertices()[i - 1]).norm();
+    if ((path.vertices()[i] - circle.center).norm() < r) {
+      if (s_in < 0) s_in = s_acc;
+      s_out = s_acc;
+    }
+  }
+  if (s_in < 0) return path;
+  if (leave_s_m != nullptr) *leave_s_m = s_in;
+  if (rejoin_s_m != nullptr) *rejoin_s_m = s_out;
+  const Vec2d p_in = path.point_at(s_in);
+  const Vec2d p_out = path.point_at(s_out);
+  const double a_in = std::atan2(p_in.y() - circle.center.y(), p_in.x() - circle.center.x());
+  double a_out = std::atan2(p_out.y() - circle.center.y(), p_out.x() - circle.center.x());
+  // Of the two arcs from p_in to p_out, take the one whose midpoint lies to
+  // the right of the direction of travel (Table III: "on the right half").
+  const Vec2d travel = (p_out - p_in).norm() > 1e-12 ? Vec2d((p_out - p_in).normalized()) : path.tangent_at(s_in);
+  double cw = a_in - a_out;  // clockwise sweep, in (0, 2 pi)
+  while (cw <= 0) cw += 2 * kPi;
+  while (cw > 2 * kPi) cw -= 2 * kPi;
+  const double mid_cw = a_in - cw / 2;
+  const Vec2d m_cw = circle.center + r * Vec2d(std::cos(mid_cw), std::sin(mid_cw)) - p_in;
+  const bool cw_is_right = (travel.x() * m_cw.y() - travel.y() * m_cw.x()) < 0;
+  const double sweep = cw_is_right ? -cw : (2 * kPi - cw);
+  a_out = a_in + sweep;
+  std::vector<Vec2d> arc;
+  const auto n = static_cast<std::size_t>(std::ceil(std::fabs(sweep) * r / 2e-4)) + 2;
+  for (std::size_t i = 0; i <= n; ++i) {
+    const double a = a_in + sweep * static_cast<double>(i) / static_cast<double>(n);
+    arc.push_back(circle.center + r * Vec2d(std::cos(a), std::sin(a)));
+  }
+  return join({path.slice(0, s_in), Curve(std::move(arc)), path.slice(s_out, path.length_m())});
+}
+
+}  // namespace vfsim::world

@@ -1,0 +1,179 @@
+#include "vfsim/world/human_operator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vfsim::world {
+
+namespace {
+constexpr double kTwoPi = 6.283185307179586;
+// Time base of the person's estimate of the tool's velocity, s.
+constexpr double kVelocityBase_s = 0.04;
+}  // namespace
+
+double LearnedGain::speed_for_force(double f_N) const {
+  const double u = c * std::fabs(f_N);
+  const double k_f = u <= kappa ? s1 : s1 * (1.0 + s2 * (u - kappa));  // eq. (31)
+  return std::min(k_f * u, v_max);
+}
+
+double LearnedGain::force_for_speed(double v) const {
+  if (!(v > 0)) return 0;
+  const double v_want = std::min(v, v_max);
+  double u = v_want / s1;
+  if (u > kappa && s2 > 0) {
+    // v = s1 s2 u^2 + s1 (1 - s2 kappa) u on the ramp of eq. (31).
+    const double a = s1 * s2;
+    const double b = s1 * (1.0 - s2 * kappa);
+    u = (-b + std::sqrt(b * b + 4.0 * a * v_want)) / (2.0 * a);
+  }
+  double f = u / c;
+  // Wanting to go at the limit, people push a little past it.
+  if (v >= v_max) f *= 1.1;
+  return f;
+}
+
+double LearnedGain::lateral_admittance(double f_N) const {
+  const double u = c * std::fabs(f_N);
+  const double k_f = u <= kappa ? s1 : s1 * (1.0 + s2 * (u - kappa));
+  if (k_f * u >= v_max && u > 0) return v_max / std::fabs(f_N);  // the clamp scales sideways pushes too
+  return k_f * c;
+}
+
+HumanOperator::HumanOperator(const OperatorParams& mean, const LearnedGain& gain, Curve route,
+                             RouteEnd end, double tick_s, std::uint64_t subject_seed,
+                             std::uint64_t trial_seed)
+    : p_(mean), gain_(gain), route_(std::move(route)), end_(end), tick_s_(tick_s), rng_(mix64(trial_seed ^ 0x5EED)) {
+  // Subject-to-subject and trial-to-trial spread, one draw per statement so
+  // the order is fixed.
+  Random subject(subject_seed);
+  Random trial(trial_seed);
+  auto vary = [&](double& x) {
+    const double a = subject.spread(mean.subject_cv);
+    const double b = trial.spread(mean.trial_cv);
+    x *= a * b;
+  };
+  vary(p_.preferred_speed_m_per_s);
+  vary(p_.reaction_delay_s);
+  vary(p_.anticipation);
+  vary(p_.power_law_gain);
+  vary(p_.comfort_error_m);
+  vary(p_.correction_rate_per_s);
+  vary(p_.correction_damping_s);
+  vary(p_.correction_integral_per_s);
+  vary(p_.tremor_rms_N);
+  vary(p_.tremor_frequency_hz);
+  vary(p_.drift_rms_N);
+  vary(p_.drift_time_constant_s);
+  p_.anticipation = std::clamp(p_.anticipation, 0.0, 1.0);
+  p_.tremor_frequency_hz = std::clamp(p_.tremor_frequency_hz, 8.0, 12.0);  // the physiological band
+
+  const auto n = static_cast<std::size_t>(std::ceil((p_.reaction_delay_s + 2 * kVelocityBase_s) / tick_s_)) + 4;
+  history_.assign(n, Vec2d::Zero());
+  const double w = kTwoPi * p_.tremor_frequency_hz;
+  const double zeta = p_.tremor_bandwidth_hz / (2.0 * p_.tremor_frequency_hz);
+  // Stationary variance of x'' + 2 zeta w x' + w^2 x = g * white is g^2 / (4 zeta w^3).
+  tremor_input_gain_ = p_.tremor_rms_N * std::sqrt(4.0 * zeta * w * w * w);
+  probe_phase_ = rng_.uniform(0.0, kTwoPi);
+}
+
+Vec2d HumanOperator::seen(double delay_s) const {
+  if (count_ == 0) return Vec2d::Zero();
+  auto back = static_cast<std::size_t>(std::lround(delay_s / tick_s_));
+  back = std::min(back, count_ - 1);
+  return history_[(head_ + history_.size() - 1 - back) % history_.size()];
+}
+
+Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
+  history_[head_] = tool_tip_m.head<2>();
+  head_ = (head_ + 1) % history_.size();
+  count_ = std::min(count_ + 1, history_.size());
+  if (route_.empty()) return Vec3d::Zero();
+
+  const double delay = p_.reaction_delay_s;
+  const Vec2d tip_seen = seen(delay);
+  const Vec2d v_seen = (tip_seen - seen(delay + kVelocityBase_s)) / kVelocityBase_s;
+  const CurvePoint cp = have_hint_ ? route_.closest_near(tip_seen, hint_) : route_.closest(tip_seen);
+  hint_ = cp.segment;
+  have_hint_ = true;
+
+  // Predict part of the delay: progress along the route and sideways motion.
+  const Vec2d t_here = cp.tangent;
+  const double along_speed = v_seen.dot(t_here);
+  const Vec2d lateral_v = v_seen - along_speed * t_here;
+  const double lead = p_.anticipation * delay;
+  const double s_pred = cp.s_m + lead * std::max(along_speed, 0.0);
+  const Vec2d e_pred = (cp.point - tip_seen) - lead * lateral_v;
+
+  // Speed wanted: preferred, limited in turns (two-thirds power law, v = K R^(1/3)),
+  // and lowered when the error looks large.
+  const double look_m = std::max(0.2 * p_.preferred_speed_m_per_s, 1e-6);
+  double v_star = p_.preferred_speed_m_per_s;
+  const double kappa = route_.curvature_at(s_pred, look_m);
+  if (kappa > 0) v_star = std::min(v_star, p_.power_law_gain * std::cbrt(1.0 / kappa));
+  const double e_rel = e_pred.norm() / p_.comfort_error_m;
+  v_star /= 1.0 + e_rel * e_rel;
+
+  Vec2d along_dir = route_.tangent_at(s_pred);
+  double along_force = 0;
+  if (end_ == RouteEnd::Stop) {
+    const Vec2d end_point = route_.point_at(route_.length_m());
+    const Vec2d end_tangent = route_.tangent_at(route_.length_m());
+    const double remaining = cp.s_m >= route_.length_m() - 1e-9
+                                 ? (end_point - tip_seen).dot(end_tangent) - lead * v_seen.dot(end_tangent)
+                                 : route_.length_m() - s_pred;
+    const double v_approach = std::fabs(remaining) / p_.approach_time_s;
+    v_star = std::min(v_star, v_approach);
+    along_force = gain_.force_for_speed(v_star) * (remaining >= 0 ? 1.0 : -1.0);
+  } else {
+    along_force = gain_.force_for_speed(v_star);
+  }
+  const Vec2d f_along = along_force * along_dir;
+
+  // Correction: PD on the predicted error plus a slow integral, with gains
+  // that give the intended correction rate through the admittance the person
+  // has learned.
+  const double a_lat = std::max(gain_.lateral_admittance(along_force), 1e-9);
+  const double k = p_.correction_rate_per_s / a_lat;
+  const double dt = tick_s_;
+  if (have_last_error_) {
+    const double alpha = dt / (dt + 0.03);  // the eye's estimate of the error's rate, ~30 ms
+    error_rate_ += alpha * ((e_pred - last_error_) / dt - error_rate_);
+  }
+  last_error_ = e_pred;
+  have_last_error_ = true;
+  integral_N_ += k * p_.correction_integral_per_s * e_pred * dt;
+  const double i_max = 0.6 * p_.max_force_N;
+  if (integral_N_.norm() > i_max) integral_N_ *= i_max / integral_N_.norm();
+  const Vec2d f_corr = k * e_pred + k * p_.correction_damping_s * error_rate_ + integral_N_;
+
+  // Tremor (band-pass resonator) and drift (Ornstein-Uhlenbeck), per axis.
+  const double w = kTwoPi * p_.tremor_frequency_hz;
+  const double zeta = p_.tremor_bandwidth_hz / (2.0 * p_.tremor_frequency_hz);
+  const double noise_scale = tremor_input_gain_ / std::sqrt(dt);
+  for (int i = 0; i < 2; ++i) {
+    const double drive = noise_scale * rng_.gaussian();
+    tremor_v_(i) += dt * (drive - 2.0 * zeta * w * tremor_v_(i) - w * w * tremor_x_(i));
+    tremor_x_(i) += dt * tremor_v_(i);
+  }
+  const double tau = p_.drift_time_constant_s;
+  for (int i = 0; i < 2; ++i) {
+    const double z = rng_.gaussian();
+    drift_N_(i) += -drift_N_(i) * dt / tau + p_.drift_rms_N * std::sqrt(2.0 * dt / tau) * z;
+  }
+  Vec2d f = f_along + f_corr + tremor_x_ + drift_N_;
+  if (p_.probe_force_N > 0) {
+    const Vec2d normal(-along_dir.y(), along_dir.x());
+    f += p_.probe_force_N * std::sin(kTwoPi * t_s / p_.probe_period_s + probe_phase_) * normal;
+  }
+  if (f.norm() > p_.max_force_N) f *= p_.max_force_N / f.norm();
+  return {f.x(), f.y(), 0.0};
+}
+
+Vec3d AutonomousDriver::force(const Vec2d& tangent_base, bool have_measurement) const {
+  if (!have_measurement) return Vec3d::Zero();
+  const Vec2d f = force_N_ * tangent_base;
+  return {f.x(), f.y(), 0.0};
+}
+
+}  // namespace vfsim::world

@@ -1,0 +1,77 @@
+#include "vfsim/world/commands.hpp"
+
+#include "toml_reader.hpp"
+#include "vfsim/world/outputs.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+namespace vfsim::world {
+
+int run_command(const std::string& scenario_path, const std::string& out_dir, const RunCommandOptions& opt,
+                std::ostream& out, std::ostream& err) {
+  Scenario s;
+  try {
+    s = load_scenario(scenario_path);
+  } catch (const ConfigError& e) {
+    err << "vfsim run: " << e.what() << "\n";
+    return 2;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) {
+    err << "vfsim run: cannot create output directory " << out_dir << ": " << ec.message() << "\n";
+    return 2;
+  }
+  const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const bool bar = opt.progress && isatty(STDERR_FILENO) != 0;
+  auto progress = [&](int done, int total) {
+    if (!bar) return;
+    const int width = 40;
+    const int filled = total > 0 ? done * width / total : width;
+    err << "\r[" << std::string(static_cast<std::size_t>(filled), '#') << std::string(static_cast<std::size_t>(width - filled), '.')
+        << "] " << done << "/" << total << " runs" << std::flush;
+    if (done == total) err << "\n";
+  };
+  StudyResult study;
+  try {
+    study = run_study(s, RunOptions{}, threads, progress);
+  } catch (const ConfigError& e) {
+    err << "vfsim run: " << e.what() << "\n";
+    return 2;
+  }
+  write_trace_csv(out_dir + "/trace.csv", study);
+  {
+    std::ofstream f(out_dir + "/summary.json");
+    write_summary_json(f, s, study);
+  }
+  int failed = 0;
+  for (const auto& c : study.conditions)
+    for (const auto& r : c.runs)
+      if (!r.metrics.completed) {
+        ++failed;
+        if (failed <= 5)
+          err << "vfsim run: " << s.name << (c.label.empty() ? "" : " [" + c.label + "]")
+              << " subject " << r.subject << " trial " << r.trial << " failed after " << r.metrics.time_s
+              << " s: " << r.metrics.failure << " (trace written up to that point)\n";
+      }
+  if (s.output.plots && opt.plots) {
+    std::string why;
+    if (!render_plots(out_dir, &why)) err << "vfsim run: " << why << "\n";
+  }
+  out << s.name << ": " << study.simulated_s << " simulated s in " << study.wall_s << " wall s\n";
+  for (const auto& c : study.conditions) {
+    out << "  " << (c.label.empty() ? "run" : s.study.sweep_key + " = " + c.label) << ": mean error "
+        << c.mean.at("mean_error_px") << " px, time " << c.mean.at("time_s") << " s";
+    if (s.task.kind == TaskSpec::Kind::Avoid) out << ", avoidance " << c.mean.at("avoidance_time_s") << " s";
+    out << "\n";
+  }
+  out << "  wrote " << out_dir << "/trace.csv, summary.json\n";
+  return failed > 0 ? 1 : 0;
+}
+
+}  // namespace vfsim::world

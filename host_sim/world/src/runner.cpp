@@ -1,0 +1,362 @@
+#include "vfsim/world/runner.hpp"
+
+#include "vfsim/world/sha256.hpp"
+#include "vfsim/world/stats.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace vfsim::world {
+
+namespace {
+
+// The controller's knowledge of its devices: the calibration a real
+// installation would have measured.
+ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
+  ControllerConfig c = s.controller;
+  for (std::size_t i = 0; i < 3; ++i) {
+    c.counts_per_m[i] = s.robot.axes[i].encoder_counts_per_m;
+    c.peak_force_N[i] = s.robot.axes[i].peak_force_N();
+  }
+  c.force_calibration = sensor.calibration_matrix();
+  c.force_zero_code = sensor.zero_code();
+  c.force_sensor_to_base = sensor.sensor_to_base();
+  c.camera_footprint_m = s.camera.pixel_footprint_m;
+  c.camera_rotation_deg = s.camera.rotation_deg;
+  return c;
+}
+
+LearnedGain learned_gain(const ControllerConfig& c) {
+  LearnedGain g;
+  g.c = c.c;
+  g.s1 = c.s1;
+  g.s2 = c.s2;
+  g.kappa = c.kappa;
+  g.v_max = c.v_max;
+  return g;
+}
+
+// Motor reversals, for the "without the reversal peaks" mean of III-B.
+constexpr double kReversalSpeed_m_per_s = 2e-6;
+constexpr double kReversalWindow_s = 0.25;
+
+}  // namespace
+
+double RunMetrics::metric(const std::string& name) const {
+  if (name == "mean_error_px") return mean_error_px;
+  if (name == "max_error_px") return max_error_px;
+  if (name == "mean_error_m") return mean_error_m;
+  if (name == "time_s") return time_s;
+  if (name == "avoidance_time_s") return avoidance_time_s;
+  if (name == "path_time_s") return path_time_s;
+  if (name == "mean_error_px_no_reversals") return mean_error_px_no_reversals;
+  if (name == "true_mean_error_px") return true_mean_error_px;
+  if (name == "time_after_switch_s") return time_s;
+  return std::nan("");
+}
+
+RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& opt) {
+  RunResult result;
+  result.subject = subject;
+  result.trial = trial;
+  RunMetrics& m = result.metrics;
+  const double dt = 1.0 / s.tick_hz;
+  const auto sub = static_cast<std::uint64_t>(subject);
+  const auto tri = static_cast<std::uint64_t>(trial);
+
+  const Curve path = s.path.build();
+  const Vec3d start(s.task.start_m.x(), s.task.start_m.y(), 0.0);
+  Robot robot(s.robot, start);
+  ForceSensor sensor(s.force_sensor, derive_seed(s.seed, "force_sensor", sub, tri));
+  Camera camera(s.camera, derive_seed(s.seed, "camera", sub, tri));
+  const ControllerConfig ccfg = calibrated(s, sensor);
+  InterimController controller(ccfg);
+
+  // The person's route and task.
+  std::unique_ptr<HumanOperator> human;
+  double leave_s = 0, rejoin_s = 0;
+  if (s.op.kind == OperatorSpec::Kind::Human) {
+    Curve route = path;
+    RouteEnd end = RouteEnd::Pass;
+    if (s.task.kind == TaskSpec::Kind::Avoid) {
+      route = detour_around(path, s.task.obstacle, s.task.obstacle_clearance_m, &leave_s, &rejoin_s);
+    } else if (s.task.kind == TaskSpec::Kind::Position) {
+      route = Curve::line(s.task.start_m, s.task.target_m);
+      end = RouteEnd::Stop;
+    }
+    human = std::make_unique<HumanOperator>(s.op.human, learned_gain(s.controller), std::move(route), end, dt,
+                                            derive_seed(s.seed, "subject", sub),
+                                            derive_seed(s.seed, "trial", sub, tri));
+  }
+  const AutonomousDriver driver(s.op.autonomous_force_N);
+
+  const auto tare_ticks = static_cast<std::int64_t>(std::llround(s.tare_s / dt));
+  const auto max_ticks = tare_ticks + static_cast<std::int64_t>(std::llround(s.duration_s / dt));
+  const bool truth_is_target = s.task.kind == TaskSpec::Kind::Position;
+  const double tube_half_m = 0.5 * s.path.width_m;
+
+  TrackerMeasurement latest;
+  bool have_latest = false;
+  std::size_t hint = path.empty() ? 0 : path.closest(start.head<2>()).segment;
+  Sha256 hash;
+
+  // Accumulators over the task phase.
+  std::vector<float> vision_err_px;
+  std::vector<std::uint8_t> near_reversal;
+  vision_err_px.reserve(static_cast<std::size_t>(std::min<std::int64_t>(max_ticks, 2000000)));
+  double true_sum = 0;
+  std::int64_t task_ticks = 0;
+  std::array<int, 2> last_dir{0, 0};
+  std::vector<double> reversal_times;
+  double off_first = -1, off_last = -1;
+  std::uint32_t prev_faults = 0;
+  bool done = false;
+  Vec3d f_hand = Vec3d::Zero();
+
+  for (std::int64_t k = 0; k < max_ticks && !done; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const bool taring = k < tare_ticks;
+    const double t_task = t - s.tare_s;
+    const Vec3d tip = robot.tool_tip_m();
+
+    // Camera: frames captured now arrive after the latency.
+    ControllerInput in;
+    in.t_s = t;
+    TrackerMeasurement arrived;
+    if (camera.update(t, tip, path, s.path.width_m, &arrived)) {
+      in.new_measurement = true;
+      in.measurement = arrived;
+      latest = arrived;
+      have_latest = arrived.path_visible;
+    }
+
+    // The operator's push (none while taring).
+    if (taring) {
+      f_hand.setZero();
+    } else if (human) {
+      f_hand = human->force(t_task, tip);
+    } else {
+      f_hand = driver.force(camera.direction_from_image(latest.tangent), have_latest);
+    }
+
+    // Sensors, controller, plant.
+    const ForceSample fs = sensor.sample(f_hand, dt);
+    in.counts = robot.encoder_counts();
+    in.force_codes = fs.codes;
+    in.force_saturated = fs.saturated;
+    in.taring = taring;
+    const ControllerState& st = controller.step(in, dt);
+    robot.step(st.duty, f_hand, dt);
+
+    // Ground truth and metrics.
+    const Vec3d tip_after = robot.tool_tip_m();
+    CurvePoint cp;
+    if (!path.empty()) {
+      cp = path.closest_near(tip_after.head<2>(), hint);
+      hint = cp.segment;
+    }
+    const double true_err = truth_is_target ? (tip_after.head<2>() - s.task.target_m).norm() : cp.distance_m;
+    if (!taring) {
+      ++task_ticks;
+      const double ve = have_latest ? latest.point_px.norm() : 0.0;
+      vision_err_px.push_back(static_cast<float>(ve));
+      m.max_error_px = std::max(m.max_error_px, ve);
+      true_sum += true_err;
+      m.true_max_error_m = std::max(m.true_max_error_m, true_err);
+      if (tube_half_m > 0 && cp.distance_m > tube_half_m + 1e-6) ++m.exits;
+      for (int i = 0; i < 2; ++i) {
+        const double v = robot.axis(static_cast<std::size_t>(i)).velocity_m_per_s();
+        const int dir = v > kReversalSpeed_m_per_s ? 1 : (v < -kReversalSpeed_m_per_s ? -1 : 0);
+        if (dir != 0) {
+          if (last_dir[static_cast<std::size_t>(i)] != 0 && dir != last_dir[static_cast<std::size_t>(i)])
+            reversal_times.push_back(t_task);
+          last_dir[static_cast<std::size_t>(i)] = dir;
+        }
+      }
+      if (s.task.kind == TaskSpec::Kind::Avoid) {
+        const double to_center = (tip_after.head<2>() - s.task.obstacle.center).norm();
+        m.obstacle_intrusion_m = std::max(m.obstacle_intrusion_m, s.task.obstacle.radius_m - to_center);
+        const bool near_obstacle = to_center < s.task.obstacle.radius_m + 10 * s.task.leave_threshold_m + 5e-3;
+        if (near_obstacle && cp.distance_m > s.task.leave_threshold_m) {
+          if (off_first < 0) off_first = t_task;
+          off_last = t_task;
+        }
+      }
+      const std::uint32_t new_faults = st.faults & ~prev_faults;
+      if (new_faults != 0) ++m.faults;
+      m.fault_bits |= st.faults;
+      prev_faults = st.faults;
+
+      // Completion.
+      if (s.task.kind == TaskSpec::Kind::Position) {
+        if (st.target_reached) {
+          m.reached_target = true;
+          done = true;
+        }
+      } else if (!path.empty() && cp.s_m >= path.length_m() - s.task.finish_tolerance_m) {
+        done = true;
+      }
+      m.time_s = t_task + dt;
+    }
+
+    if (opt.record_trace || opt.hash_trace) {
+      TraceRow row{t, tip_after.x(), tip_after.y(), st.x_a.x(), st.x_a.y(), f_hand.x(), f_hand.y(), st.f.x(),
+                   st.f.y(), st.v_cmd.x(), st.v_cmd.y(), robot.velocity_m_per_s().x(), robot.velocity_m_per_s().y(),
+                   st.duty[0], st.duty[1], have_latest ? latest.point_px.norm() : 0.0, true_err, cp.point.x(),
+                   cp.point.y(), latest.half_width_px, st.c_tau_eff, static_cast<int>(st.mode), st.faults,
+                   taring ? 0 : 1};
+      if (opt.hash_trace) {
+        const double nums[] = {row.t_s, row.tip_x_m, row.tip_y_m, row.enc_x_m, row.enc_y_m, row.f_hand_x_N,
+                               row.f_hand_y_N, row.f_meas_x_N, row.f_meas_y_N, row.v_cmd_x_m_s, row.v_cmd_y_m_s,
+                               row.duty_x, row.duty_y, row.vision_error_px, row.true_error_m};
+        hash.update(nums, sizeof(nums));
+      }
+      if (opt.record_trace) result.trace.push_back(row);
+    }
+    if (!std::isfinite(tip_after.x()) || !std::isfinite(tip_after.y())) {
+      m.failure = "the simulation diverged (non-finite tool position)";
+      break;
+    }
+  }
+
+  m.completed = done;
+  m.ticks = task_ticks;
+  m.frames = camera.frames_captured();
+  m.frames_dropped = camera.frames_dropped();
+  if (!done && m.failure.empty()) {
+    std::ostringstream msg;
+    msg << "time limit of " << s.duration_s << " s reached before the task was done";
+    m.failure = msg.str();
+  }
+  if (task_ticks > 0) {
+    double sum = 0, sum_nr = 0;
+    std::int64_t n_nr = 0;
+    std::size_t r = 0;
+    for (std::size_t i = 0; i < vision_err_px.size(); ++i) {
+      sum += static_cast<double>(vision_err_px[i]);
+      const double ti = static_cast<double>(i) * dt;
+      while (r < reversal_times.size() && reversal_times[r] < ti - kReversalWindow_s) ++r;
+      const bool near = r < reversal_times.size() && std::fabs(reversal_times[r] - ti) <= kReversalWindow_s;
+      if (!near) {
+        sum_nr += static_cast<double>(vision_err_px[i]);
+        ++n_nr;
+      }
+    }
+    m.mean_error_px = sum / static_cast<double>(vision_err_px.size());
+    m.mean_error_px_no_reversals = n_nr > 0 ? sum_nr / static_cast<double>(n_nr) : m.mean_error_px;
+    m.mean_error_m = m.mean_error_px * s.camera.pixel_footprint_m;
+    m.true_mean_error_m = true_sum / static_cast<double>(task_ticks);
+    m.true_mean_error_px = m.true_mean_error_m / s.camera.pixel_footprint_m;
+  }
+  if (s.task.kind == TaskSpec::Kind::Avoid) {
+    m.avoidance_time_s = off_first >= 0 ? off_last - off_first : 0.0;
+    m.path_time_s = m.time_s - m.avoidance_time_s;
+  }
+  if (opt.hash_trace) m.trace_sha256 = hash.hex();
+  (void)leave_s;
+  (void)rejoin_s;
+  return result;
+}
+
+std::string condition_label(double value) {
+  std::ostringstream o;
+  o << value;
+  return o.str();
+}
+
+StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
+                      const std::function<void(int, int)>& progress) {
+  StudyResult out;
+  const std::vector<double> values = s.study.sweep_key.empty() ? std::vector<double>{0.0} : s.study.sweep_values;
+  struct Job {
+    std::size_t condition;
+    int subject, trial;
+  };
+  std::vector<Job> jobs;
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    ConditionResult cr;
+    cr.value = values[c];
+    cr.label = s.study.sweep_key.empty() ? "" : condition_label(values[c]);
+    out.conditions.push_back(cr);
+    for (int subj = 0; subj < s.study.subjects; ++subj)
+      for (int tr = 0; tr < s.study.trials; ++tr) jobs.push_back({c, subj, tr});
+  }
+  std::vector<RunResult> results(jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    for (std::size_t j = next++; j < jobs.size(); j = next++) {
+      Scenario sc = s;
+      if (!s.study.sweep_key.empty())
+        apply_sweep(sc, s.study.sweep_key, values[jobs[j].condition], s.file + ": [study]");
+      RunOptions o = opt;
+      if (s.output.trace == OutputSpec::Trace::None) o.record_trace = false;
+      if (s.output.trace == OutputSpec::Trace::First && (jobs[j].subject != 0 || jobs[j].trial != 0))
+        o.record_trace = false;
+      // Same seed for every condition: each simulated subject meets every
+      // condition with the same traits and the same noise draws.
+      results[j] = run_once(sc, jobs[j].subject, jobs[j].trial, o);
+      results[j].sweep_value = values[jobs[j].condition];
+      const int d = ++done;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(d, static_cast<int>(jobs.size()));
+      }
+    }
+  };
+  const int n_threads = std::max(1, std::min<int>(threads, static_cast<int>(jobs.size())));
+  if (n_threads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    out.simulated_s += results[j].metrics.time_s + s.tare_s;
+    out.conditions[jobs[j].condition].runs.push_back(std::move(results[j]));
+  }
+  const std::vector<std::string> metrics = known_metrics();
+  for (ConditionResult& cr : out.conditions) {
+    for (const std::string& name : metrics) {
+      std::vector<double> all;
+      std::vector<double> per_subject;
+      for (int subj = 0; subj < s.study.subjects; ++subj) {
+        std::vector<double> trials;
+        for (const RunResult& r : cr.runs)
+          if (r.subject == subj) trials.push_back(r.metrics.metric(name));
+        all.insert(all.end(), trials.begin(), trials.end());
+        per_subject.push_back(mean(trials));
+      }
+      cr.mean[name] = mean(all);
+      cr.subject_sd[name] = sample_sd(per_subject);
+      cr.subject_means[name] = per_subject;
+    }
+  }
+  // Table II / IV: every pair of conditions, on the subjects' averages.
+  if (out.conditions.size() > 1 && s.study.subjects > 1) {
+    for (std::size_t a = 0; a < out.conditions.size(); ++a)
+      for (std::size_t b = a + 1; b < out.conditions.size(); ++b)
+        for (const char* name : {"time_s", "mean_error_px", "avoidance_time_s"}) {
+          if (std::string(name) == "avoidance_time_s" && s.task.kind != TaskSpec::Kind::Avoid) continue;
+          // As in Table II: "1 vs 0.6" tests whether the second is lower.
+          const ConditionResult& hi = out.conditions[b];
+          const ConditionResult& lo = out.conditions[a];
+          const TTest tt = two_sample_t(hi.subject_means.at(name), lo.subject_means.at(name));
+          out.ttests.push_back({hi.label, lo.label, name, tt.t, tt.dof, tt.p_one_sided});
+        }
+  }
+  return out;
+}
+
+}  // namespace vfsim::world

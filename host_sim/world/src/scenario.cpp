@@ -1,0 +1,421 @@
+#include "vfsim/world/scenario.hpp"
+
+#include "toml_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+namespace vfsim::world {
+
+namespace {
+
+constexpr double kInf = 1e300;
+
+// Reads an optional number into `field`, checking its range.
+void opt(const TomlReader& r, const toml::table& t, std::string_view where, std::string_view key,
+         double& field, double lo = -kInf, double hi = kInf, bool lo_open = false) {
+  if (r.has(t, key)) field = r.number_in(t, where, key, lo, hi, lo_open, false);
+}
+
+void opt_positive(const TomlReader& r, const toml::table& t, std::string_view where,
+                  std::string_view key, double& field) {
+  opt(r, t, where, key, field, 0.0, kInf, true);
+}
+
+void opt_nonnegative(const TomlReader& r, const toml::table& t, std::string_view where,
+                     std::string_view key, double& field) {
+  opt(r, t, where, key, field, 0.0, kInf, false);
+}
+
+Vec2d vec2(const TomlReader& r, const toml::table& t, std::string_view where, std::string_view key) {
+  const vf::Vec3 v = r.vec3(t, where, key);
+  return {static_cast<double>(v.x()), static_cast<double>(v.y())};
+}
+
+std::string choice(const TomlReader& r, const toml::table& t, std::string_view where,
+                   std::string_view key, std::initializer_list<std::string_view> allowed,
+                   std::string fallback) {
+  if (!r.has(t, key)) return fallback;
+  const std::string v = r.string(t, where, key);
+  for (std::string_view a : allowed)
+    if (a == v) return v;
+  std::string list;
+  for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  r.fail(t.get(key), where, key, "unknown value \"" + v + "\" (expected one of: " + list + ")");
+}
+
+void read_scenario_table(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "scenario", "[scenario]", true);
+  const char* w = "[scenario]";
+  r.check_keys(*t, w, {"name", "description", "paper_section", "seed", "tick_hz", "duration_s", "tare_s"});
+  s.name = r.string(*t, w, "name");
+  if (r.has(*t, "description")) s.description = r.string(*t, w, "description");
+  if (r.has(*t, "paper_section")) s.paper_section = r.string(*t, w, "paper_section");
+  if (r.has(*t, "seed")) {
+    const std::int64_t seed = r.integer(*t, w, "seed");
+    if (seed < 0) r.fail(t->get("seed"), w, "seed", "must be >= 0");
+    s.seed = static_cast<std::uint64_t>(seed);
+  }
+  opt(r, *t, w, "tick_hz", s.tick_hz, 100.0, 10000.0);
+  opt_positive(r, *t, w, "duration_s", s.duration_s);
+  opt_nonnegative(r, *t, w, "tare_s", s.tare_s);
+}
+
+void read_path(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "path", "[path]", true);
+  const char* w = "[path]";
+  PathSpec& p = s.path;
+  const std::string kind = choice(r, *t, w, "kind", {"sine", "line", "polyline"}, "sine");
+  if (kind == "sine") {
+    r.check_keys(*t, w, {"kind", "amplitude_m", "wavelength_m", "x_start_m", "x_end_m", "y_offset_m",
+                         "phase_x_m", "step_m", "width_m"});
+    p.kind = PathSpec::Kind::Sine;
+    p.amplitude_m = r.number(*t, w, "amplitude_m");
+    p.wavelength_m = r.number_in(*t, w, "wavelength_m", 0.0, kInf, true);
+    p.x_start_m = r.number(*t, w, "x_start_m");
+    p.x_end_m = r.number(*t, w, "x_end_m");
+    if (p.x_start_m == p.x_end_m) r.fail(t->get("x_end_m"), w, "x_end_m", "must differ from x_start_m");
+    opt(r, *t, w, "y_offset_m", p.y_offset_m);
+    opt(r, *t, w, "phase_x_m", p.phase_x_m);
+    opt(r, *t, w, "step_m", p.step_m, 1e-7, 1e-2);
+  } else if (kind == "line") {
+    r.check_keys(*t, w, {"kind", "start_m", "end_m", "width_m"});
+    p.kind = PathSpec::Kind::Line;
+    p.points_m = {vec2(r, *t, w, "start_m"), vec2(r, *t, w, "end_m")};
+    if ((p.points_m[0] - p.points_m[1]).norm() <= 0) r.fail(t->get("end_m"), w, "end_m", "must differ from start_m");
+  } else {
+    r.check_keys(*t, w, {"kind", "points_m", "width_m"});
+    p.kind = PathSpec::Kind::Polyline;
+    for (const vf::Vec3& v : r.points(*t, w, "points_m", 100000))
+      p.points_m.emplace_back(static_cast<double>(v.x()), static_cast<double>(v.y()));
+    if (p.points_m.size() < 2) r.fail(t->get("points_m"), w, "points_m", "needs at least 2 points");
+  }
+  opt_nonnegative(r, *t, w, "width_m", p.width_m);
+}
+
+void read_task(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "task", "[task]", true);
+  const char* w = "[task]";
+  TaskSpec& k = s.task;
+  const std::string kind = choice(r, *t, w, "kind", {"follow", "avoid", "position"}, "follow");
+  r.check_keys(*t, w, {"kind", "start_m", "target_m", "obstacle_center_m", "obstacle_radius_m",
+                       "obstacle_clearance_m", "leave_threshold_m", "finish_tolerance_m"});
+  k.kind = kind == "follow" ? TaskSpec::Kind::Follow : kind == "avoid" ? TaskSpec::Kind::Avoid : TaskSpec::Kind::Position;
+  k.start_m = vec2(r, *t, w, "start_m");
+  if (k.kind == TaskSpec::Kind::Position) k.target_m = vec2(r, *t, w, "target_m");
+  else if (r.has(*t, "target_m")) r.fail(t->get("target_m"), w, "target_m", "only a \"position\" task has a target");
+  if (k.kind == TaskSpec::Kind::Avoid) {
+    k.obstacle.center = vec2(r, *t, w, "obstacle_center_m");
+    k.obstacle.radius_m = r.number_in(*t, w, "obstacle_radius_m", 0.0, kInf, true);
+    opt_nonnegative(r, *t, w, "obstacle_clearance_m", k.obstacle_clearance_m);
+    opt_positive(r, *t, w, "leave_threshold_m", k.leave_threshold_m);
+  } else {
+    for (const char* key : {"obstacle_center_m", "obstacle_radius_m", "obstacle_clearance_m", "leave_threshold_m"})
+      if (r.has(*t, key)) r.fail(t->get(key), w, key, "only an \"avoid\" task has an obstacle");
+  }
+  opt_positive(r, *t, w, "finish_tolerance_m", k.finish_tolerance_m);
+}
+
+void read_controller(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "controller", "[controller]", true);
+  const char* w = "[controller]";
+  ControllerConfig& c = s.controller;
+  r.check_keys(*t, w, {"fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
+                       "target_m", "reached_tolerance_m", "vision_timeout_s", "servo"});
+  const std::string kind = choice(r, *t, w, "fixture", {"none", "curve", "target"}, "curve");
+  c.fixture = kind == "none" ? FixtureChoice::None : kind == "curve" ? FixtureChoice::CurveVision : FixtureChoice::Target;
+  opt_positive(r, *t, w, "c", c.c);
+  opt(r, *t, w, "c_tau", c.c_tau, 0.0, 1.0);
+  opt_nonnegative(r, *t, w, "k_d", c.k_d);
+  opt_positive(r, *t, w, "s1", c.s1);
+  opt_nonnegative(r, *t, w, "s2_s_per_m", c.s2);
+  opt_nonnegative(r, *t, w, "kappa_m_per_s", c.kappa);
+  opt_positive(r, *t, w, "v_max_m_per_s", c.v_max);
+  if (r.has(*t, "target_m")) {
+    const Vec2d p = vec2(r, *t, w, "target_m");
+    c.target = Vec3d(p.x(), p.y(), 0);
+  } else if (s.task.kind == TaskSpec::Kind::Position) {
+    c.target = Vec3d(s.task.target_m.x(), s.task.target_m.y(), 0);
+  }
+  if (c.fixture == FixtureChoice::Target && s.task.kind != TaskSpec::Kind::Position && !r.has(*t, "target_m"))
+    r.fail(t, w, "target_m", "a \"target\" fixture needs target_m (or a \"position\" task)");
+  opt_positive(r, *t, w, "reached_tolerance_m", c.reached_tolerance_m);
+  opt_positive(r, *t, w, "vision_timeout_s", c.vision_timeout_s);
+  if (const toml::table* sv = r.table(*t, "servo", "[controller.servo]", false)) {
+    const char* ws = "[controller.servo]";
+    r.check_keys(*sv, ws, {"k_p_N_per_m", "k_v_N_s_per_m", "velocity_filter_hz"});
+    opt_positive(r, *sv, ws, "k_p_N_per_m", c.servo.k_p_N_per_m);
+    opt_nonnegative(r, *sv, ws, "k_v_N_s_per_m", c.servo.k_v_N_s_per_m);
+    opt_positive(r, *sv, ws, "velocity_filter_hz", c.servo.velocity_filter_hz);
+  }
+}
+
+void read_robot(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "robot", "[robot]", false);
+  if (t == nullptr) return;
+  const char* w = "[robot]";
+  r.check_keys(*t, w, {"mass_kg", "damping_N_s_per_m", "motor_constant_N_m_per_A", "peak_current_A", "lead_m",
+                       "screw_efficiency", "coulomb_friction_N", "backlash_m", "encoder_counts_per_m", "travel_m",
+                       "compliance_m_per_N", "flex_time_constant_s"});
+  // The same axis parameters for x, y and z: the paper's stages are alike.
+  AxisParams a = s.robot.axes[0];
+  opt_positive(r, *t, w, "mass_kg", a.mass_kg);
+  opt_positive(r, *t, w, "damping_N_s_per_m", a.damping_N_s_per_m);
+  opt_positive(r, *t, w, "motor_constant_N_m_per_A", a.motor_constant_N_m_per_A);
+  opt_positive(r, *t, w, "peak_current_A", a.peak_current_A);
+  opt_positive(r, *t, w, "lead_m", a.lead_m);
+  opt(r, *t, w, "screw_efficiency", a.screw_efficiency, 0.0, 1.0, true);
+  opt_nonnegative(r, *t, w, "coulomb_friction_N", a.coulomb_friction_N);
+  opt_nonnegative(r, *t, w, "backlash_m", a.backlash_m);
+  opt_positive(r, *t, w, "encoder_counts_per_m", a.encoder_counts_per_m);
+  opt_positive(r, *t, w, "travel_m", a.travel_m);
+  s.robot.axes = {a, a, a};
+  opt_nonnegative(r, *t, w, "compliance_m_per_N", s.robot.compliance_m_per_N);
+  opt_nonnegative(r, *t, w, "flex_time_constant_s", s.robot.flex_time_constant_s);
+}
+
+void read_force_sensor(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "force_sensor", "[force_sensor]", false);
+  if (t == nullptr) return;
+  const char* w = "[force_sensor]";
+  ForceSensorParams& f = s.force_sensor;
+  r.check_keys(*t, w, {"resolution_N", "torque_resolution_N_m", "adc_bits", "noise_rms_counts", "bias_rms_counts",
+                       "bias_drift_counts_per_sqrt_s", "mount_rotation_deg"});
+  opt_positive(r, *t, w, "resolution_N", f.force_resolution_N);
+  opt_positive(r, *t, w, "torque_resolution_N_m", f.torque_resolution_N_m);
+  if (r.has(*t, "adc_bits")) {
+    const std::int64_t bits = r.integer(*t, w, "adc_bits");
+    if (bits < 8 || bits > 24) r.fail(t->get("adc_bits"), w, "adc_bits", "must be in [8, 24]");
+    f.adc_bits = static_cast<int>(bits);
+  }
+  opt_nonnegative(r, *t, w, "noise_rms_counts", f.noise_rms_counts);
+  opt_nonnegative(r, *t, w, "bias_rms_counts", f.bias_rms_counts);
+  opt_nonnegative(r, *t, w, "bias_drift_counts_per_sqrt_s", f.bias_drift_counts_per_sqrt_s);
+  opt(r, *t, w, "mount_rotation_deg", f.mount_rotation_deg, -360.0, 360.0);
+}
+
+void read_camera(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "camera", "[camera]", false);
+  if (t == nullptr) return;
+  const char* w = "[camera]";
+  CameraParams& c = s.camera;
+  r.check_keys(*t, w, {"pixel_footprint_m", "width_px", "height_px", "frame_rate_hz", "latency_s", "rotation_deg",
+                       "mark_offset_px", "point_noise_px", "tangent_noise_rad", "edge_noise_px",
+                       "dropout_probability"});
+  opt_positive(r, *t, w, "pixel_footprint_m", c.pixel_footprint_m);
+  for (const char* key : {"width_px", "height_px"}) {
+    if (!r.has(*t, key)) continue;
+    const std::int64_t v = r.integer(*t, w, key);
+    if (v < 16 || v > 100000) r.fail(t->get(key), w, key, "must be in [16, 100000]");
+    (std::string_view(key) == "width_px" ? c.width_px : c.height_px) = static_cast<int>(v);
+  }
+  opt(r, *t, w, "frame_rate_hz", c.frame_rate_hz, 1.0, 10000.0);
+  opt_nonnegative(r, *t, w, "latency_s", c.latency_s);
+  opt(r, *t, w, "rotation_deg", c.rotation_deg, -360.0, 360.0);
+  if (r.has(*t, "mark_offset_px")) c.mark_offset_px = vec2(r, *t, w, "mark_offset_px");
+  opt_nonnegative(r, *t, w, "point_noise_px", c.point_noise_px);
+  opt_nonnegative(r, *t, w, "tangent_noise_rad", c.tangent_noise_rad);
+  opt_nonnegative(r, *t, w, "edge_noise_px", c.edge_noise_px);
+  opt(r, *t, w, "dropout_probability", c.dropout_probability, 0.0, 1.0, false);
+  if (c.dropout_probability >= 1.0)
+    r.fail(t->get("dropout_probability"), w, "dropout_probability", "must be < 1 (no frame would ever arrive)");
+}
+
+void read_operator(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "operator", "[operator]", true);
+  const char* w = "[operator]";
+  OperatorSpec& o = s.op;
+  const std::string kind = choice(r, *t, w, "kind", {"human", "autonomous"}, "human");
+  if (kind == "autonomous") {
+    r.check_keys(*t, w, {"kind", "force_N"});
+    o.kind = OperatorSpec::Kind::Autonomous;
+    opt_positive(r, *t, w, "force_N", o.autonomous_force_N);
+    return;
+  }
+  o.kind = OperatorSpec::Kind::Human;
+  OperatorParams& h = o.human;
+  r.check_keys(*t, w, {"kind", "preferred_speed_m_per_s", "reaction_delay_s", "anticipation", "power_law_gain",
+                       "comfort_error_m", "correction_rate_per_s", "correction_damping_s",
+                       "correction_integral_per_s", "max_force_N", "tremor_rms_N", "tremor_frequency_hz",
+                       "tremor_bandwidth_hz", "drift_rms_N", "drift_time_constant_s", "approach_time_s",
+                       "probe_force_N", "probe_period_s", "subject_cv", "trial_cv"});
+  opt_positive(r, *t, w, "preferred_speed_m_per_s", h.preferred_speed_m_per_s);
+  opt(r, *t, w, "reaction_delay_s", h.reaction_delay_s, 0.0, 2.0);
+  opt(r, *t, w, "anticipation", h.anticipation, 0.0, 1.0);
+  opt_positive(r, *t, w, "power_law_gain", h.power_law_gain);
+  opt_positive(r, *t, w, "comfort_error_m", h.comfort_error_m);
+  opt_nonnegative(r, *t, w, "correction_rate_per_s", h.correction_rate_per_s);
+  opt_nonnegative(r, *t, w, "correction_damping_s", h.correction_damping_s);
+  opt_nonnegative(r, *t, w, "correction_integral_per_s", h.correction_integral_per_s);
+  opt_positive(r, *t, w, "max_force_N", h.max_force_N);
+  opt_nonnegative(r, *t, w, "tremor_rms_N", h.tremor_rms_N);
+  opt(r, *t, w, "tremor_frequency_hz", h.tremor_frequency_hz, 8.0, 12.0);
+  opt(r, *t, w, "tremor_bandwidth_hz", h.tremor_bandwidth_hz, 0.5, 8.0);
+  opt_nonnegative(r, *t, w, "drift_rms_N", h.drift_rms_N);
+  opt_positive(r, *t, w, "drift_time_constant_s", h.drift_time_constant_s);
+  opt_positive(r, *t, w, "approach_time_s", h.approach_time_s);
+  opt_nonnegative(r, *t, w, "probe_force_N", h.probe_force_N);
+  opt_positive(r, *t, w, "probe_period_s", h.probe_period_s);
+  opt(r, *t, w, "subject_cv", h.subject_cv, 0.0, 1.0);
+  opt(r, *t, w, "trial_cv", h.trial_cv, 0.0, 1.0);
+}
+
+void read_study(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "study", "[study]", false);
+  if (t == nullptr) return;
+  const char* w = "[study]";
+  r.check_keys(*t, w, {"subjects", "trials", "sweep", "values"});
+  for (const char* key : {"subjects", "trials"}) {
+    if (!r.has(*t, key)) continue;
+    const std::int64_t v = r.integer(*t, w, key);
+    if (v < 1 || v > 1000) r.fail(t->get(key), w, key, "must be in [1, 1000]");
+    (std::string_view(key) == "subjects" ? s.study.subjects : s.study.trials) = static_cast<int>(v);
+  }
+  if (r.has(*t, "sweep") != r.has(*t, "values"))
+    r.fail(t, w, r.has(*t, "sweep") ? "values" : "sweep", "\"sweep\" and \"values\" go together");
+  if (r.has(*t, "sweep")) {
+    s.study.sweep_key = r.string(*t, w, "sweep");
+    const toml::array* a = t->get("values")->as_array();
+    if (a == nullptr || a->empty()) r.fail(t->get("values"), w, "values", "expected a non-empty array of numbers");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& n = *a->get(i);
+      double v = 0;
+      if (const auto* in = n.as_integer()) v = static_cast<double>(in->get());
+      else if (const auto* f = n.as_floating_point()) v = f->get();
+      else r.fail(&n, w, "values", "element " + std::to_string(i) + " is not a number");
+      s.study.sweep_values.push_back(v);
+    }
+    Scenario probe = s;  // check the key and every value now, not half-way through a study
+    for (double v : s.study.sweep_values) apply_sweep(probe, s.study.sweep_key, v, r.path() + ": [study].sweep");
+  }
+}
+
+void read_paper(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "paper", "[paper]", false);
+  if (t == nullptr) return;
+  r.check_keys(*t, "[paper]", {"row"});
+  const toml::node* rows = t->get("row");
+  if (rows == nullptr) return;
+  const toml::array* a = rows->as_array();
+  if (a == nullptr) r.fail(rows, "[paper]", "row", "expected [[paper.row]] tables");
+  const std::vector<std::string> metrics = known_metrics();
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const std::string w = "[[paper.row]] #" + std::to_string(i + 1);
+    const toml::table* row = a->get(i)->as_table();
+    if (row == nullptr) r.fail(a->get(i), w, "", "expected a table");
+    PaperRow pr;
+    for (const auto& [k, v] : *row) {
+      const std::string key(k.str());
+      if (key == "condition") {
+        if (const auto* str = v.as_string()) pr.condition = str->get();
+        else if (const auto* f = v.as_floating_point()) { std::ostringstream o; o << f->get(); pr.condition = o.str(); }
+        else if (const auto* in = v.as_integer()) pr.condition = std::to_string(in->get());
+        else r.fail(&v, w, key, "expected a string or a number");
+        continue;
+      }
+      if (std::find(metrics.begin(), metrics.end(), key) == metrics.end()) {
+        std::string list;
+        for (const auto& m : metrics) list += (list.empty() ? "" : ", ") + m;
+        r.fail(&v, w, key, "unknown metric (known: condition, " + list + ")");
+      }
+      pr.metrics[key] = r.number(*row, w, key);
+    }
+    s.paper.push_back(pr);
+  }
+}
+
+void read_output(const TomlReader& r, Scenario& s) {
+  const toml::table* t = r.table(r.root(), "output", "[output]", false);
+  if (t == nullptr) return;
+  const char* w = "[output]";
+  r.check_keys(*t, w, {"trace", "plots"});
+  const std::string trace = choice(r, *t, w, "trace", {"all", "first", "none"}, "first");
+  s.output.trace = trace == "all" ? OutputSpec::Trace::All : trace == "first" ? OutputSpec::Trace::First : OutputSpec::Trace::None;
+  if (r.has(*t, "plots")) {
+    const toml::node* n = t->get("plots");
+    if (!n->is_boolean()) r.fail(n, w, "plots", "expected true or false");
+    s.output.plots = n->as_boolean()->get();
+  }
+}
+
+}  // namespace
+
+Curve PathSpec::build() const {
+  switch (kind) {
+    case Kind::Sine: return Curve::sine(amplitude_m, wavelength_m, x_start_m, x_end_m, y_offset_m, phase_x_m, step_m);
+    case Kind::Line: return Curve::line(points_m.at(0), points_m.at(1));
+    case Kind::Polyline: return Curve(points_m);
+  }
+  return Curve();
+}
+
+Scenario load_scenario(const std::string& path) {
+  TomlReader r(path);
+  r.check_keys(r.root(), "(top level)", {"scenario", "path", "task", "controller", "robot", "force_sensor", "camera",
+                                          "operator", "study", "paper", "output"});
+  Scenario s;
+  s.file = path;
+  read_scenario_table(r, s);
+  read_path(r, s);
+  read_task(r, s);
+  read_controller(r, s);
+  read_robot(r, s);
+  read_force_sensor(r, s);
+  read_camera(r, s);
+  read_operator(r, s);
+  read_study(r, s);
+  read_paper(r, s);
+  read_output(r, s);
+  return s;
+}
+
+namespace {
+struct SweepKey {
+  const char* key;
+  double lo, hi;
+  std::function<double&(Scenario&)> field;
+};
+const std::vector<SweepKey>& sweep_table() {
+  static const std::vector<SweepKey> keys = {
+      {"controller.c_tau", 0.0, 1.0, [](Scenario& s) -> double& { return s.controller.c_tau; }},
+      {"controller.k_d", 0.0, 1e9, [](Scenario& s) -> double& { return s.controller.k_d; }},
+      {"controller.v_max_m_per_s", 1e-9, 1e9, [](Scenario& s) -> double& { return s.controller.v_max; }},
+      {"operator.preferred_speed_m_per_s", 1e-9, 1e9,
+       [](Scenario& s) -> double& { return s.op.human.preferred_speed_m_per_s; }},
+      {"camera.point_noise_px", 0.0, 100.0, [](Scenario& s) -> double& { return s.camera.point_noise_px; }},
+      {"camera.latency_s", 0.0, 10.0, [](Scenario& s) -> double& { return s.camera.latency_s; }},
+  };
+  return keys;
+}
+}  // namespace
+
+std::vector<std::string> sweepable_keys() {
+  std::vector<std::string> out;
+  for (const auto& k : sweep_table()) out.emplace_back(k.key);
+  return out;
+}
+
+void apply_sweep(Scenario& s, const std::string& key, double value, const std::string& where) {
+  for (const auto& k : sweep_table()) {
+    if (key != k.key) continue;
+    if (!(value >= k.lo && value <= k.hi)) {
+      std::ostringstream msg;
+      msg << where << ": value " << value << " for " << key << " is out of range [" << k.lo << ", " << k.hi << "]";
+      throw ConfigError(msg.str());
+    }
+    k.field(s) = value;
+    return;
+  }
+  std::string list;
+  for (const auto& k : sweep_table()) list += (list.empty() ? "" : ", ") + std::string(k.key);
+  throw ConfigError(where + ": cannot sweep \"" + key + "\" (sweepable: " + list + ")");
+}
+
+std::vector<std::string> known_metrics() {
+  return {"mean_error_px", "max_error_px", "mean_error_m", "time_s", "avoidance_time_s", "path_time_s",
+          "mean_error_px_no_reversals", "true_mean_error_px", "time_after_switch_s"};
+}
+
+}  // namespace vfsim::world

@@ -7,6 +7,14 @@ add_library(vfcore STATIC
   src/closest_point.cpp
   src/fixture.cpp
   src/vision_prediction.cpp
+  src/fixture_check.cpp
+  src/transition.cpp
+  src/plane.cpp
+  src/tube.cpp
+  src/cone.cpp
+  src/positioning.cpp
+  src/task.cpp
+  src/corner_smoothing.cpp
   src/protocol/crc16.cpp
   src/protocol/cobs.cpp
   src/protocol/frame.cpp

@@ -1,4 +1,10 @@
 # CppUTest suites, one executable per suite, each registered with CTest.
+# Cross builds use the target's CppUTest and emulator instead (tests/target).
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(target)
+  return()
+endif()
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 
@@ -32,3 +38,8 @@ endif()
 # The runtime behind the HAL and the protocol (issue 4).
 vf_add_suite(test_protocol test_protocol.cpp)
 target_compile_definitions(test_protocol PRIVATE VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The fixtures of issue 3.
+vf_add_suite(test_plane test_plane.cpp)
+vf_add_suite(test_tube test_tube.cpp)
+vf_add_suite(test_cone test_cone.cpp)

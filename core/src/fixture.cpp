@@ -8,6 +8,15 @@ const char* mode_name(Mode m) {
     case Mode::Target: return "target";
     case Mode::Curve: return "curve";
     case Mode::Degenerate: return "degenerate";
+    case Mode::Plane: return "plane";
+    case Mode::Tube: return "tube";
+    case Mode::Cone: return "cone";
+    case Mode::FineFree: return "fine_free";
+    case Mode::FineHard: return "fine_hard";
+    case Mode::SnapVelocity: return "snap_velocity";
+    case Mode::SnapAcceleration: return "snap_acceleration";
+    case Mode::Reached: return "reached";
+    case Mode::Invalid: return "invalid";
   }
   return "unknown";
 }
@@ -17,6 +26,10 @@ const char* fixture_kind_name(FixtureKind k) {
     case FixtureKind::None: return "none";
     case FixtureKind::Target: return "target";
     case FixtureKind::Curve: return "curve";
+    case FixtureKind::Plane: return "plane";
+    case FixtureKind::Tube: return "tube";
+    case FixtureKind::Cone: return "cone";
+    case FixtureKind::Task: return "task";
   }
   return "unknown";
 }
@@ -44,6 +57,22 @@ Guidance curve_guidance(const ClosestPoint& cp, const Vec3& x_a, const Vec3& f, 
   return g;
 }
 
+namespace {
+
+// Hard walls (docs/fixture-format.md): outside a hard tube or cone no force
+// may move the tool further out. Eq. (6) with c_tau = 0 gives
+// v = c u (u . f); when u . f < 0 that runs along -delta, which carries the
+// -k_d e part outward, so such a push holds still instead. What is left of
+// an outward component (the outside of a polyline corner, a cone's
+// -delta_t) is removed.
+Vec3 hard_wall(const Vec3& v, const Vec3& u, const Vec3& f, const Vec3& outward) {
+  if (u.dot(f) < Real(0)) return Vec3::Zero();
+  const Real out = v.dot(outward);
+  return out > Real(0) ? Vec3(v - out * outward) : v;
+}
+
+}  // namespace
+
 FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Scaling& s,
                                const Vec3& f) {
   FixtureOutput out;
@@ -57,6 +86,8 @@ FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Sca
     out.direction = unit_or_zero(g.delta);
     if (out.direction.isZero() && g.mode != Mode::Isotropic) out.mode = Mode::Degenerate;
     out.v_admittance = admittance_velocity_unit(effective, out.direction, f);
+    if (!g.hard_wall_outward.isZero())
+      out.v_admittance = hard_wall(out.v_admittance, out.direction, f, g.hard_wall_outward);
   }
   const ScaledVelocity sv = scale_velocity(s, out.v_admittance);
   out.v = sv.v;
@@ -65,8 +96,53 @@ FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Sca
   return out;
 }
 
+namespace {
+
+TaskSegment single_segment(const FixtureConfig& c) {
+  TaskSegment seg;
+  seg.kind = c.kind;
+  seg.c_tau = c.admittance.c_tau;
+  seg.k_d = c.k_d;
+  seg.target = c.target;
+  seg.plane = c.plane;
+  seg.tube = c.tube;
+  seg.cone = c.cone;
+  seg.cone.from_tube = false;
+  seg.positioning = c.positioning;
+  return seg;
+}
+
+}  // namespace
+
+VirtualFixture::VirtualFixture(const FixtureConfig& config, const Path* path,
+                               ClosestPointTracker* tracker)
+    : config_(config), path_(path), tracker_(tracker) {
+  configure();
+}
+
+void VirtualFixture::reset() {
+  configure();
+  if (tracker_ != nullptr) tracker_->reset();
+}
+
+void VirtualFixture::configure() {
+  problem_ = check_fixture_config(config_);
+  single_ = single_segment(config_);
+  const bool cone = config_.kind == FixtureKind::Cone;
+  // tan(alpha) once, at configuration time.
+  runner_.activate(single_, cone ? tan_degrees(config_.cone.alpha_deg) : Real(0));
+  task_.configure(config_.task);
+  v_previous_ = Vec3::Zero();
+}
+
 FixtureOutput VirtualFixture::step(const FixtureInput& in) {
   const Admittance& a = config_.admittance;
+  FixtureOutput out;
+  if (!problem_.ok()) {
+    out.mode = Mode::Invalid;
+    out.c_tau_eff = 0;
+    return out;
+  }
   Guidance g;
   ClosestPoint cp;
   switch (config_.kind) {
@@ -75,16 +151,52 @@ FixtureOutput VirtualFixture::step(const FixtureInput& in) {
       g.mode = Mode::Isotropic;
       break;
     case FixtureKind::Target:
+      if (positioning_enabled(config_.positioning)) break;
       g = target_guidance(config_.target, in.x_a, a.c_tau);
       break;
     case FixtureKind::Curve:
       if (path_ != nullptr && tracker_ != nullptr) cp = tracker_->update(*path_, in.x_a);
       g = curve_guidance(cp, in.x_a, in.f, config_.k_d, a.c_tau);
       break;
+    case FixtureKind::Tube:
+      if (path_ != nullptr && tracker_ != nullptr) cp = tracker_->update(*path_, in.x_a);
+      break;
+    case FixtureKind::Plane:
+    case FixtureKind::Cone:
+    case FixtureKind::Task:
+      break;
   }
-  FixtureOutput out = apply_admittance(g, a, config_.scaling, in.f);
-  out.s_hat_m = cp.s_m;
-  out.segment = static_cast<std::uint32_t>(cp.segment);
+  switch (config_.kind) {
+    case FixtureKind::None:
+    case FixtureKind::Curve:
+      out = apply_admittance(g, a, config_.scaling, in.f);
+      break;
+    case FixtureKind::Target:
+      if (!positioning_enabled(config_.positioning)) {
+        out = apply_admittance(g, a, config_.scaling, in.f);
+        break;
+      }
+      [[fallthrough]];
+    case FixtureKind::Plane:
+    case FixtureKind::Tube:
+    case FixtureKind::Cone: {
+      // Parameters set since the last tick take effect now.
+      single_.c_tau = a.c_tau;
+      const SegmentTick tick{a, config_.scaling, config_.control_period_s, &cp, v_previous_,
+                             nullptr, 0};
+      out = runner_.step(single_, tick, in);
+      break;
+    }
+    case FixtureKind::Task:
+      out = task_.step(config_.task, a, config_.scaling, config_.control_period_s, path_, tracker_,
+                       in, v_previous_);
+      break;
+  }
+  if (config_.kind != FixtureKind::Task) {
+    out.s_hat_m = cp.s_m;
+    out.segment = static_cast<std::uint32_t>(cp.segment);
+  }
+  v_previous_ = out.v;
   return out;
 }
 

@@ -2,66 +2,72 @@
 // One control tick of the fixture math: state in, command out.
 //   FixtureOutput out = fixture.step({x_a, f});
 // applies the fixture's guidance, the admittance law (6) and the velocity
-// scaling (31)-(32).
-#include "vf/admittance.hpp"
-#include "vf/guidance.hpp"
-#include "vf/scaling.hpp"
+// scaling (31)-(32); near a target, the fine-positioning schemes of II-B2.
+#include "vf/fixture_types.hpp"
+#include "vf/task.hpp"
 
 namespace vf {
-
-enum class FixtureKind : std::uint8_t { None, Target, Curve };
-
-const char* fixture_kind_name(FixtureKind k);
-
-struct FixtureInput {
-  Vec3 x_a = Vec3::Zero();  // tool tip position, base frame, m
-  Vec3 f = Vec3::Zero();    // handle force, base frame, N
-};
-
-struct FixtureOutput {
-  Vec3 v = Vec3::Zero();            // commanded velocity, m/s (after scaling)
-  Vec3 v_admittance = Vec3::Zero(); // eq. (6) before scaling, m/s
-  Vec3 direction = Vec3::Zero();    // unit preferred direction (n = 1), or zero
-  Real c_tau_eff = 1;
-  Vec3 error = Vec3::Zero();        // e, m
-  Real k_f = 1;
-  bool clamped = false;             // v_max was hit (or a non-finite result zeroed)
-  Mode mode = Mode::Isotropic;
-  Real s_hat_m = 0;                 // curve fixtures: arc length of the closest point
-  std::uint32_t segment = 0;
-};
 
 struct FixtureConfig {
   FixtureKind kind = FixtureKind::None;
   Admittance admittance;
   Scaling scaling;
-  Vec3 target = Vec3::Zero();  // x_t, m
-  Real k_d = 0;                // 1/m
+  Vec3 target = Vec3::Zero();  // x_t, m (Target, Cone)
+  Real k_d = 0;                // 1/m (Curve, Plane, Tube, Cone)
+  // Added for the fixtures of issue 3; the defaults leave None, Target and
+  // Curve exactly as before.
+  PlaneConfig plane;
+  TubeConfig tube;              // radius, epsilon, n; c_tau outside is admittance.c_tau
+  ConeConfig cone;              // start, alpha, epsilon, n; target above
+  PositioningConfig positioning;  // Target and Cone: S(rho), schemes, slow-down, tolerance
+  TaskConfig task;              // Task: the segments (admittance.c_tau is unused)
+  Real control_period_s = 0.01F;  // T, for eq. (18); the paper's 100 Hz
 };
 
-// Eq. (6) then (31)-(32) applied to a guidance.
-FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Scaling& s,
-                               const Vec3& f);
+// What is wrong with a configuration: `key` names the offending key as in
+// docs/fixture-format.md (e.g. "tube.radius"), `segment` is the task segment
+// index or -1, and `problem` says what is wrong. key == nullptr: no problem.
+struct ConfigProblem {
+  const char* key = nullptr;
+  const char* problem = nullptr;
+  int segment = -1;
+  bool ok() const { return key == nullptr; }
+};
 
-// A fixture and its state (the closest-point tracker). The path and tracker
-// are owned by the caller; the fixture holds no heap and no globals.
+ConfigProblem check_fixture_config(const FixtureConfig& config);
+
+// A fixture and its state (the closest-point tracker, the fine-positioning
+// scheme, the task). The path and tracker are owned by the caller; the fixture
+// holds no heap and no globals. A configuration that check_fixture_config
+// rejects gives v = 0 and Mode::Invalid on every tick.
 class VirtualFixture {
  public:
-  VirtualFixture(const FixtureConfig& config, const Path* path, ClosestPointTracker* tracker)
-      : config_(config), path_(path), tracker_(tracker) {}
+  VirtualFixture(const FixtureConfig& config, const Path* path, ClosestPointTracker* tracker);
 
   FixtureOutput step(const FixtureInput& in);
 
   const FixtureConfig& config() const { return config_; }
+  const ConfigProblem& problem() const { return problem_; }
   // Parameters take effect on the next tick; the law is memoryless in them,
   // so the change is bumpless up to the change of the law itself.
   void set_admittance(const Admittance& a) { config_.admittance = a; }
   void set_scaling(const Scaling& s) { config_.scaling = s; }
+  // Back to the start: positioning disengaged, task at segment 0, tracker
+  // searching afresh.
+  void reset();
+  const TaskRunner& task() const { return task_; }
 
  private:
+  void configure();
+
   FixtureConfig config_;
   const Path* path_;
   ClosestPointTracker* tracker_;
+  ConfigProblem problem_;
+  TaskSegment single_;     // Plane, Tube, Cone, positioning Target as one segment
+  SegmentRunner runner_;
+  TaskRunner task_;
+  Vec3 v_previous_ = Vec3::Zero();
 };
 
 }  // namespace vf

@@ -10,6 +10,16 @@ enum class Mode : std::uint8_t {
   Target,      // eq. (7)
   Curve,       // eqs. (9)-(13)
   Degenerate,  // delta had no length: D = 0 (paper-notes)
+  // Added for the fixtures of issue 3.
+  Plane,             // n = 2 plane fixture
+  Tube,              // eqs. (19)-(21)
+  Cone,              // eqs. (22)-(30)
+  FineFree,          // inside S(rho): direction frozen at entry, c_tau = 1
+  FineHard,          // inside S(rho): direction frozen at entry, c_tau = 0
+  SnapVelocity,      // inside S(rho): eq. (17)
+  SnapAcceleration,  // inside S(rho): eq. (18)
+  Reached,           // within the reached-target tolerance: v = 0
+  Invalid,           // the configuration was rejected: v = 0
 };
 
 const char* mode_name(Mode m);
@@ -22,6 +32,10 @@ struct Guidance {
   Real c_tau = 1;             // effective c_tau (c_tu, c_co, ... in later fixtures)
   Vec3 error = Vec3::Zero();  // e: from the tool toward the reference, m
   Mode mode = Mode::Isotropic;
+  // Tube and cone only: the unit outward normal of the wall when the tool is
+  // outside a hard (c_tau = 0) wall, else zero. apply_admittance then applies
+  // the hard-wall rule (docs/fixture-format.md, "Hard walls").
+  Vec3 hard_wall_outward = Vec3::Zero();
 };
 
 // Eq. (7): delta_t = x_t - x_a.

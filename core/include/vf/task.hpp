@@ -1,0 +1,127 @@
+#pragma once
+// Tasks (II-B3, II-C3): a fixed-capacity sequence of segments, each a fixture
+// with a condition for moving on to the next.
+// - Path then target: a curve (or tube) segment that advances at a sphere
+//   S(mu) about x_t, then a target segment at x_t (with its own S(rho)).
+// - Tubes then cone: a tube segment that advances at S(mu), then a cone with
+//   ConeConfig::from_tube: mu sin(alpha) = r, and x_s the path point of the
+//   last tool position before the sphere was entered.
+// - At every switch the reference direction is blended over N ticks: the
+//   k-th tick after the switch prefers unit((1 - w) u_new + w u_old), with
+//   w = 1 - k/(N+1) and u_old the previous segment's direction evaluated at
+//   the same tool position (the "time-weighted combination of delta_t(x_a)
+//   and delta_c(x_a)" of II-B3); c_tau is blended the same way. u_old is first
+//   turned to the side of u_new (D does not depend on the sign of delta), so
+//   the blend never passes through zero.
+// - At most one switch per tick, so a tick's cost stays bounded.
+// All curve and tube segments follow the one path given to the fixture.
+#include "vf/cone.hpp"
+#include "vf/plane.hpp"
+#include "vf/positioning.hpp"
+#include "vf/tube.hpp"
+
+namespace vf {
+
+constexpr std::size_t kMaxTaskSegments = 8;
+
+enum class AdvanceKind : std::uint8_t {
+  Never,      // the last segment
+  Sphere,     // |center - x_a| <= radius_m (S(mu) of II-B3)
+  ArcLength,  // path segments: s_hat >= s_m
+  Reached,    // target and cone segments: the target is reached
+};
+
+const char* advance_kind_name(AdvanceKind k);
+
+struct Advance {
+  AdvanceKind kind = AdvanceKind::Never;
+  Vec3 center = Vec3::Zero();  // Sphere
+  Real radius_m = 0;           // Sphere: mu
+  Real s_m = 0;                // ArcLength
+};
+
+// One segment. kind is Target, Curve, Plane, Tube or Cone; the task shares
+// the admittance c and the scaling, each segment has its own c_tau.
+struct TaskSegment {
+  FixtureKind kind = FixtureKind::Curve;
+  Real c_tau = 1;
+  Real k_d = 0;                // 1/m
+  Vec3 target = Vec3::Zero();  // Target and Cone: x_t
+  PlaneConfig plane;
+  TubeConfig tube;
+  ConeConfig cone;
+  PositioningConfig positioning;  // Target and Cone
+  Advance advance;
+};
+
+struct TaskConfig {
+  TaskSegment segments[kMaxTaskSegments];
+  std::size_t count = 0;
+  std::uint16_t blend_samples = 10;  // N of the direction blend at a switch; 0: off
+};
+
+// What a segment's step needs beside the segment itself.
+struct SegmentTick {
+  Admittance admittance;  // c shared; c_tau is taken from the segment
+  Scaling scaling;
+  Real period_s;
+  const ClosestPoint* cp;  // for Curve and Tube
+  Vec3 v_previous;
+  const Guidance* blend_from;  // previous segment's guidance, or null
+  Real blend_weight;           // w in [0, 1]
+};
+
+// Runs one segment: its geometry (computed on activation) and its
+// fine-positioning state.
+class SegmentRunner {
+ public:
+  // tan_alpha is used by Cone segments that are not built from a tube.
+  void activate(const TaskSegment& seg, Real tan_alpha);
+  // A cone built from a tube, II-C3.
+  void activate_cone_from_tube(const TaskSegment& seg, const TubeConfig& tube, Real mu_m,
+                               const Vec3& x_s);
+  // The segment's guidance at the tool (no positioning), for blending.
+  Guidance guidance(const TaskSegment& seg, const ClosestPoint* cp, const FixtureInput& in) const;
+  FixtureOutput step(const TaskSegment& seg, const SegmentTick& tick, const FixtureInput& in);
+  bool reached() const { return positioner_.reached(); }
+  bool fine_positioning() const { return positioner_.engaged(); }
+  const ConeGeometry& cone() const { return cone_; }
+
+ private:
+  PlaneGeometry plane_;
+  ConeGeometry cone_;
+  FinePositioner positioner_;
+};
+
+// Blends two guidances as described above (n = 1 only).
+Guidance blend_guidance(const Guidance& from, const Guidance& to, Real w);
+
+class TaskRunner {
+ public:
+  // Precomputes what is fixed (tan(alpha) of every fixed cone) and activates
+  // segment 0.
+  void configure(const TaskConfig& task);
+  FixtureOutput step(const TaskConfig& task, const Admittance& a, const Scaling& s, Real period_s,
+                     const Path* path, ClosestPointTracker* tracker, const FixtureInput& in,
+                     const Vec3& v_previous);
+  std::size_t active() const { return active_; }
+  std::uint32_t switches() const { return switches_; }
+
+ private:
+  bool advance_due(const TaskSegment& seg, const ClosestPoint& cp, const FixtureInput& in) const;
+  void switch_to_next(const TaskConfig& task);
+
+  SegmentRunner current_;
+  SegmentRunner previous_;
+  Real tan_alpha_[kMaxTaskSegments] = {};
+  std::size_t active_ = 0;
+  std::uint16_t blend_left_ = 0;
+  std::uint32_t switches_ = 0;
+  Vec3 last_path_point_ = Vec3::Zero();  // p(s_hat) of the previous tick
+  bool have_path_point_ = false;
+};
+
+// Whether a kind uses the path (Curve, Tube).
+inline bool uses_path(FixtureKind k) { return k == FixtureKind::Curve || k == FixtureKind::Tube; }
+
+}  // namespace vf

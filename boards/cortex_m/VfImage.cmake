@@ -1,0 +1,39 @@
+# Helpers that turn a target into a bare-metal ELF for the selected board.
+#
+#   vf_firmware_image(<target> <sources...>)
+#       A firmware image, <target>.elf: linked with the board's script and the
+#       heap trap, so malloc/new/exceptions fail the link.
+#   vf_test_image(<target> <sources...>)
+#       An on-target test image; <target> must end in "-tests" (the name the
+#       ELF symbol check exempts). Links the heap and semihosting (rdimon).
+#
+# The board defines an INTERFACE target `vf_board` that carries its linker
+# script (-T) and drivers.
+
+function(_vf_image target)
+  set_target_properties(${target} PROPERTIES SUFFIX ".elf")
+  target_link_options(${target} PRIVATE
+    -nostartfiles -L${VF_CORTEX_M_LD_DIR}
+    -Wl,-Map=$<TARGET_FILE_DIR:${target}>/${target}.map -Wl,--print-memory-usage)
+  target_link_libraries(${target} PRIVATE vf_board vf_cortex_m vf_warnings)
+  add_custom_command(TARGET ${target} POST_BUILD
+    COMMAND ${CMAKE_SIZE} $<TARGET_FILE:${target}>
+    VERBATIM)
+endfunction()
+
+function(vf_firmware_image target)
+  if(target MATCHES "-tests$")
+    message(FATAL_ERROR "vf_firmware_image(${target}): '-tests' names are reserved for test images")
+  endif()
+  add_executable(${target} ${ARGN} $<TARGET_OBJECTS:vf_no_heap>)
+  _vf_image(${target})
+endfunction()
+
+function(vf_test_image target)
+  if(NOT target MATCHES "-tests$")
+    message(FATAL_ERROR "vf_test_image(${target}): test image names must end in '-tests'")
+  endif()
+  add_executable(${target} ${ARGN})
+  _vf_image(${target})
+  target_link_options(${target} PRIVATE --specs=rdimon.specs)
+endfunction()

@@ -1,0 +1,31 @@
+# MPS2 AN386 (Cortex-M4F) as QEMU's mps2-an386 models it: the CI target.
+# Encoders, force and PWM come over the HIL link (issue 7); the self-test
+# image closes the loop around a built-in simulated plant instead.
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../cortex_m ${CMAKE_BINARY_DIR}/boards/cortex_m)
+
+find_program(VF_QEMU_SYSTEM_ARM qemu-system-arm REQUIRED)
+# Every image runs the same way: semihosting for exit code and text, no
+# monitor. CTest runs test images through CMAKE_CROSSCOMPILING_EMULATOR.
+set(VF_QEMU_MPS2_AN386
+  ${VF_QEMU_SYSTEM_ARM} -M mps2-an386 -nographic -monitor none
+  -semihosting-config enable=on,target=native)
+set(CMAKE_CROSSCOMPILING_EMULATOR "${VF_QEMU_MPS2_AN386};-kernel" CACHE STRING
+  "Runs an mps2_an386 ELF (the ELF path follows -kernel)")
+# Deterministic timing for the self-test and the benchmark: one instruction
+# per virtual nanosecond (toolchain-notes), and sleep=off so that idle time
+# (wfi until the next SysTick) is skipped instead of waited for in real time.
+# Not for the unit tests: icount makes QEMU about 1.5x slower.
+set(VF_QEMU_MPS2_AN386_ICOUNT ${VF_QEMU_MPS2_AN386} -icount shift=0,sleep=off CACHE INTERNAL "")
+
+add_library(vf_board_mps2_an386 STATIC board.cpp cmsdk_uart.cpp sim_plant.cpp)
+target_include_directories(vf_board_mps2_an386 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vf_board_mps2_an386 PUBLIC vfhal vfcore vf_cortex_m PRIVATE vf_warnings)
+
+add_library(vf_board INTERFACE)
+target_link_libraries(vf_board INTERFACE vf_board_mps2_an386)
+target_link_options(vf_board INTERFACE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+
+vf_firmware_image(mps2_an386-selftest selftest.cpp)
+add_test(NAME mps2_an386_selftest
+  COMMAND ${VF_QEMU_MPS2_AN386_ICOUNT} -kernel $<TARGET_FILE:mps2_an386-selftest>)
+set_tests_properties(mps2_an386_selftest PROPERTIES TIMEOUT 60)

@@ -1,0 +1,32 @@
+#pragma once
+// The MPS2 AN386 board (QEMU mps2-an386) in one header, after modm's
+// board.hpp: clock, memory-mapped addresses, the control tick, the links.
+#include "cmsdk_uart.hpp"
+
+#include <cstdint>
+
+namespace vf::board {
+
+constexpr std::uint32_t kCoreClockHz = 25'000'000;  // SysTick counts this (toolchain-notes)
+constexpr std::uint32_t kPeripheralClockHz = kCoreClockHz;
+constexpr std::uint32_t kControlRateHz = 1000;
+constexpr std::uint32_t kLinkBaud = 115'200;  // QEMU ignores it; a real MPS2 would not
+
+constexpr std::uintptr_t kUart0Base = 0x40004000U;  // host link (the protocol)
+constexpr std::uintptr_t kUart1Base = 0x40005000U;  // HIL link (encoders, force, PWM)
+
+mps2::CmsdkUart& host_link();
+mps2::CmsdkUart& hil_link();
+
+// The control tick: SysTick calls `tick(context)` kControlRateHz times a
+// second from its interrupt, once start_control_tick has run.
+using TickFunction = void (*)(void* context);
+void start_control_tick(TickFunction tick, void* context);
+void stop_control_tick();
+// Ticks run since start_control_tick.
+std::uint32_t control_ticks();
+
+// Brings up the UARTs. Call first thing in main().
+void initialize();
+
+}  // namespace vf::board

@@ -1,0 +1,9 @@
+/* ARM MPS2 with the AN386 image (Cortex-M4F), as QEMU's mps2-an386 models it:
+ * code in the first 4 MiB at 0, RAM 4 MiB at 0x20000000 (toolchain-notes). */
+MEMORY
+{
+  FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 4M
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
+}
+VF_STACK_SIZE = 16K;
+INCLUDE cortex_m_sections.ld

@@ -1,0 +1,56 @@
+# On-target tests: the core's CppUTest suites cross-built as *-tests.elf and
+# run under the board's emulator through CTest (CMAKE_CROSSCOMPILING_EMULATOR,
+# set by the board). Pass/fail is the semihosting exit code. Plus the
+# benchmark image (bench/).
+#
+# Boards without an emulator (a real MCU) build no test images.
+if(NOT CMAKE_CROSSCOMPILING_EMULATOR)
+  message(STATUS "VF_BOARD=${VF_BOARD} has no emulator: no on-target test images")
+  return()
+endif()
+
+# CppUTest for the target, cross-built once from Debian's source package.
+set(VF_CPPUTEST_ARM_DIR ${PROJECT_SOURCE_DIR}/build/cpputest-arm CACHE PATH
+  "Cache dir of the cross-built CppUTest (toolchain/build-cpputest-arm)")
+execute_process(
+  COMMAND ${PROJECT_SOURCE_DIR}/toolchain/build-cpputest-arm ${VF_CPPUTEST_ARM_DIR}
+  RESULT_VARIABLE cpputest_rc)
+if(NOT cpputest_rc EQUAL 0)
+  message(FATAL_ERROR "toolchain/build-cpputest-arm failed (${cpputest_rc}); see above")
+endif()
+add_library(vf_cpputest_target STATIC IMPORTED)
+set_target_properties(vf_cpputest_target PROPERTIES
+  IMPORTED_LOCATION ${VF_CPPUTEST_ARM_DIR}/install/lib/libCppUTest.a
+  INTERFACE_INCLUDE_DIRECTORIES ${VF_CPPUTEST_ARM_DIR}/install/include
+  INTERFACE_COMPILE_DEFINITIONS "CPPUTEST_MEM_LEAK_DETECTION_DISABLED;CPPUTEST_USE_LONG_LONG")
+
+# tests/support/allocation_counter.cpp works here unchanged: CppUTest's
+# allocator hooks stay silent without its leak detector, but on newlib every
+# allocation, operator new included, reaches malloc, which --wrap counts.
+add_library(vf_target_test_support OBJECT
+  target_main.cpp cpputest_platform.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+target_include_directories(vf_target_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(vf_target_test_support PUBLIC vfcore vf_cpputest_target PRIVATE vf_warnings)
+
+# The suites that run on the target: every core suite (no files, no host
+# libraries). A suite is listed here once it is registered in
+# tests/CMakeLists.txt.
+set(VF_TARGET_SUITES
+  test_admittance
+  test_closest_point
+  test_fixture
+)
+
+foreach(suite IN LISTS VF_TARGET_SUITES)
+  vf_test_image(${suite}-tests ${PROJECT_SOURCE_DIR}/tests/${suite}.cpp)
+  target_link_libraries(${suite}-tests PRIVATE vf_target_test_support m)
+  # No built-in malloc/new semantics: GCC would otherwise delete an unused
+  # malloc/free or new/delete pair, and the allocation counter's self-test
+  # (test_fixture) would see nothing. (The host build gets the same effect
+  # from CppUTest's allocation macros.)
+  target_compile_options(${suite}-tests PRIVATE -fno-builtin-malloc -fno-builtin-free -fno-allocation-dce)
+  target_link_options(${suite}-tests PRIVATE
+    -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+  add_test(NAME target_${suite} COMMAND ${suite}-tests)
+  set_tests_properties(target_${suite} PROPERTIES TIMEOUT 300 LABELS target)
+endforeach()

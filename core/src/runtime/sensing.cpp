@@ -1,5 +1,7 @@
 #include "vf/runtime/sensing.hpp"
 
+#include "vf/runtime/rotation.hpp"
+
 namespace vf::runtime {
 
 CalibrationMatrix SensingConfig::default_calibration() {
@@ -29,13 +31,8 @@ ConfigError check(const SensingConfig& c) {
       }
     }
   }
-  const Mat3& r = c.sensor_to_base;
-  for (int i = 0; i < 9; ++i) {
-    if (!is_finite(r(i))) return ConfigError::at("sensing.sensor_to_base", "has a non-finite entry", i);
-  }
-  const Mat3 residual = r.transpose() * r - Mat3::Identity();
-  if (residual.cwiseAbs().maxCoeff() > 1e-4F || r.determinant() < 0) {
-    return ConfigError::at("sensing.sensor_to_base", "is not a rotation (R'R = I, det R = +1)");
+  if (!is_rotation(c.sensor_to_base)) {
+    return ConfigError::at("sensing.sensor_to_base", "is not a rotation (finite, R'R = I, det R = +1)");
   }
   if (!(is_finite(c.force_cutoff_hz) && c.force_cutoff_hz >= 0)) return ConfigError::at("sensing.force_cutoff_hz", "must be >= 0");
   if (!(is_finite(c.velocity_cutoff_hz) && c.velocity_cutoff_hz >= 0)) return ConfigError::at("sensing.velocity_cutoff_hz", "must be >= 0");

@@ -5,6 +5,8 @@ namespace {
 
 bool all_finite_positive(const Vec3& v) { return is_finite(v) && v.minCoeff() > 0; }
 
+Real clamp(Real x, Real lo, Real hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
 }  // namespace
 
 ConfigError check(const ServoConfig& c) {
@@ -28,12 +30,12 @@ ConfigError JointServo::configure(const ServoConfig& config, Real period_s) {
   config_ = config;
   period_s_ = period_s;
   duty_per_newton_ = config.newtons_per_duty.cwiseInverse();
-  reset(x_d_);
+  reset(last_x_);
   return e;
 }
 
 void JointServo::reset(const Vec3& x_m) {
-  x_d_ = x_m;
+  lead_.setZero();
   last_x_ = x_m;
   last_v_.setZero();
   last_ = ServoOutput();
@@ -49,34 +51,33 @@ ServoOutput JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v
     const Real k_p = config_.gains.k_p(i);
     const Real k_v = config_.gains.k_v(i);
     const Real v_d = v_d_mps(i);
-    // Integrate the set-point, then keep it within reach of the axis.
-    Real x_d = x_d_(i) + v_d * period_s_;
-    const Real lo = x_m(i) - e_max;
-    const Real hi = x_m(i) + e_max;
-    x_d = x_d < lo ? lo : (x_d > hi ? hi : x_d);
-    Real u = k_p * (x_d - x_m(i)) + k_v * (v_d - v_mps(i));  // eq. (16)
+    // The set-point stays where it was while the axis moved by dx...
+    const Real held = clamp(lead_(i) - (x_m(i) - last_x_(i)), -e_max, e_max);
+    // ...and advances by v_d T (eq. (16): x_d is the integral of v_d).
+    Real lead = clamp(held + v_d * period_s_, -e_max, e_max);
+    Real u = k_p * lead + k_v * (v_d - v_mps(i));  // eq. (16)
     Real duty = u * duty_per_newton_(i);
     if (duty > limit || duty < -limit) {
-      // Saturated: an x_d that moved further the way the duty already
-      // saturates only winds up, so keep the previous one on that side.
-      const bool deeper = (duty > 0) == (x_d > x_d_(i));
-      if (deeper && x_d != x_d_(i)) {
-        const Real held = x_d_(i) < lo ? lo : (x_d_(i) > hi ? hi : x_d_(i));
-        x_d = held;
-        u = k_p * (x_d - x_m(i)) + k_v * (v_d - v_mps(i));
+      // Saturated: advancing the set-point further the way the duty already
+      // saturates only winds up, so keep it where it was.
+      const bool deeper = (duty > 0) == (lead > held);
+      if (deeper && lead != held) {
+        lead = held;
+        u = k_p * lead + k_v * (v_d - v_mps(i));
         duty = u * duty_per_newton_(i);
         out.held = static_cast<std::uint8_t>(out.held | (1U << i));
+        out.saturated = static_cast<std::uint8_t>(out.saturated | (1U << i));
       }
     }
     if (duty > limit || duty < -limit) {
       duty = duty > 0 ? limit : -limit;
       out.saturated = static_cast<std::uint8_t>(out.saturated | (1U << i));
     }
-    x_d_(i) = x_d;
+    lead_(i) = lead;
     out.u_n(i) = u;
     out.duty(i) = duty;
   }
-  out.x_d_m = x_d_;
+  out.x_d_m = x_m + lead_;
   last_x_ = x_m;
   last_v_ = v_mps;
   last_ = out;
@@ -89,18 +90,13 @@ ConfigError JointServo::set_gains(const ServoGains& gains) {
   const ConfigError e = check(next);
   if (!e.ok()) return e;
   for (int i = 0; i < 3; ++i) {
-    const Real x = last_x_(i);
-    const Real held_u = config_.gains.k_p(i) * (x_d_(i) - x) +
+    const Real held_u = config_.gains.k_p(i) * lead_(i) +
                         (config_.gains.k_v(i) - gains.k_v(i)) * (last_.v_d_mps(i) - last_v_(i));
-    x_d_(i) = x + held_u / gains.k_p(i);
+    lead_(i) = held_u / gains.k_p(i);
   }
   config_ = next;
   return e;
 }
-
-}  // namespace vf::runtime
-
-namespace vf::runtime {
 
 ConfigError JointServo::set_max_following_error(Real max_following_error_m) {
   ServoConfig next = config_;

@@ -1,6 +1,7 @@
 #include "vf/runtime/vision.hpp"
 
 #include "vf/admittance.hpp"
+#include "vf/runtime/rotation.hpp"
 
 namespace vf::runtime {
 
@@ -8,12 +9,8 @@ ConfigError check(const CameraCalibration& c) {
   if (!is_finite(c.metres_per_pixel) || c.metres_per_pixel < 0) {
     return ConfigError::at("camera.metres_per_pixel", "must be finite and >= 0");
   }
-  for (int i = 0; i < 9; ++i) {
-    if (!is_finite(c.rotation(i))) return ConfigError::at("camera.rotation", "has a non-finite entry", i);
-  }
-  const Mat3 residual = c.rotation.transpose() * c.rotation - Mat3::Identity();
-  if (residual.cwiseAbs().maxCoeff() > 1e-4F || c.rotation.determinant() < 0) {
-    return ConfigError::at("camera.rotation", "is not a rotation (R'R = I, det R = +1)");
+  if (!is_rotation(c.rotation)) {
+    return ConfigError::at("camera.rotation", "is not a rotation (finite, R'R = I, det R = +1)");
   }
   if (!is_finite(c.offset_m)) return ConfigError::at("camera.offset_m", "must be finite");
   return ConfigError::none();

@@ -6,6 +6,12 @@
 // duty limit. Anti-windup: on an axis whose duty saturates, x_d does not
 // advance in the direction that deepens the saturation, and |x_d - x| never
 // exceeds max_following_error_m.
+//
+// Numerics: the servo keeps the lead x_d - x, not x_d itself. A float
+// position of 0.1 m has a spacing of 7.5 nm, while v_d T at 0.1 mm/s and
+// 10 kHz is 10 nm: integrating an absolute x_d would lose most of each
+// step. The lead is small, so it keeps them:
+//   lead_k = lead_{k-1} + v_d T - (x_k - x_{k-1}).
 #include "vf/runtime/config_error.hpp"
 #include "vf/types.hpp"
 
@@ -30,7 +36,7 @@ struct ServoOutput {
   Vec3 v_d_mps = Vec3::Zero(); // the fixture's velocity (feed-forward)
   Vec3 u_n = Vec3::Zero();     // PD output before saturation, N
   Vec3 duty = Vec3::Zero();    // clamped to [-duty_limit, duty_limit]
-  std::uint8_t saturated = 0;  // bit i: axis i at its duty limit
+  std::uint8_t saturated = 0;  // bit i: axis i at its duty limit (or held just below it)
   std::uint8_t held = 0;       // bit i: anti-windup held x_d on axis i
 };
 
@@ -42,7 +48,7 @@ class JointServo {
   ServoOutput step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps);
   // Changes k_p and k_v without a bump in u: x_d is re-seeded so that the
   // last step's u is unchanged under the new gains,
-  //   x_d' = x + (k_p (x_d - x) + (k_v - k_v') (v_d - v)) / k_p'.
+  //   x_d' - x = (k_p (x_d - x) + (k_v - k_v') (v_d - v)) / k_p'.
   ConfigError set_gains(const ServoGains& gains);
   ConfigError set_max_following_error(Real max_following_error_m);
   const ServoConfig& config() const { return config_; }
@@ -52,7 +58,7 @@ class JointServo {
   ServoConfig config_;
   Real period_s_ = 0.001F;
   Vec3 duty_per_newton_ = Vec3::Constant(0.05F);
-  Vec3 x_d_ = Vec3::Zero();
+  Vec3 lead_ = Vec3::Zero();   // x_d - x at last_x_
   Vec3 last_x_ = Vec3::Zero();
   Vec3 last_v_ = Vec3::Zero();
   ServoOutput last_;

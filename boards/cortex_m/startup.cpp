@@ -10,15 +10,6 @@ extern VectorHandler __init_array_end[];
 
 namespace {
 
-// Paints the stack from its limit up to just below the current frame. The
-// reset handler's own frame sits above `margin`, so it is not overwritten.
-void paint_stack() {
-  std::uint32_t* sp = nullptr;
-  __asm__ volatile("mov %0, sp" : "=r"(sp));
-  constexpr std::size_t kMarginWords = 16;
-  for (std::uint32_t* p = &__stack_limit; p < sp - kMarginWords; ++p) *p = vf::cortex_m::kStackPaint;
-}
-
 void enable_fpu() {
   // CPACR: full access to CP10 and CP11 (bits 20-23), then let the change
   // take effect before any floating-point instruction.
@@ -51,7 +42,7 @@ void Reset_Handler() {
   std::uint32_t* src = &__data_load_start;
   for (std::uint32_t* dst = &__data_start; dst < &__data_end; ++dst, ++src) *dst = *src;
   for (std::uint32_t* dst = &__bss_start; dst < &__bss_end; ++dst) *dst = 0;
-  paint_stack();
+  (void)vf::cortex_m::repaint_stack();
   vf_board_early_init();
   for (VectorHandler* ctor = __init_array_start; ctor < __init_array_end; ++ctor) (*ctor)();
   (void)vf_call_main();
@@ -86,6 +77,16 @@ __attribute__((section(".isr_vector.core"), used)) const VectorHandler vf_core_v
 }  // extern "C"
 
 namespace vf::cortex_m {
+
+// Paints from the stack's limit up to just below the current frame; the
+// caller's frame sits above the margin, so it is not overwritten.
+std::size_t repaint_stack() {
+  std::uint32_t* sp = nullptr;
+  __asm__ volatile("mov %0, sp" : "=r"(sp));
+  constexpr std::size_t kMarginWords = 16;
+  for (std::uint32_t* p = &__stack_limit; p < sp - kMarginWords; ++p) *p = kStackPaint;
+  return static_cast<std::size_t>(&__stack_top - sp) * sizeof(std::uint32_t);
+}
 
 std::size_t stack_high_water_bytes() {
   const std::uint32_t* p = &__stack_limit;

@@ -54,3 +54,13 @@ foreach(suite IN LISTS VF_TARGET_SUITES)
   add_test(NAME target_${suite} COMMAND ${suite}-tests)
   set_tests_properties(target_${suite} PROPERTIES TIMEOUT 300 LABELS target)
 endforeach()
+
+# The benchmark: a firmware-class image (the heap trap is linked) that prints
+# `bench <case> insns_per_tick=<N>` under -icount shift=0. It uses the QEMU
+# board's simulated plant and SysTick.
+if(VF_BOARD STREQUAL "mps2_an386")
+  vf_firmware_image(vf-bench bench/bench.cpp)
+  target_link_libraries(vf-bench PRIVATE vfruntime m)
+  add_test(NAME vf_bench COMMAND ${VF_QEMU_MPS2_AN386_ICOUNT} -kernel $<TARGET_FILE:vf-bench>)
+  set_tests_properties(vf_bench PROPERTIES TIMEOUT 300 LABELS target)
+endif()

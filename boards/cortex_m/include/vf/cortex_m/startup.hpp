@@ -52,6 +52,10 @@ constexpr std::uint32_t kStackPaint = 0xDEADBEEFU;
 // Bytes of stack ever used since reset: the distance from the top of the
 // stack to the deepest word that no longer holds the paint.
 std::size_t stack_high_water_bytes();
+// Paints the unused stack again (below the caller's frame), so that the next
+// stack_high_water_bytes measures from here on (per benchmark case). Returns
+// the stack already in use at the call, bytes.
+std::size_t repaint_stack();
 // The stack reserved by the linker script, bytes.
 std::size_t stack_size_bytes();
 

@@ -1,0 +1,424 @@
+// On-target benchmark (vf-bench.elf, a firmware-class image: the heap trap is
+// linked). Runs each fixture kind's full control tick -- sense, fixture,
+// scaling, servo, PWM (vf::runtime::Controller::tick) -- and the bare eq. (6)
+// against the built-in simulated plant, and prints
+//   bench <case> insns_per_tick=<N> max_insns=<M> stack_bytes=<S>
+// Run it under `qemu-system-arm -M mps2-an386 -icount shift=0`: one
+// instruction per virtual nanosecond, so SysTick (25 MHz) counts one per 40
+// instructions. Each tick is timed on its own and the counts are summed over
+// many ticks, which averages the 40-instruction quantum out; the calibration
+// case checks the conversion against a loop of known length.
+#include "board.hpp"
+#include "sim_plant.hpp"
+
+#include "vf/cortex_m/registers.hpp"
+#include "vf/cortex_m/semihosting.hpp"
+#include "vf/cortex_m/startup.hpp"
+#include "vf/runtime/controller.hpp"
+#include "vf/runtime/runtime.hpp"
+
+#include <cmath>
+#include <new>
+
+namespace {
+
+using vf::Real;
+using vf::Vec3;
+using vf::cortex_m::reg32;
+
+constexpr std::uint32_t kInsnsPerSysTick = 1'000'000'000U / vf::board::kCoreClockHz;  // 40
+constexpr std::uint32_t kWarmupTicks = 300;   // tare (100) and the tracker's first search
+constexpr std::uint32_t kMeasuredTicks = 2000;
+constexpr Real kRateHz = 1000;
+
+// --- instruction meter on a free-running SysTick ---------------------------
+void start_meter() { vf::cortex_m::start_systick(vf::cortex_m::kSysTickMaxReload + 1U, false); }
+inline std::uint32_t meter_now() { return reg32(vf::cortex_m::kSysTickVal); }
+// SysTick counts down and wraps at 2^24.
+inline std::uint32_t meter_elapsed(std::uint32_t start, std::uint32_t end) {
+  return (start - end) & vf::cortex_m::kSysTickMaxReload;
+}
+
+std::uint32_t g_last_mean_insns = 0;
+
+// Cost of an empty timed region (two reads), in SysTick counts x kMeasuredTicks.
+std::uint32_t g_empty_counts = 0;
+
+struct Tally {
+  std::uint64_t counts = 0;
+  std::uint32_t max_counts = 0;
+  std::uint32_t ticks = 0;
+  void add(std::uint32_t c) {
+    counts += c;
+    if (c > max_counts) max_counts = c;
+    ++ticks;
+  }
+  // Mean instructions per tick, less the meter's own cost.
+  std::uint32_t mean_insns() const {
+    const std::uint64_t net = counts > g_empty_counts ? counts - g_empty_counts : 0;
+    return static_cast<std::uint32_t>(net * kInsnsPerSysTick / ticks);
+  }
+};
+
+void print_case(const char* name, const Tally& t, std::size_t stack_bytes) {
+  vf::semihost::write("bench ");
+  vf::semihost::write(name);
+  vf::semihost::write(" insns_per_tick=");
+  vf::semihost::write_unsigned(t.mean_insns());
+  vf::semihost::write(" max_insns=");
+  vf::semihost::write_unsigned(t.max_counts * kInsnsPerSysTick);
+  vf::semihost::write(" tick_stack_bytes=");
+  vf::semihost::write_unsigned(stack_bytes);
+  vf::semihost::write("\n");
+}
+
+// A loop of exactly 2 instructions per iteration (subs + bne) validates the
+// 40-instructions-per-count conversion.
+void calibrate() {
+  constexpr std::uint32_t kIterations = 100'000;
+  const std::uint32_t start = meter_now();
+  std::uint32_t n = kIterations;
+  __asm__ volatile(
+      "1: subs %0, %0, #1\n\t"
+      "bne 1b"
+      : "+r"(n)
+      :
+      : "cc");
+  const std::uint32_t end = meter_now();
+  vf::semihost::write("bench calibration loop_insns=");
+  vf::semihost::write_unsigned(2 * kIterations);
+  vf::semihost::write(" measured_insns=");
+  vf::semihost::write_unsigned(meter_elapsed(start, end) * kInsnsPerSysTick);
+  vf::semihost::write("\n");
+
+  std::uint64_t empty = 0;
+  for (std::uint32_t i = 0; i < kMeasuredTicks; ++i) {
+    const std::uint32_t a = meter_now();
+    const std::uint32_t b = meter_now();
+    empty += meter_elapsed(a, b);
+  }
+  g_empty_counts = static_cast<std::uint32_t>(empty);
+}
+
+// --- devices the runtime wants besides the plant ---------------------------
+class NullSerial final : public vf::hal::SerialPort {
+ public:
+  std::size_t read(std::uint8_t*, std::size_t) override { return 0; }
+  std::size_t write(const std::uint8_t*, std::size_t size) override { return size; }
+  bool take_overrun() override { return false; }
+};
+class TickClock final : public vf::hal::Clock {
+ public:
+  std::uint64_t now_us() const override { return now_us_; }
+  void advance(std::uint64_t us) { now_us_ += us; }
+
+ private:
+  std::uint64_t now_us_ = 0;
+};
+class NullWatchdog final : public vf::hal::Watchdog {
+ public:
+  void kick() override { ++kicks_; }
+  bool caused_last_reset() const override { return false; }
+
+ private:
+  std::uint32_t kicks_ = 0;
+};
+
+// --- the paths ---------------------------------------------------------------
+constexpr Real kPathLength_m = 0.1F;
+
+// `vertices` vertices spaced `spacing_m` apart in x (the default spreads them
+// over kPathLength_m).
+template <std::size_t N>
+void fill_sine_path(vf::PathBuffer<N>& path, std::size_t vertices, Real spacing_m = 0) {
+  path.clear();
+  const Real dx = spacing_m > 0 ? spacing_m : kPathLength_m / static_cast<Real>(vertices - 1);
+  for (std::size_t i = 0; i < vertices; ++i) {
+    const Real x = dx * static_cast<Real>(i);
+    // Computed at set-up, not per tick.
+    (void)path.append(Vec3(x, 0.01F * std::sin(6.2831853F * x / 0.05F), 0));
+  }
+}
+
+vf::PathBuffer<64> g_path_64;
+vf::ClosestPointTrackerBuffer<64> g_tracker_64;
+vf::PathBuffer<1024> g_path_1024;
+vf::ClosestPointTrackerBuffer<1024> g_tracker_1024;
+vf::PathBuffer<4096> g_path_4096;
+vf::ClosestPointTrackerBuffer<4096> g_tracker_4096;
+
+alignas(vf::runtime::Controller) unsigned char g_controller_storage[sizeof(vf::runtime::Controller)];
+alignas(vf::runtime::Runtime) unsigned char g_runtime_storage[sizeof(vf::runtime::Runtime)];
+
+vf::runtime::ControllerConfig controller_config(const vf::FixtureConfig& fixture) {
+  vf::runtime::ControllerConfig c;
+  c.rate_hz = kRateHz;
+  c.fixture = fixture;
+  return c;
+}
+
+// The hand: off the handle while the controller tares, then pushing forward
+// along x with a sideways component, as in the paper's path-following task.
+const Vec3 kHandForce_n(2.0F, 0.4F, 0.1F);
+
+vf::mps2::SimPlantConfig plant_config() {
+  vf::mps2::SimPlantConfig p;
+  p.period_s = 1.0F / kRateHz;
+  return p;
+}
+
+bool fail(const char* name, const char* what) {
+  vf::semihost::write("bench ");
+  vf::semihost::write(name);
+  vf::semihost::write(" FAILED: ");
+  vf::semihost::write(what);
+  vf::semihost::write("\n");
+  return false;
+}
+
+// Full controller tick for one fixture configuration.
+__attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
+                         const vf::FixtureConfig& fixture) {
+  vf::mps2::SimPlant plant(plant_config());
+  auto* controller = new (g_controller_storage) vf::runtime::Controller(path, tracker);
+  bool ok = true;
+  const vf::runtime::ConfigError e = controller->configure(controller_config(fixture));
+  if (!e.ok()) ok = fail(name, e.problem);
+  if (ok) (void)controller->command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  Tally tally;
+  std::uint64_t now_us = 0;
+  const std::size_t stack_base = vf::cortex_m::repaint_stack();
+  for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
+    plant.set_hand_force(t < kWarmupTicks / 2 ? Vec3::Zero() : kHandForce_n);
+    const std::uint32_t start = meter_now();
+    controller->tick(plant, plant, plant, now_us);
+    const std::uint32_t end = meter_now();
+    if (t >= kWarmupTicks) tally.add(meter_elapsed(start, end));
+    plant.advance();
+    now_us += 1000;
+  }
+  const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
+  if (ok && controller->state().run_state != vf::runtime::RunState::Running) {
+    ok = fail(name, "the controller is not running (fault or still taring)");
+  }
+  if (ok && plant.position_m().x() <= 0.001F) ok = fail(name, "the tool did not move along the path");
+  if (ok) print_case(name, tally, stack);
+  g_last_mean_insns = tally.mean_insns();
+  controller->~Controller();
+  return ok;
+}
+
+// The whole runtime tick: host link in, controller, telemetry out, watchdog.
+__attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
+                      const vf::FixtureConfig& fixture) {
+  vf::mps2::SimPlant plant(plant_config());
+  NullSerial serial;
+  TickClock clock;
+  NullWatchdog watchdog;
+  const vf::hal::Devices devices{plant, plant, plant, serial, clock, watchdog};
+  auto* runtime = new (g_runtime_storage) vf::runtime::Runtime(devices, path, tracker);
+  bool ok = true;
+  const vf::runtime::ConfigError e = runtime->configure(controller_config(fixture));
+  if (!e.ok()) ok = fail(name, e.problem);
+  if (ok) (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  Tally tally;
+  const std::size_t stack_base = vf::cortex_m::repaint_stack();
+  for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
+    plant.set_hand_force(t < kWarmupTicks / 2 ? Vec3::Zero() : kHandForce_n);
+    const std::uint32_t start = meter_now();
+    runtime->tick();
+    const std::uint32_t end = meter_now();
+    if (t >= kWarmupTicks) tally.add(meter_elapsed(start, end));
+    plant.advance();
+    clock.advance(1000);
+  }
+  const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
+  if (ok && runtime->controller().state().run_state != vf::runtime::RunState::Running) {
+    ok = fail(name, "the runtime is not running");
+  }
+  if (ok) print_case(name, tally, stack);
+  runtime->~Runtime();
+  return ok;
+}
+
+// The bare eq. (6) for n = 1: v = c (D + c_tau (I - D)) f without forming D.
+__attribute__((noinline)) bool run_eq6_case() {
+  vf::Admittance a{0.005F, 0.3F};
+  volatile Real sink = 0;
+  Vec3 u = vf::unit_or_zero(Vec3(1, 2, 3));
+  Vec3 f(1.0F, -2.0F, 0.5F);
+  Tally tally;
+  const std::size_t stack_base = vf::cortex_m::repaint_stack();
+  for (std::uint32_t t = 0; t < kMeasuredTicks; ++t) {
+    f.x() += 1e-4F;  // fresh inputs each call, so nothing is hoisted
+    const std::uint32_t start = meter_now();
+    const Vec3 v = vf::admittance_velocity_unit(a, u, f);
+    sink = v.x() + v.y() + v.z();
+    const std::uint32_t end = meter_now();
+    tally.add(meter_elapsed(start, end));
+  }
+  (void)sink;
+  print_case("eq6_bare", tally, vf::cortex_m::stack_high_water_bytes() - stack_base);
+  return true;
+}
+
+// Parts of the tick on their own, to show what dominates it.
+template <typename Body>
+__attribute__((noinline)) void run_part(const char* name, Body body) {
+  Tally tally;
+  const std::size_t stack_base = vf::cortex_m::repaint_stack();
+  for (std::uint32_t t = 0; t < kMeasuredTicks; ++t) {
+    const std::uint32_t start = meter_now();
+    body(t);
+    const std::uint32_t end = meter_now();
+    tally.add(meter_elapsed(start, end));
+  }
+  print_case(name, tally, vf::cortex_m::stack_high_water_bytes() - stack_base);
+}
+
+// The tool's path for the fixture-only parts: 10 um per tick along x, 0.2 mm
+// beside the sine path.
+Vec3 tool_at(std::uint32_t t) {
+  const Real x = 1e-5F * static_cast<Real>(t);
+  return Vec3(x, 0.0002F + 0.01F * std::sin(6.2831853F * x / 0.05F), 0);
+}
+
+__attribute__((noinline)) void run_parts(const vf::FixtureConfig& curve, const vf::FixtureConfig& tube) {
+  // Sensing: 3 encoders unwrapped, 6 force channels tared, C (6 x 8), R, filters.
+  vf::runtime::Sensing sensing;
+  vf::runtime::SensingConfig sensing_config;
+  sensing_config.tare_samples = 1;
+  (void)sensing.configure(sensing_config, 1.0F / kRateHz);
+  sensing.start_tare();
+  std::uint32_t counts[vf::hal::kAxisCount] = {0, 0, 0};
+  std::int32_t codes[vf::hal::kMaxForceChannels] = {1, 2, 3, 4, 5, 6, 0, 0};
+  (void)sensing.update(counts, 32, 0, codes, 0);
+  volatile Real sink = 0;
+  run_part("part_sensing", [&](std::uint32_t t) {
+    counts[0] = t;
+    codes[0] = static_cast<std::int32_t>(t);
+    sink = sensing.update(counts, 32, 0, codes, 0).f_n.x();
+  });
+  // The simulated plant's HAL calls (in place of drivers).
+  vf::mps2::SimPlant plant(plant_config());
+  plant.set_hand_force(kHandForce_n);
+  run_part("part_plant_io", [&](std::uint32_t) {
+    std::uint32_t c[vf::hal::kAxisCount];
+    std::int32_t k[vf::hal::kMaxForceChannels];
+    vf::hal::Encoders& encoders = plant;
+    vf::hal::ForceAdc& force = plant;
+    vf::hal::MotorPwm& motors = plant;
+    (void)encoders.read(c);
+    (void)force.read(k);
+    const float duty[vf::hal::kAxisCount] = {0.1F, 0.2F, 0.3F};
+    motors.write(duty);
+    sink = static_cast<Real>(c[0] + static_cast<std::uint32_t>(k[0]));
+  });
+  // Servo, eq. (16).
+  vf::runtime::JointServo servo;
+  (void)servo.configure(vf::runtime::ServoConfig(), 1.0F / kRateHz);
+  servo.reset(Vec3::Zero());
+  run_part("part_servo", [&](std::uint32_t t) {
+    sink = servo.step(Vec3(0.01F, 0.001F, 0), tool_at(t), Vec3(0.01F, 0, 0)).duty.x();
+  });
+  // Fixture and scaling alone, eqs. (6), (9)-(13) / (19)-(21), (31)-(32).
+  vf::VirtualFixture curve_fixture(curve, &g_path_1024, &g_tracker_1024);
+  (void)curve_fixture.step({tool_at(0), kHandForce_n});
+  run_part("part_fixture_curve_1024", [&](std::uint32_t t) {
+    sink = curve_fixture.step({tool_at(t), kHandForce_n}).v.x();
+  });
+  vf::VirtualFixture tube_fixture(tube, &g_path_1024, &g_tracker_1024);
+  (void)tube_fixture.step({tool_at(0), kHandForce_n});
+  run_part("part_fixture_tube_1024", [&](std::uint32_t t) {
+    sink = tube_fixture.step({tool_at(t), kHandForce_n}).v.x();
+  });
+  g_tracker_1024.reset();
+  (void)g_tracker_1024.update(g_path_1024, tool_at(0));
+  run_part("part_closest_point_1024", [&](std::uint32_t t) {
+    sink = g_tracker_1024.update(g_path_1024, tool_at(t)).s_m;
+  });
+  // The bare eq. (6) with D formed (n = 2 style), for comparison.
+  const vf::Mat3 d = vf::projector(Vec3(1, 2, 3));
+  const vf::Admittance a{0.005F, 0.3F};
+  run_part("eq6_with_matrix_D", [&](std::uint32_t t) {
+    sink = vf::admittance_velocity(a, d, Vec3(1.0F + 1e-4F * static_cast<Real>(t), -2.0F, 0.5F)).x();
+  });
+  (void)sink;
+}
+
+vf::FixtureConfig base_fixture(vf::FixtureKind kind) {
+  vf::FixtureConfig f;
+  f.kind = kind;
+  f.admittance = {0.005F, 0.1F};
+  f.scaling.v_max = 0.015F;
+  f.k_d = 300;
+  return f;
+}
+
+}  // namespace
+
+int main() {
+  vf::board::initialize();
+  start_meter();
+  calibrate();
+  bool ok = run_eq6_case();
+
+  ok = run_controller_case("none", g_path_1024, g_tracker_1024, base_fixture(vf::FixtureKind::None)) && ok;
+
+  vf::FixtureConfig target = base_fixture(vf::FixtureKind::Target);
+  target.target = Vec3(0.05F, 0.01F, 0.005F);
+  ok = run_controller_case("target", g_path_1024, g_tracker_1024, target) && ok;
+
+  vf::FixtureConfig plane = base_fixture(vf::FixtureKind::Plane);
+  plane.plane.point = Vec3::Zero();
+  plane.plane.normal = Vec3(0, 0, 1);
+  ok = run_controller_case("plane", g_path_1024, g_tracker_1024, plane) && ok;
+
+  fill_sine_path(g_path_1024, 1024);
+  ok = run_controller_case("curve_1024", g_path_1024, g_tracker_1024,
+                           base_fixture(vf::FixtureKind::Curve)) && ok;
+
+  vf::FixtureConfig tube = base_fixture(vf::FixtureKind::Tube);
+  tube.admittance.c_tau = 0.0F;  // a hard tube: the paper's Table I
+  // The same vertex spacing (1.59 mm, the 64-vertex path over 0.1 m), so
+  // only the number of vertices changes: the paths are 0.1, 1.6 and 6.5 m.
+  const Real spacing_m = kPathLength_m / 63.0F;
+  fill_sine_path(g_path_64, 64);
+  ok = run_controller_case("tube_64", g_path_64, g_tracker_64, tube) && ok;
+  const std::uint32_t tube_64 = g_last_mean_insns;
+  fill_sine_path(g_path_1024, 1024, spacing_m);
+  ok = run_controller_case("tube_1024", g_path_1024, g_tracker_1024, tube) && ok;
+  fill_sine_path(g_path_4096, 4096, spacing_m);
+  ok = run_controller_case("tube_4096", g_path_4096, g_tracker_4096, tube) && ok;
+  // The tracker's cost must not grow with the path (goal: <= 1.1).
+  vf::semihost::write("bench tube_4096_over_64 ratio_x1000=");
+  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_mean_insns / tube_64);
+  vf::semihost::write("\n");
+  // The same 0.1 m path sampled 16x and 64x more densely (24 um spacing at
+  // 4096): the tool crosses several segments per tick.
+  fill_sine_path(g_path_1024, 1024);
+  ok = run_controller_case("tube_1024_dense", g_path_1024, g_tracker_1024, tube) && ok;
+  fill_sine_path(g_path_4096, 4096);
+  ok = run_controller_case("tube_4096_dense", g_path_4096, g_tracker_4096, tube) && ok;
+  vf::semihost::write("bench tube_4096_dense_over_64 ratio_x1000=");
+  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_mean_insns / tube_64);
+  vf::semihost::write("\n");
+
+  vf::FixtureConfig cone = base_fixture(vf::FixtureKind::Cone);
+  cone.cone.start = Vec3::Zero();
+  cone.target = Vec3(0.1F, 0.0F, 0.0F);
+  ok = run_controller_case("cone", g_path_1024, g_tracker_1024, cone) && ok;
+
+  ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, tube) && ok;
+
+  fill_sine_path(g_path_1024, 1024);
+  run_parts(base_fixture(vf::FixtureKind::Curve), tube);
+
+  vf::semihost::write("bench stack_high_water_bytes=");
+  vf::semihost::write_unsigned(vf::cortex_m::stack_high_water_bytes());
+  vf::semihost::write(" of ");
+  vf::semihost::write_unsigned(vf::cortex_m::stack_size_bytes());
+  vf::semihost::write(" (since the last repaint, bench main's frame included)\n");
+  vf::semihost::write(ok ? "bench PASS\n" : "bench FAIL\n");
+  vf::semihost::exit(ok ? 0 : 1);
+}

@@ -25,6 +25,7 @@ foreach(probe heap new)
   set_target_properties(vf_probe_${probe} PROPERTIES EXCLUDE_FROM_ALL ON)
   add_test(NAME firmware_heap_trap_${probe}
     COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target vf_probe_${probe})
-  set_tests_properties(firmware_heap_trap_${probe} PROPERTIES
+  # Two builds in one tree at once would race on the shared objects.
+  set_tests_properties(firmware_heap_trap_${probe} PROPERTIES RESOURCE_LOCK vf_build_tree
     PASS_REGULAR_EXPRESSION "discarded section `\\.error\\.vfcore_firmware_must_not_use_the_heap")
 endforeach()

@@ -46,6 +46,8 @@ add_library(vfruntime STATIC
   src/runtime/controller.cpp
   src/runtime/host_link.cpp
   src/runtime/runtime.cpp
+  src/safety/faults.cpp
+  src/safety/supervisor.cpp
 )
 target_link_libraries(vfruntime PUBLIC vfcore vfhal PRIVATE vf_warnings)
 target_compile_options(vfruntime PRIVATE -fno-exceptions -fno-rtti)

@@ -8,6 +8,7 @@
 
 #include "support/allocation_counter.hpp"
 #include "support/random.hpp"
+#include "support/sine_path.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -18,6 +19,8 @@ using vf::Vec3;
 using Vec3d = Eigen::Vector3d;
 
 namespace {
+
+using vf_test::sine_path;
 
 constexpr float kC = 0.005F;
 
@@ -48,15 +51,6 @@ vf::FixtureConfig tube_config(Real r, Real eps, int n, Real k_d, Real c_tau) {
   cfg.k_d = k_d;
   cfg.tube = {r, eps, n};
   return cfg;
-}
-
-template <std::size_t N>
-void sine_path(vf::PathBuffer<N>& path, std::size_t vertices) {
-  path.clear();
-  for (std::size_t i = 0; i < vertices; ++i) {
-    const float x = 0.07F * static_cast<float>(i) / static_cast<float>(vertices - 1);
-    (void)path.append(Vec3(x, 0.035F * std::sin(6.2831853F * x / 0.07F), 0));
-  }
 }
 
 }  // namespace

@@ -43,10 +43,15 @@ void FinePositioner::engage(const PositioningTick& tick, const FixtureInput& in)
   smoothing_left_ = tick.config->smoothing_samples;
   // Eq. (18): R has the unit vectors of (delta, tau, mu) as rows.
   const Vec3 tau = v_entry_ - frozen_delta_ * frozen_delta_.dot(v_entry_);  // (I - D) v_a
-  Vec3 tau_unit = unit_or_zero(tau);
+  // A tau that is rounding noise of an entry along delta has no direction
+  // (and normalising it would give a vector far from orthogonal to delta).
+  const Real noise = kTauNoise * std::sqrt(v_entry_.squaredNorm());
+  Vec3 tau_unit = tau.squaredNorm() > noise * noise ? unit_or_zero(tau) : Vec3(Vec3::Zero());
   // paper-notes, Resolved: entry along delta leaves tau = 0; any unit vector
   // orthogonal to delta completes the frame.
   if (tau_unit.isZero()) tau_unit = any_orthogonal_unit(frozen_delta_);
+  // One more Gram-Schmidt pass keeps R orthonormal to rounding, so R^-1 = R'.
+  tau_unit = unit_or_zero(tau_unit - frozen_delta_ * frozen_delta_.dot(tau_unit));
   const Vec3 mu = frozen_delta_.cross(tau_unit);
   frame_.row(0) = frozen_delta_.transpose();
   frame_.row(1) = tau_unit.transpose();

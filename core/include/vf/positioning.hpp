@@ -73,6 +73,8 @@ struct PositioningTick {
 class FinePositioner {
  public:
   static constexpr Real kExitFactor = 1.5F;
+  // |tau| below this fraction of |v_a| counts as vanished (eq. (18)).
+  static constexpr Real kTauNoise = 1e-4F;
 
   // One tick: `approach` is the guidance outside S.
   FixtureOutput step(const PositioningTick& tick, const Guidance& approach, const FixtureInput& in);

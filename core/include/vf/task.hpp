@@ -106,6 +106,7 @@ class TaskRunner {
                      const Vec3& v_previous);
   std::size_t active() const { return active_; }
   std::uint32_t switches() const { return switches_; }
+  const SegmentRunner& current() const { return current_; }
 
  private:
   bool advance_due(const TaskSegment& seg, const ClosestPoint& cp, const FixtureInput& in) const;

@@ -1,0 +1,355 @@
+// Tasks (II-B3, II-C3): where the switch happens, the bounded direction
+// blend, tubes then cone, eight segments, and C1 corner rounding.
+#include <Eigen/Geometry>
+
+#include "vf/corner_smoothing.hpp"
+#include "vf/fixture.hpp"
+
+#include "support/allocation_counter.hpp"
+#include "support/random.hpp"
+#include "support/sine_path.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+
+using vf::Real;
+using vf::Vec3;
+
+namespace {
+
+using vf_test::sine_path;
+
+constexpr float kDt = 0.01F;
+
+float angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+vf::FixtureConfig task_base() {
+  vf::FixtureConfig cfg;
+  cfg.kind = vf::FixtureKind::Task;
+  cfg.admittance = {0.005F, 1.0F};
+  cfg.scaling.v_max = 0.01F;
+  return cfg;
+}
+
+vf::TaskSegment target_segment(const Vec3& x_t, Real c_tau) {
+  vf::TaskSegment seg;
+  seg.kind = vf::FixtureKind::Target;
+  seg.c_tau = c_tau;
+  seg.target = x_t;
+  seg.positioning.sphere_radius_m = 0.001F;
+  seg.positioning.scheme = vf::FineScheme::Hard;
+  seg.positioning.slow_radius_m = 0.01F;
+  seg.positioning.tolerance_m = 5e-6F;
+  seg.advance.kind = vf::AdvanceKind::Never;
+  return seg;
+}
+
+// A user who pushes along the path (toward increasing s) while a path
+// segment is active, toward the target afterwards.
+Vec3 user_force(const vf::Path& path, const Vec3& x, const Vec3& x_t, bool on_path) {
+  if (!on_path) return 2.0F * vf::unit_or_zero(x_t - x);
+  const vf::ClosestPoint cp = vf::closest_point_global(path, x);
+  return 2.0F * cp.tangent + 0.3F * (cp.point - x) / 0.001F;
+}
+
+struct PathThenTarget {
+  int switch_tick = -1;
+  bool switched_where_it_should = false;
+  float max_step_rad = 0;     // the largest direction change per tick in the blend
+  float allowed_step_rad = 0; // what the blend allows there
+  float jump_at_switch_rad = 0;
+  bool reached = false;
+};
+
+// II-B3 / III-G: follow the sine, switch at S(mu = 10 mm) about the crest
+// (x_t on the path, where the path bends most), then position at x_t.
+PathThenTarget run_path_then_target(std::uint16_t blend_samples) {
+  vf::PathBuffer<257> path;
+  sine_path(path, 257);
+  vf::ClosestPointTrackerBuffer<257> tracker;
+  const Vec3 x_t = path.point_at(path.length_m() * 0.25F);  // the crest
+  vf::FixtureConfig cfg = task_base();
+  cfg.task.count = 2;
+  cfg.task.blend_samples = blend_samples;
+  vf::TaskSegment& curve = cfg.task.segments[0];
+  curve.kind = vf::FixtureKind::Curve;
+  curve.c_tau = 0.6F;
+  curve.k_d = 300;
+  curve.advance.kind = vf::AdvanceKind::Sphere;
+  curve.advance.center = x_t;
+  curve.advance.radius_m = 0.01F;
+  cfg.task.segments[1] = target_segment(x_t, 0.6F);
+  vf::VirtualFixture fixture(cfg, &path, &tracker);
+  CHECK_TRUE(fixture.problem().ok());
+
+  PathThenTarget r;
+  Vec3 x = path.vertex(0);
+  float previous_distance = (x_t - x).norm();
+  Vec3 last_dir = Vec3::Zero();
+  Vec3 last_old = Vec3::Zero();
+  Vec3 last_new = Vec3::Zero();
+  float theta = 0;
+  const float n1 = static_cast<float>(blend_samples + 1);
+  for (int k = 0; k < 20000; ++k) {
+    const bool on_path = fixture.task().active() == 0;
+    const Vec3 f = user_force(path, x, x_t, on_path);
+    const vf::FixtureOutput out = fixture.step({x, f});
+    const float distance = (x_t - x).norm();
+    if (out.task_segment == 1 && r.switch_tick < 0) {
+      r.switch_tick = k;
+      r.switched_where_it_should = distance <= 0.01F && previous_distance > 0.01F;
+      r.jump_at_switch_rad = angle_between(out.direction, last_dir);
+      // The two directions being blended, evaluated independently.
+      const Vec3 u_old = vf::unit_or_zero(
+          vf::curve_guidance(vf::closest_point_global(path, x), x, f, 300, 0.6F).delta);
+      const Vec3 u_new = vf::unit_or_zero(x_t - x);
+      theta = angle_between(u_old.dot(u_new) < 0 ? Vec3(-u_old) : u_old, u_new);
+      last_old = u_old;
+      last_new = u_new;
+    } else if (r.switch_tick >= 0 && k <= r.switch_tick + blend_samples + 1) {
+      const Vec3 u_old = vf::unit_or_zero(
+          vf::curve_guidance(vf::closest_point_global(path, x), x, f, 300, 0.6F).delta);
+      const Vec3 u_new = vf::unit_or_zero(x_t - x);
+      const float drift = std::fmax(angle_between(u_old, last_old), angle_between(u_new, last_new));
+      // nlerp moves by at most 2 tan(theta/2) per unit of weight.
+      const float allowed = 2.0F * std::tan(0.5F * theta) / n1 + drift + 1e-4F;
+      const float step = angle_between(out.direction, last_dir);
+      r.max_step_rad = std::fmax(r.max_step_rad, step);
+      if (step > allowed) r.allowed_step_rad = allowed;  // remember a violation
+      last_old = u_old;
+      last_new = u_new;
+    }
+    if (out.reached) {
+      r.reached = true;
+      break;
+    }
+    if (r.switch_tick < 0) previous_distance = distance;
+    last_dir = out.direction;
+    x += out.v * kDt;
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_GROUP(Task){};
+
+TEST(Task, testThatPathThenTargetSwitchesAtTheSphereAboutTheTarget) {
+  const PathThenTarget r = run_path_then_target(10);
+  CHECK_TRUE(r.switch_tick > 0);
+  CHECK_TRUE(r.switched_where_it_should);
+  CHECK_TRUE(r.reached);
+}
+
+TEST(Task, testThatBlendedDirectionHasNoJumpLargerThanTheBlendAllows) {
+  const PathThenTarget unblended = run_path_then_target(0);
+  const PathThenTarget blended = run_path_then_target(10);
+  // Without the blend the direction jumps by tens of degrees at the switch.
+  CHECK_TRUE(unblended.jump_at_switch_rad > 0.3F);
+  CHECK_TRUE(blended.max_step_rad > 0);
+  CHECK_EQUAL(0.0F, blended.allowed_step_rad);  // no tick exceeded its allowance
+  CHECK_TRUE(blended.jump_at_switch_rad < 0.25F * unblended.jump_at_switch_rad);
+}
+
+TEST(Task, testThatTubesThenConeBuildsTheConeFromTheTubeAtTheSwitch) {
+  vf::PathBuffer<257> path;
+  sine_path(path, 257);
+  vf::ClosestPointTrackerBuffer<257> tracker;
+  const Vec3 x_t = path.point_at(path.length_m() * 0.5F);  // (35 mm, 0), III-G
+  const float r = 0.0017F;
+  const float mu = 0.01F;
+  vf::FixtureConfig cfg = task_base();
+  cfg.task.count = 2;
+  vf::TaskSegment& tube = cfg.task.segments[0];
+  tube.kind = vf::FixtureKind::Tube;
+  tube.c_tau = 0;
+  tube.k_d = 300;
+  tube.tube = {r, r / 4, 1};
+  tube.advance.kind = vf::AdvanceKind::Sphere;
+  tube.advance.center = x_t;
+  tube.advance.radius_m = mu;
+  vf::TaskSegment& cone = cfg.task.segments[1];
+  cone.kind = vf::FixtureKind::Cone;
+  cone.c_tau = 0;
+  cone.k_d = 300;
+  cone.target = x_t;
+  cone.cone.from_tube = true;
+  cone.positioning.tolerance_m = 5e-6F;
+  cone.positioning.slow_radius_m = 0.01F;
+  vf::VirtualFixture fixture(cfg, &path, &tracker);
+  CHECK_TRUE(fixture.problem().ok());
+
+  Vec3 x = path.vertex(0) + Vec3(0, 0.0005F, 0);
+  Vec3 x_before = x;
+  bool checked_switch = false;
+  bool reached = false;
+  for (int k = 0; k < 40000 && !reached; ++k) {
+    const bool on_path = fixture.task().active() == 0;
+    const vf::FixtureOutput out = fixture.step({x, user_force(path, x, x_t, on_path)});
+    if (out.task_segment == 1 && !checked_switch) {
+      checked_switch = true;
+      CHECK_TRUE((x_t - x).norm() <= mu);
+      CHECK_TRUE((x_t - x_before).norm() > mu);
+      const vf::ConeGeometry& geom = fixture.task().current().cone();
+      CHECK_TRUE(geom.valid);
+      // mu sin(alpha) = r
+      const double tan_alpha = static_cast<double>(geom.tan_alpha);
+      const double sin_alpha = tan_alpha / std::sqrt(1 + tan_alpha * tan_alpha);
+      DOUBLES_EQUAL(static_cast<double>(r), static_cast<double>(mu) * sin_alpha, 1e-7);
+      // x_s: the path point of the last tool position before the sphere.
+      const Vec3 expected_start = vf::closest_point_global(path, x_before).point;
+      CHECK_TRUE((geom.start - expected_start).norm() < 1e-7F);
+      DOUBLES_EQUAL(static_cast<double>(r / 4), static_cast<double>(geom.epsilon_m), 1e-9);
+    }
+    reached = out.reached;
+    x_before = x;
+    x += out.v * kDt;
+  }
+  CHECK_TRUE(checked_switch);
+  CHECK_TRUE(reached);
+  CHECK_TRUE((x_t - x).norm() <= 5e-6F);
+}
+
+TEST(Task, testThatTaskRunsThroughEightSegmentsInOrder) {
+  vf::PathBuffer<129> path;
+  sine_path(path, 129);
+  vf::ClosestPointTrackerBuffer<129> tracker;
+  vf::FixtureConfig cfg = task_base();
+  cfg.task.count = vf::kMaxTaskSegments;
+  CHECK_TRUE(vf::kMaxTaskSegments >= 8);
+  const std::size_t last = vf::kMaxTaskSegments - 1;
+  for (std::size_t i = 0; i < last; ++i) {
+    vf::TaskSegment& seg = cfg.task.segments[i];
+    seg.kind = (i % 2 == 0) ? vf::FixtureKind::Curve : vf::FixtureKind::Tube;
+    seg.c_tau = 0.3F;
+    seg.k_d = 300;
+    seg.advance.kind = vf::AdvanceKind::ArcLength;
+    seg.advance.s_m = path.length_m() * 0.8F * static_cast<float>(i + 1) / static_cast<float>(last);
+  }
+  const Vec3 x_t = path.vertex(path.size() - 1);
+  cfg.task.segments[last] = target_segment(x_t, 0.3F);
+  vf::VirtualFixture fixture(cfg, &path, &tracker);
+  CHECK_TRUE(fixture.problem().ok());
+  Vec3 x = path.vertex(0);
+  std::size_t seen = 0;
+  bool reached = false;
+  for (int k = 0; k < 100000 && !reached; ++k) {
+    const bool on_path = fixture.task().active() < last;
+    const vf::FixtureOutput out = fixture.step({x, user_force(path, x, x_t, on_path)});
+    CHECK_TRUE(out.task_segment == seen || out.task_segment == seen + 1);  // in order, one at a time
+    seen = out.task_segment;
+    reached = out.reached;
+    x += out.v * kDt;
+  }
+  CHECK_EQUAL(last, seen);
+  CHECK_TRUE(reached);
+  CHECK_EQUAL(last, static_cast<std::size_t>(fixture.task().switches()));
+}
+
+TEST(Task, testThatConeFromTubeWithoutTubeBeforeItIsRejected) {
+  vf::FixtureConfig cfg = task_base();
+  cfg.task.count = 2;
+  cfg.task.segments[0].kind = vf::FixtureKind::Curve;
+  cfg.task.segments[0].advance.kind = vf::AdvanceKind::Sphere;
+  cfg.task.segments[0].advance.radius_m = 0.01F;
+  cfg.task.segments[1].kind = vf::FixtureKind::Cone;
+  cfg.task.segments[1].cone.from_tube = true;
+  vf::VirtualFixture fixture(cfg, nullptr, nullptr);
+  CHECK_FALSE(fixture.problem().ok());
+  STRCMP_EQUAL("from_tube", fixture.problem().key);
+  CHECK_EQUAL(1, fixture.problem().segment);
+  const vf::FixtureOutput out = fixture.step({Vec3::Zero(), Vec3(1, 0, 0)});
+  CHECK_TRUE(out.v.isZero());
+  CHECK_TRUE(out.mode == vf::Mode::Invalid);
+  cfg.task.count = 0;
+  vf::VirtualFixture empty(cfg, nullptr, nullptr);
+  STRCMP_EQUAL("segment", empty.problem().key);
+}
+
+// A right-angle corner rounded with R = 2 mm: tangent points at R tan(45 deg)
+// from the corner, arc vertices on the circle, and the tangent turns by a
+// few degrees per vertex instead of 90 degrees at once.
+TEST(Task, testThatRoundedCornerHasContinuousTangent) {
+  vf::PathBuffer<8> corner;
+  (void)corner.append(Vec3(0, 0, 0));
+  (void)corner.append(Vec3(0.01F, 0, 0));
+  (void)corner.append(Vec3(0.01F, 0.01F, 0));
+  vf::PathBuffer<128> rounded;
+  const vf::CornerRounding rounding{0.002F, 1e-6F};
+  CHECK_TRUE(vf::round_corners(corner, rounding, rounded) == vf::RoundingResult::Ok);
+  CHECK_TRUE(rounded.size() > 8);
+  CHECK_TRUE((rounded.vertex(1) - Vec3(0.008F, 0, 0)).norm() < 1e-7F);
+  CHECK_TRUE((rounded.vertex(rounded.size() - 2) - Vec3(0.01F, 0.002F, 0)).norm() < 1e-7F);
+  const Vec3 centre(0.008F, 0.002F, 0);
+  float max_turn = 0;
+  for (std::size_t i = 1; i + 1 < rounded.size(); ++i) {
+    CHECK_TRUE(std::fabs((rounded.vertex(i) - centre).norm() - 0.002F) < 1e-7F);
+    const Vec3 a = rounded.vertex(i) - rounded.vertex(i - 1);
+    const Vec3 b = rounded.vertex(i + 1) - rounded.vertex(i);
+    max_turn = std::fmax(max_turn, angle_between(a, b));
+  }
+  // The chord tolerance bounds the turn: sagitta R (1 - cos(phi/2)) <= 1 um.
+  const float allowed = 2.0F * std::acos(1.0F - 1e-6F / 0.002F);
+  CHECK_TRUE(max_turn <= allowed * 1.01F + 1e-4F);
+  CHECK_TRUE(max_turn < 0.1F);  // against 1.571 rad unrounded
+  // The tangent a tracker reports along the path changes by no more than that.
+  vf::ClosestPointTrackerBuffer<128> tracker;
+  Vec3 last = Vec3::Zero();
+  for (int k = 0; k <= 2000; ++k) {
+    const Vec3 p = rounded.point_at(rounded.length_m() * static_cast<float>(k) / 2000.0F);
+    const vf::ClosestPoint cp = tracker.update(rounded, p);
+    if (k > 0) CHECK_TRUE(angle_between(cp.tangent, last) <= max_turn + 1e-5F);
+    last = cp.tangent;
+  }
+}
+
+TEST(Task, testThatShortSegmentsShrinkTheRadiusSoArcsNeverOverlap) {
+  vf::PathBuffer<8> zigzag;
+  (void)zigzag.append(Vec3(0, 0, 0));
+  (void)zigzag.append(Vec3(0.001F, 0.001F, 0));
+  (void)zigzag.append(Vec3(0.002F, 0, 0));
+  (void)zigzag.append(Vec3(0.003F, 0.001F, 0.0005F));
+  vf::PathBuffer<512> rounded;
+  CHECK_TRUE(vf::round_corners(zigzag, {0.01F, 1e-6F}, rounded) == vf::RoundingResult::Ok);
+  // The rounded path is shorter than the original and never turns back.
+  CHECK_TRUE(rounded.length_m() < zigzag.length_m());
+  for (std::size_t i = 1; i + 1 < rounded.size(); ++i) {
+    const Vec3 a = rounded.vertex(i) - rounded.vertex(i - 1);
+    const Vec3 b = rounded.vertex(i + 1) - rounded.vertex(i);
+    CHECK_TRUE(a.dot(b) > 0);
+  }
+  vf::PathBuffer<4> tiny;
+  CHECK_TRUE(vf::round_corners(zigzag, {0.01F, 1e-6F}, tiny) == vf::RoundingResult::Full);
+  CHECK_TRUE(vf::round_corners(zigzag, {0.0F, 1e-6F}, rounded) == vf::RoundingResult::BadInput);
+}
+
+TEST(Task, testThatTaskTickDoesNotAllocate) {
+  vf::PathBuffer<1024> path;
+  sine_path(path, 1024);
+  vf::ClosestPointTrackerBuffer<1024> tracker;
+  vf::FixtureConfig cfg = task_base();
+  cfg.task.count = 2;
+  vf::TaskSegment& tube = cfg.task.segments[0];
+  tube.kind = vf::FixtureKind::Tube;
+  tube.c_tau = 0;
+  tube.k_d = 300;
+  const Vec3 x_t = path.point_at(path.length_m() * 0.5F);
+  tube.advance = {vf::AdvanceKind::Sphere, x_t, 0.01F, 0};
+  cfg.task.segments[1].kind = vf::FixtureKind::Cone;
+  cfg.task.segments[1].target = x_t;
+  cfg.task.segments[1].cone.from_tube = true;
+  cfg.task.segments[1].positioning.tolerance_m = 5e-6F;
+  vf::VirtualFixture fixture(cfg, &path, &tracker);
+  Vec3 x = path.vertex(0);
+  vf_test::AllocationCounter counter;
+  for (int k = 0; k < 20000; ++k) {
+    const bool on_path = fixture.task().active() == 0;
+    const Vec3 f = user_force(path, x, x_t, on_path);
+    x += fixture.step({x, f}).v * kDt;
+  }
+  CHECK_EQUAL(0U, counter.count());
+  CHECK_EQUAL(1U, fixture.task().switches());
+}

@@ -31,7 +31,11 @@ const ControllerState& InterimController::step(const ControllerInput& in, double
   }
   const Vec3d v_raw = (x - x_prev_) / dt_s;
   x_prev_ = x;
-  const double alpha = 1.0 - std::exp(-6.283185307179586 * cfg_.servo.velocity_filter_hz * dt_s);
+  if (dt_s != filter_dt_s_) {
+    filter_dt_s_ = dt_s;
+    filter_alpha_ = 1.0 - std::exp(-6.283185307179586 * cfg_.servo.velocity_filter_hz * dt_s);
+  }
+  const double alpha = filter_alpha_;
   st_.v_est += alpha * (v_raw - st_.v_est);
   st_.x_a = x;
 

@@ -97,28 +97,35 @@ CurvePoint Curve::closest(const Vec2d& x) const {
   return best;
 }
 
+double Curve::distance2(std::size_t i, const Vec2d& x) const {
+  const Vec2d a = vertices_[i];
+  const Vec2d d = vertices_[i + 1] - a;
+  const double u = std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (x - a - u * d).squaredNorm();
+}
+
 CurvePoint Curve::closest_near(const Vec2d& x, std::size_t hint_segment) const {
   if (vertices_.size() < 2) return CurvePoint{};
   const std::size_t last = vertices_.size() - 2;
   std::size_t lo = std::min(hint_segment, last);
   std::size_t hi = lo;
-  CurvePoint best = on_segment(lo, x);
+  std::size_t best_i = lo;
+  double best = distance2(lo, x);
   // Widen the window one segment at a time on the side that improves; the
   // distance along a smooth curve is unimodal near the tracked point.
-  constexpr std::size_t kMaxSteps = 100000;
-  for (std::size_t step = 0; step < kMaxSteps; ++step) {
+  for (;;) {
     bool improved = false;
     if (lo > 0) {
-      const CurvePoint cp = on_segment(lo - 1, x);
-      if (cp.distance_m <= best.distance_m) { best = cp; --lo; improved = true; }
+      const double d2 = distance2(lo - 1, x);
+      if (d2 <= best) { best = d2; best_i = --lo; improved = true; }
     }
     if (hi < last) {
-      const CurvePoint cp = on_segment(hi + 1, x);
-      if (cp.distance_m < best.distance_m) { best = cp; ++hi; improved = true; }
+      const double d2 = distance2(hi + 1, x);
+      if (d2 < best) { best = d2; best_i = ++hi; improved = true; }
     }
     if (!improved) break;
   }
-  return best;
+  return on_segment(best_i, x);
 }
 
 Curve Curve::slice(double s_from_m, double s_to_m) const {

@@ -32,11 +32,17 @@ ForceSample ForceSensor::sample(const Vec3d& force_base_N, double dt_s) {
   const Vec3d torque_s = p_.grip_offset_m.cross(f_s);
   Vec6d w_units;
   w_units << f_s / p_.force_resolution_N, torque_s / p_.torque_resolution_N_m;
-  const double drift = p_.bias_drift_counts_per_sqrt_s * std::sqrt(std::max(dt_s, 0.0));
+  // The bias random walk moves far slower than a count per sample; it is
+  // stepped every kDriftStep_s with the matching variance.
+  drift_elapsed_s_ += std::max(dt_s, 0.0);
+  if (drift_elapsed_s_ >= kDriftStep_s) {
+    const double drift = p_.bias_drift_counts_per_sqrt_s * std::sqrt(drift_elapsed_s_);
+    for (int i = 0; i < 6; ++i) bias_counts_(i) += drift * rng_.gaussian();
+    drift_elapsed_s_ = 0;
+  }
   ForceSample out;
   const Vec6d ideal = gauge_ * w_units;
   for (int i = 0; i < 6; ++i) {
-    bias_counts_(i) += drift * rng_.gaussian();
     const double analog = zero_code() + bias_counts_(i) + ideal(i) + p_.noise_rms_counts * rng_.gaussian();
     const double code = std::floor(analog + 0.5);
     if (code <= 0 || code >= max_code()) out.saturated = true;

@@ -9,6 +9,8 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 // Time base of the person's estimate of the tool's velocity, s.
 constexpr double kVelocityBase_s = 0.04;
+// How often the person re-judges the turn ahead, s.
+constexpr double kPlanPeriod_s = 0.01;
 }  // namespace
 
 double LearnedGain::speed_for_force(double f_N) const {
@@ -107,45 +109,44 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
 
   // Speed wanted: preferred, limited in turns (two-thirds power law, v = K R^(1/3)),
   // and lowered when the error looks large.
-  const double look_m = std::max(0.2 * p_.preferred_speed_m_per_s, 1e-6);
-  double v_star = p_.preferred_speed_m_per_s;
-  const double kappa = route_.curvature_at(s_pred, look_m);
-  if (kappa > 0) v_star = std::min(v_star, p_.power_law_gain * std::cbrt(1.0 / kappa));
+  // The turn ahead is re-judged every kPlanPeriod_s, not every tick.
+  if (t_s >= next_plan_s_) {
+    const double look_m = std::max(0.2 * p_.preferred_speed_m_per_s, 1e-6);
+    const double kappa = route_.curvature_at(s_pred, look_m);
+    turn_speed_limit_ = kappa > 0 ? p_.power_law_gain * std::cbrt(1.0 / kappa) : 1e9;
+    next_plan_s_ = t_s + kPlanPeriod_s;
+  }
+  double v_star = std::min(p_.preferred_speed_m_per_s, turn_speed_limit_);
   const double e_rel = e_pred.norm() / p_.comfort_error_m;
   v_star /= 1.0 + e_rel * e_rel;
 
-  Vec2d along_dir = route_.tangent_at(s_pred);
-  double along_force = 0;
+  // The velocity the person wants: along the route, plus a correction of
+  // the (predicted) error like a PD with a slow integral. People learn the
+  // robot's force-to-speed law in practice, so they turn this velocity into
+  // a push through its inverse (LearnedGain), whatever the scaling law.
+  const Vec2d along_dir = route_.tangent_at(s_pred);
+  double along_speed_wanted = v_star;
   if (end_ == RouteEnd::Stop) {
     const Vec2d end_point = route_.point_at(route_.length_m());
     const Vec2d end_tangent = route_.tangent_at(route_.length_m());
     const double remaining = cp.s_m >= route_.length_m() - 1e-9
                                  ? (end_point - tip_seen).dot(end_tangent) - lead * v_seen.dot(end_tangent)
                                  : route_.length_m() - s_pred;
-    const double v_approach = std::fabs(remaining) / p_.approach_time_s;
-    v_star = std::min(v_star, v_approach);
-    along_force = gain_.force_for_speed(v_star) * (remaining >= 0 ? 1.0 : -1.0);
-  } else {
-    along_force = gain_.force_for_speed(v_star);
+    along_speed_wanted = std::copysign(std::min(v_star, std::fabs(remaining) / p_.approach_time_s), remaining);
   }
-  const Vec2d f_along = along_force * along_dir;
-
-  // Correction: PD on the predicted error plus a slow integral, with gains
-  // that give the intended correction rate through the admittance the person
-  // has learned.
-  const double a_lat = std::max(gain_.lateral_admittance(along_force), 1e-9);
-  const double k = p_.correction_rate_per_s / a_lat;
   const double dt = tick_s_;
-  if (have_last_error_) {
-    const double alpha = dt / (dt + 0.03);  // the eye's estimate of the error's rate, ~30 ms
-    error_rate_ += alpha * ((e_pred - last_error_) / dt - error_rate_);
-  }
-  last_error_ = e_pred;
-  have_last_error_ = true;
-  integral_N_ += k * p_.correction_integral_per_s * e_pred * dt;
-  const double i_max = 0.6 * p_.max_force_N;
-  if (integral_N_.norm() > i_max) integral_N_ *= i_max / integral_N_.norm();
-  const Vec2d f_corr = k * e_pred + k * p_.correction_damping_s * error_rate_ + integral_N_;
+  const double rate = p_.correction_rate_per_s;
+  integral_v_ += rate * p_.correction_integral_per_s * e_pred * dt;
+  const double i_max = 0.6 * gain_.v_max;
+  if (integral_v_.norm() > i_max) integral_v_ *= i_max / integral_v_.norm();
+  // The D part acts on the seen sideways velocity (a derivative of the seen
+  // error): differentiating the predicted error would feed the robot's own
+  // instant response back through the delay.
+  const Vec2d v_wanted = along_speed_wanted * along_dir +
+                         rate * (e_pred - p_.correction_damping_s * lateral_v) + integral_v_;
+  const double speed_wanted = v_wanted.norm();
+  Vec2d f = Vec2d::Zero();
+  if (speed_wanted > 0) f = gain_.force_for_speed(speed_wanted) * (v_wanted / speed_wanted);
 
   // Tremor (band-pass resonator) and drift (Ornstein-Uhlenbeck), per axis.
   const double w = kTwoPi * p_.tremor_frequency_hz;
@@ -156,12 +157,19 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
     tremor_v_(i) += dt * (drive - 2.0 * zeta * w * tremor_v_(i) - w * w * tremor_x_(i));
     tremor_x_(i) += dt * tremor_v_(i);
   }
-  const double tau = p_.drift_time_constant_s;
-  for (int i = 0; i < 2; ++i) {
-    const double z = rng_.gaussian();
-    drift_N_(i) += -drift_N_(i) * dt / tau + p_.drift_rms_N * std::sqrt(2.0 * dt / tau) * z;
+  // The drift is seconds slow: stepped every kPlanPeriod_s (exact
+  // Ornstein-Uhlenbeck update for that step).
+  drift_elapsed_s_ += dt;
+  if (drift_elapsed_s_ >= kPlanPeriod_s) {
+    const double decay = std::exp(-drift_elapsed_s_ / p_.drift_time_constant_s);
+    const double sd = p_.drift_rms_N * std::sqrt(1.0 - decay * decay);
+    for (int i = 0; i < 2; ++i) {
+      const double z = rng_.gaussian();
+      drift_N_(i) = decay * drift_N_(i) + sd * z;
+    }
+    drift_elapsed_s_ = 0;
   }
-  Vec2d f = f_along + f_corr + tremor_x_ + drift_N_;
+  f += tremor_x_ + drift_N_;
   if (p_.probe_force_N > 0) {
     const Vec2d normal(-along_dir.y(), along_dir.x());
     f += p_.probe_force_N * std::sin(kTwoPi * t_s / p_.probe_period_s + probe_phase_) * normal;

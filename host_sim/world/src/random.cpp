@@ -55,14 +55,17 @@ double Random::gaussian() {
     has_spare_ = false;
     return spare_;
   }
-  // Box-Muller; 1 - u keeps the logarithm's argument in (0, 1].
-  const double u1 = 1.0 - uniform();
-  const double u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double angle = 6.283185307179586 * u2;
-  spare_ = r * std::sin(angle);
+  // Marsaglia's polar method: two normals per accepted pair, no trigonometry.
+  double u = 0, v = 0, q = 0;
+  do {
+    u = 2.0 * uniform() - 1.0;
+    v = 2.0 * uniform() - 1.0;
+    q = u * u + v * v;
+  } while (q >= 1.0 || q == 0.0);
+  const double scale = std::sqrt(-2.0 * std::log(q) / q);
+  spare_ = v * scale;
   has_spare_ = true;
-  return r * std::cos(angle);
+  return u * scale;
 }
 
 double Random::spread(double cv) {

@@ -44,7 +44,11 @@ void Axis::step(double duty, double external_force_N, double dt_s) {
     // Exact solution of m v' + b v = net over dt: v -> v_inf = net / b.
     const double a = b / m;
     const double v_inf = net / b;
-    const double decay = std::exp(-a * dt_s);
+    if (dt_s != decay_dt_s_) {  // exp() once per step size, not per step
+      decay_dt_s_ = dt_s;
+      decay_ = std::exp(-a * dt_s);
+    }
+    const double decay = decay_;
     double v1 = v_inf + (v_ - v_inf) * decay;
     double x1 = x_m_ + v_inf * dt_s + (v_ - v_inf) * (1.0 - decay) / a;
     if (fc > 0 && v1 * dir < 0) {

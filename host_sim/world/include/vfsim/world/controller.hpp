@@ -25,8 +25,8 @@ enum class FixtureChoice : std::uint8_t {
 };
 
 struct ServoGains {
-  double k_p_N_per_m = 60000.0;
-  double k_v_N_s_per_m = 600.0;
+  double k_p_N_per_m = 2.0e5;
+  double k_v_N_s_per_m = 1500.0;
   double velocity_filter_hz = 150.0;  // encoder velocity estimate
 };
 
@@ -107,6 +107,8 @@ class InterimController final : public Controller {
   Vec2d e_vision_ = Vec2d::Zero();
   Vec2d t_vision_ = Vec2d::UnitX();
   vf::FixtureConfig fixture_cfg_;
+  double filter_dt_s_ = -1;
+  double filter_alpha_ = 0;
 };
 
 }  // namespace vfsim::world

@@ -53,6 +53,7 @@ class Curve {
 
  private:
   CurvePoint on_segment(std::size_t i, const Vec2d& x) const;
+  double distance2(std::size_t i, const Vec2d& x) const;
   std::size_t segment_at(double s_m) const;
 
   std::vector<Vec2d> vertices_;

@@ -63,6 +63,8 @@ class ForceSensor {
   Mat6d calibration_;  // its inverse, scaled to SI
   Eigen::Matrix3d sensor_to_base_;
   Vec6d bias_counts_;
+  double drift_elapsed_s_ = 0;
+  static constexpr double kDriftStep_s = 0.01;
 };
 
 }  // namespace vfsim::world

@@ -7,7 +7,8 @@
 //   wanted, slowing in tight turns (two-thirds power law) and when the error
 //   looks large (speed-accuracy trade-off).
 // - Corrects the error like a PD plus a slow integral (pushing harder when the
-//   tool does not go where wanted).
+//   tool does not go where wanted), in velocity terms, and turns the wanted
+//   velocity into a push through the learned force-to-speed law.
 // - Adds physiological tremor (8-12 Hz band) and a slow drift.
 // - Every parameter varies from subject to subject, drawn from the seed.
 // The autonomous "operator" of III-B is AutonomousDriver below.
@@ -36,17 +37,17 @@ struct LearnedGain {
 struct OperatorParams {
   double preferred_speed_m_per_s = 0.010;
   double reaction_delay_s = 0.18;          // visuomotor delay
-  double anticipation = 0.8;               // fraction of the delay predicted ahead
+  double anticipation = 0.5;               // fraction of the delay predicted ahead
   double power_law_gain = 0.06;            // v <= K R^(1/3), K in m^(2/3)/s
   double comfort_error_m = 0.3e-3;         // speed halves at this perceived error
-  double correction_rate_per_s = 2.5;      // lateral PD stiffness x lateral admittance
+  double correction_rate_per_s = 1.5;      // velocity wanted per metre of error, 1/s
   double correction_damping_s = 0.12;      // D time of the correction
-  double correction_integral_per_s = 0.6;  // integral rate of the correction
+  double correction_integral_per_s = 0.6;  // integral rate of the correction, 1/s
   double max_force_N = 10.0;
   double tremor_rms_N = 0.06;              // physiological tremor, 8-12 Hz
   double tremor_frequency_hz = 10.0;
   double tremor_bandwidth_hz = 4.0;
-  double drift_rms_N = 0.04;               // slow wander of the push
+  double drift_rms_N = 0.12;               // slow wander of the push
   double drift_time_constant_s = 1.5;
   double approach_time_s = 0.6;            // final approach: speed = distance / this
   double probe_force_N = 0.0;              // sideways probing (cone and tube demos)
@@ -86,15 +87,15 @@ class HumanOperator {
   std::size_t count_ = 0;
   std::size_t hint_ = 0;
   bool have_hint_ = false;
-  Vec2d integral_N_ = Vec2d::Zero();
-  Vec2d last_error_ = Vec2d::Zero();
-  Vec2d error_rate_ = Vec2d::Zero();
-  bool have_last_error_ = false;
+  Vec2d integral_v_ = Vec2d::Zero();  // m/s
   // Tremor: a band-pass resonator per axis driven by white noise.
   Vec2d tremor_x_ = Vec2d::Zero(), tremor_v_ = Vec2d::Zero();
   double tremor_input_gain_ = 0;
   Vec2d drift_N_ = Vec2d::Zero();
   double probe_phase_ = 0;
+  double next_plan_s_ = -1e9;
+  double drift_elapsed_s_ = 0;
+  double turn_speed_limit_ = 1e9;
 };
 
 // III-B's autonomous robot: "setting the force based on the observed path

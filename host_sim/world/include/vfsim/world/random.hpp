@@ -14,7 +14,7 @@ std::uint64_t mix64(std::uint64_t x);
 std::uint64_t derive_seed(std::uint64_t seed, std::string_view name, std::uint64_t a = 0,
                           std::uint64_t b = 0);
 
-// xoshiro256** (Blackman & Vigna, 2018) with Box-Muller Gaussians.
+// xoshiro256** (Blackman & Vigna, 2018) with Gaussians by Marsaglia's polar method.
 class Random {
  public:
   explicit Random(std::uint64_t seed = 1);

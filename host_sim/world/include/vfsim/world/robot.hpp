@@ -20,7 +20,7 @@ struct AxisParams {
   double peak_current_A = 4.0;            // amplifier current at |duty| = 1
   double lead_m = 0.002;                  // lead screw advance per revolution
   double screw_efficiency = 0.9;
-  double coulomb_friction_N = 1.0;
+  double coulomb_friction_N = 0.5;
   double backlash_m = 0.0;                // total play between screw and carriage
   double encoder_counts_per_m = 2.0e6;    // 0.5 um per count
   double travel_m = 0.2;                  // hard stops at +-travel_m (safety)
@@ -57,6 +57,8 @@ class Axis {
   double v_ = 0;
   double motor_force_N_ = 0;
   bool saturated_ = false;
+  double decay_dt_s_ = -1;
+  double decay_ = 1;
 };
 
 struct RobotParams {

@@ -27,16 +27,7 @@ const char* run_state_name(RunState s) {
   return "unknown";
 }
 
-const char* fault_name(std::size_t bit) {
-  switch (bit) {
-    case 0: return "encoder";
-    case 1: return "force-saturated";
-    case 2: return "force-timeout";
-    case 3: return "non-finite";
-    case 4: return "watchdog-reset";
-    default: return "unknown";
-  }
-}
+const char* fault_name(std::size_t bit) { return safety::fault_name(bit); }
 
 ConfigError check(const ControllerConfig& c) {
   if (!(c.rate_hz >= kMinRateHz && c.rate_hz <= kMaxRateHz)) {
@@ -59,7 +50,7 @@ ConfigError check(const ControllerConfig& c) {
   }
   if (!(c.param_ramp_s >= 0 && c.param_ramp_s <= 10)) return ConfigError::at("param_ramp_s", "must be in [0, 10] s");
   if (c.telemetry_decimation < 1) return ConfigError::at("telemetry_decimation", "must be >= 1");
-  return ConfigError::none();
+  return safety::check(c.safety);
 }
 
 Controller::Controller(Path& path, ClosestPointTracker& tracker)
@@ -77,6 +68,7 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   period_s_ = 1 / config.rate_hz;
   (void)sensing_.configure(config.sensing, period_s_);
   (void)servo_.configure(config.servo, period_s_);
+  (void)supervisor_.configure(config.safety, period_s_);
   install_fixture(config.fixture);
   task_ready_ = true;
   if (watchdog_reset) latch(kFaultWatchdogReset);
@@ -94,8 +86,10 @@ void Controller::install_fixture(const FixtureConfig& config) {
 }
 
 void Controller::latch(std::uint32_t bits) {
-  state_.new_faults |= bits & ~state_.faults;
-  state_.faults |= bits;
+  for (std::size_t i = 0; i < safety::kFaultCount; ++i) {
+    if ((bits & (1U << i)) != 0) supervisor_.latch(static_cast<safety::Fault>(i));
+  }
+  state_.faults = supervisor_.latched();
 }
 
 void Controller::advance_ramp() {
@@ -133,7 +127,9 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   StateRecord& s = state_;
   ++s.tick;
   s.time_us = now_us;
-  s.new_faults = 0;
+  // The safety supervisor (issue 8) watches every stage from here on; the
+  // motors are "driving" when they were enabled after the last tick.
+  supervisor_.begin_tick(s.tick, now_us, s.motors_enabled);
 
   // Sense.
   std::uint32_t counts[kAxisCount] = {0, 0, 0};
@@ -143,15 +139,16 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   const SensedState& sensed =
       sensing_.update(counts, encoders.counter_bits(), encoder_status, codes, force_status);
   s.sensed = sensed;
-  if ((encoder_status & (hal::kEncoderFault | hal::kEncoderTimeout)) != 0) latch(kFaultEncoder);
-  if ((force_status & hal::kForceSaturated) != 0) latch(kFaultForceSaturated);
-  if ((force_status & hal::kForceTimeout) != 0) latch(kFaultForceTimeout);
-  if (!is_finite(sensed.x_m) || !is_finite(sensed.v_mps) || !is_finite(sensed.f_n)) latch(kFaultNonFinite);
+  supervisor_.check_devices(encoder_status, codes, config_.sensing.force_channels, force_status, s.motors_enabled);
+  supervisor_.check_sensed(sensed);
 
   // Vision.
   s.vision = vision_.latest();
   s.vision_age_s = vision_.age_s(now_us);
-  s.vision_stale = !s.vision.valid || s.vision_age_s > config_.vision_timeout_s;
+  const bool vision_used = config_.vision_mode != VisionMode::Off;
+  s.vision_stale = vision_used ? supervisor_.check_vision(s.vision.valid, s.vision.received_us, now_us,
+                                                          config_.vision_timeout_s)
+                               : !s.vision.valid || s.vision_age_s > config_.vision_timeout_s;
   if (config_.vision_mode == VisionMode::Accumulate && vision_.take_new()) {
     const Vec3& p = s.vision.point_m;
     const std::size_t n = path_.size();
@@ -165,40 +162,47 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // fixture has state (fine positioning, task progress) that must follow the
   // commands actually executed.
   advance_ramp();
-  if (s.faults != 0 && s.run_state != RunState::Fault) s.run_state = RunState::Fault;
+  if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
   const bool running = s.run_state == RunState::Running;
+  const Real c = fixture_.config().admittance.c;
   s.fixture = FixtureOutput();
-  Vec3 duty = Vec3::Zero();
   if (running) {
     const FixtureInput in{sensed.x_m, sensed.f_n};
     s.fixture = config_.vision_mode == VisionMode::Paper ? paper_step(in) : fixture_.step(in);
-    if (!is_finite(s.fixture.v)) {
-      latch(kFaultNonFinite);
-    } else {
-      // Servo, eq. (16).
-      s.servo = servo_.step(s.fixture.v, sensed.x_m, sensed.v_mps);
-      if (is_finite(s.servo.duty)) {
-        duty = s.servo.duty;
-      } else {
-        latch(kFaultNonFinite);
-      }
+    // Stale (or no) vision: the fixture's safe mode, stop or isotropic-slow.
+    if (vision_used && s.vision_stale) {
+      s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c);
     }
-    if (s.faults != 0) {
-      s.run_state = RunState::Fault;
-      duty.setZero();
-    }
+    // Non-finite, velocity and acceleration limits, the workspace wall.
+    s.fixture.v = supervisor_.filter_command(s.fixture.v, sensed.x_m);
+    if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
   }
-  if (s.run_state != RunState::Running) {
+  // A latched fault: hold (zero velocity, or isotropic slow) with the servo
+  // if the motors are on, or disable them.
+  const safety::Reaction reaction = supervisor_.reaction();
+  const bool holding = s.run_state == RunState::Fault && reaction != safety::Reaction::Disable &&
+                       (running || s.motors_enabled);
+  if (holding) s.fixture.v = supervisor_.safe_command(reaction, sensed.f_n, c);
+  Vec3 duty = Vec3::Zero();
+  bool drive = s.run_state == RunState::Running || holding;
+  if (drive) {
+    s.servo = servo_.step(s.fixture.v, sensed.x_m, sensed.v_mps);  // eq. (16)
+    supervisor_.check_servo(s.servo, sensed.x_m);
+    if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
+    drive = supervisor_.reaction() != safety::Reaction::Disable;
+    if (drive) duty = s.servo.duty;
+  }
+  if (!drive) {
     servo_.reset(sensed.x_m);  // enabling later starts without a bump
     s.servo = servo_.last();
   }
   if (s.run_state == RunState::Taring && !sensing_.taring()) {
-    if (after_tare_ == RunState::Running && s.faults == 0) fixture_.reset();
+    if (after_tare_ == RunState::Running && supervisor_.latched() == 0) fixture_.reset();
     s.run_state = after_tare_;
   }
 
   // PWM: the duty first, then enable (or the other way round when stopping).
-  const bool enable = running && s.run_state == RunState::Running;
+  const bool enable = drive;
   const float pwm[kAxisCount] = {duty.x(), duty.y(), duty.z()};
   if (!enable) motors.set_enabled(false);
   motors.write(pwm);
@@ -207,13 +211,17 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   s.duty = duty;
   s.motors_enabled = enable;
   s.brake = !enable;
+  s.reaction = supervisor_.reaction();
+  supervisor_.end_tick();
+  s.faults = supervisor_.latched();
+  s.new_faults = supervisor_.take_new_faults();
 }
 
 Reply Controller::command(std::uint8_t code) {
   RunState& rs = state_.run_state;
   switch (static_cast<protocol::CommandCode>(code)) {
     case protocol::CommandCode::Start:
-      if (rs == RunState::Fault || state_.faults != 0) return Reply::nack(NackReason::Faulted);
+      if (rs == RunState::Fault || supervisor_.latched() != 0) return Reply::nack(NackReason::Faulted);
       if (rs == RunState::Running || rs == RunState::Taring) return Reply::ack();
       if (!task_ready_ || loader_.loading()) return Reply::nack(NackReason::NoTask);
       sensing_.start_tare();  // tare at start: the hand is off the handle
@@ -230,8 +238,8 @@ Reply Controller::command(std::uint8_t code) {
       rs = RunState::Taring;
       return Reply::ack();
     case protocol::CommandCode::ClearFault:
-      // Faults are detected again from the next tick's data: a cause that
-      // persists latches again at once.
+      // Only with fresh valid data: refused while a detector still fires.
+      if (!supervisor_.request_clear()) return Reply::nack(NackReason::Faulted);
       state_.faults = 0;
       if (rs == RunState::Fault) rs = RunState::Idle;
       return Reply::ack();
@@ -312,7 +320,9 @@ void Controller::apply_param(const protocol::ParamEntry& e, FixtureConfig& targe
 }
 
 Reply Controller::set_params(const protocol::ParamSet& m) {
-  // All or nothing: every entry is checked before any is applied.
+  // All or nothing: every entry is checked before any is applied. A value
+  // that is not finite (or too large to compute with) also latches a fault.
+  const bool computable = supervisor_.check_request(m);
   for (std::size_t i = 0; i < m.count; ++i) {
     Reply r = check_param(m.entries[i]);
     if (!r.ok) {
@@ -320,6 +330,7 @@ Reply Controller::set_params(const protocol::ParamSet& m) {
       return r;
     }
   }
+  if (!computable) return Reply::nack(NackReason::OutOfRange);
   FixtureConfig target = fixture_.config();
   target.admittance = ramp_to_a_;
   target.scaling = ramp_to_s_;
@@ -347,6 +358,7 @@ Reply Controller::task(const protocol::TaskUpload& m) {
   if (state_.run_state == RunState::Running || state_.run_state == RunState::Taring) {
     return Reply::nack(NackReason::Busy);
   }
+  if (!supervisor_.check_request(m)) return Reply::nack(NackReason::OutOfRange);
   const bool begin = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Begin);
   const bool commit = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Commit);
   const Reply r = loader_.handle(m, period_s_);
@@ -355,6 +367,8 @@ Reply Controller::task(const protocol::TaskUpload& m) {
     tracker_.reset();
   }
   if (commit && r.ok) {
+    const int bad_vertex = supervisor_.check_path(path_);  // inside the workspace
+    if (bad_vertex >= 0) return Reply::nack(NackReason::TaskInvalid, static_cast<std::uint16_t>(bad_vertex));
     install_fixture(loader_.committed());
     task_ready_ = true;
   }
@@ -362,13 +376,24 @@ Reply Controller::task(const protocol::TaskUpload& m) {
 }
 
 Reply Controller::measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
+  using Admission = safety::Supervisor::Admission;
+  const Admission a = supervisor_.admit_measurement(m, now_us);
+  if (a == Admission::NotComputable) {
+    return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(MeasurementResult::NotFinite));
+  }
+  if (a != Admission::Admitted) return Reply::nack(NackReason::OutOfSequence, static_cast<std::uint16_t>(a));
   const MeasurementResult r = vision_.accept(m, now_us);
-  if (r == MeasurementResult::Accepted) return Reply::ack();
+  if (r == MeasurementResult::Accepted) {
+    if (supervisor_.check_path_point(vision_.latest().point_m)) return Reply::ack();
+    vision_.clear();  // outside the workspace: never used
+    return Reply::nack(NackReason::OutOfRange);
+  }
   return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(r));
 }
 
 Reply Controller::camera(const protocol::CameraCalibration& m) {
   if (state_.run_state == RunState::Running) return Reply::nack(NackReason::Busy);
+  if (!supervisor_.check_request(m)) return Reply::nack(NackReason::OutOfRange);
   const ConfigError e = vision_.set_calibration(from_message(m));
   return e.ok() ? Reply::ack() : Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(e.index < 0 ? 0 : e.index));
 }

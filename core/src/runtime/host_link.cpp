@@ -136,10 +136,12 @@ void HostLink::publish(hal::SerialPort& port) {
   const StateRecord& s = controller_.state();
   for (std::size_t bit = 0; bit < kFaultBitCount; ++bit) {
     if ((s.new_faults & (1U << bit)) == 0) continue;
+    const safety::FaultRecord& r = controller_.supervisor().record(bit);
     protocol::FaultReport f;
-    f.tick = s.tick;
+    f.tick = r.tick;
     f.code = static_cast<std::uint16_t>(bit);
-    f.axis = 0xFF;
+    f.axis = r.axis;
+    f.value = r.value;
     f.latched = s.faults;
     send(f);
   }

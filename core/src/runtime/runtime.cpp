@@ -15,6 +15,8 @@ void Runtime::tick() {
   ticked_ = true;
 
   link_.poll(devices_.host_link, now_us);
+  // Bad frames and host silence, from the decoder's counters.
+  controller_.supervisor().check_link(link_.decoder_counters(), now_us);
   controller_.tick(devices_.encoders, devices_.force, devices_.motors, now_us);
   link_.publish(devices_.host_link);
   devices_.watchdog.kick();

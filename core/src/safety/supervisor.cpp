@@ -31,7 +31,13 @@ bool finite_positive(Real v) { return is_finite(v) && v > 0; }
 
 Reaction severity(std::size_t index, VisionSafeMode vision_mode) {
   switch (static_cast<Fault>(index)) {
+    // A sensor that cannot be trusted: the servo cannot hold on it (encoder)
+    // or the operator's intent is unknown (force); timing is broken.
     case Fault::Encoder:
+    case Fault::ForceSaturated:
+    case Fault::ForceTimeout:
+    case Fault::ForceOutOfRange:
+    case Fault::ForceStale:
     case Fault::NonFinite:
     case Fault::WatchdogReset:
     case Fault::EncoderJump:
@@ -41,10 +47,8 @@ Reaction severity(std::size_t index, VisionSafeMode vision_mode) {
       return Reaction::Disable;
     case Fault::VisionStale:
       return vision_mode == VisionSafeMode::IsotropicSlow ? Reaction::IsotropicSlow : Reaction::Hold;
-    case Fault::ForceSaturated:
-    case Fault::ForceTimeout:
-    case Fault::ForceOutOfRange:
-    case Fault::ForceStale:
+    // The sensors are good, the reference or the command is not: the servo
+    // holds the position it has.
     case Fault::VisionBadFrames:
     case Fault::VisionSequence:
     case Fault::VisionTimestamp:
@@ -123,6 +127,8 @@ ConfigError Supervisor::configure(const SafetyConfig& config, Real period_s) {
 
 void Supervisor::reset_history() {
   have_tick_time_ = false;
+  active_ = 0;
+  last_active_ = 0;
   have_codes_ = false;
   stuck_ticks_ = 0;
   have_x_ = false;
@@ -154,14 +160,20 @@ void Supervisor::detect(Fault f, std::uint8_t axis, float value) {
 
 void Supervisor::latch(Fault f, std::uint8_t axis, float value) { detect(f, axis, value); }
 
-void Supervisor::request_clear() {
+bool Supervisor::request_clear() {
   saturating_add(counters_.clears_requested);
-  clear_pending_ = true;
-  // A restarted tracker numbers its frames from anywhere: after an explicit
-  // clear the next measurement starts a new sequence.
   have_measurement_ = false;
   sequence_bucket_ = 0;
   frame_bucket_ = 0;
+  if (latched_ == 0) return true;  // nothing to clear
+  // No tick yet since the configuration: no fresh data to clear with.
+  if (!have_tick_time_ || active() != 0) {
+    saturating_add(counters_.clears_refused);
+    return false;
+  }
+  latched_ = 0;
+  new_ = 0;
+  return true;
 }
 
 std::uint32_t Supervisor::take_new_faults() {
@@ -358,15 +370,7 @@ void Supervisor::check_servo(const runtime::ServoOutput& out, const Vec3& x_m) {
 }
 
 void Supervisor::end_tick() {
-  if (clear_pending_) {
-    clear_pending_ = false;
-    if (active_ == 0) {
-      latched_ = 0;
-      new_ = 0;
-    } else {
-      saturating_add(counters_.clears_refused);
-    }
-  }
+  last_active_ = active_;
   active_ = 0;
 }
 
@@ -412,7 +416,7 @@ bool Supervisor::check_float(Real v, std::uint8_t where) {
   return false;
 }
 
-bool Supervisor::admit_measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
+Supervisor::Admission Supervisor::admit_measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
   bool finite = true;
   for (std::size_t i = 0; i < 3; ++i) {
     finite = check_float(m.point[i], static_cast<std::uint8_t>(kWhereMeasurement | i)) && finite;
@@ -423,7 +427,7 @@ bool Supervisor::admit_measurement(const protocol::TrackerMeasurement& m, std::u
   }
   if (!finite) {
     saturating_add(counters_.measurements_refused);
-    return false;
+    return Admission::NotComputable;
   }
   if (have_measurement_) {
     sequence_bucket_ -= config_.bucket_leak_per_s * seconds_between(sequence_bucket_us_, now_us);
@@ -436,12 +440,12 @@ bool Supervisor::admit_measurement(const protocol::TrackerMeasurement& m, std::u
       if (bucket_add(sequence_bucket_, 1)) {
         detect(Fault::VisionSequence, ahead == 0 ? 0 : 1, static_cast<float>(m.sequence));
       }
-      return false;
+      return ahead == 0 ? Admission::Duplicate : Admission::Old;
     }
     if (m.capture_time_us < last_capture_us_) {
       saturating_add(counters_.measurements_refused);
       detect(Fault::VisionTimestamp, 0xFF, static_cast<float>(last_capture_us_ - m.capture_time_us));
-      return false;
+      return Admission::TimeBackwards;
     }
     if (ahead > 1) {
       // A gap (axis 2): the frames in between were lost. Admitted (it is the
@@ -458,7 +462,7 @@ bool Supervisor::admit_measurement(const protocol::TrackerMeasurement& m, std::u
   have_measurement_ = true;
   last_sequence_ = m.sequence;
   last_capture_us_ = m.capture_time_us;
-  return true;
+  return Admission::Admitted;
 }
 
 bool Supervisor::check_path_point(const Vec3& p_m) {

@@ -12,6 +12,7 @@
 #include "vf/runtime/servo.hpp"
 #include "vf/runtime/task_loader.hpp"
 #include "vf/runtime/vision.hpp"
+#include "vf/safety/supervisor.hpp"
 
 namespace vf::runtime {
 
@@ -23,15 +24,16 @@ enum class RunState : std::uint8_t {
 };
 const char* run_state_name(RunState s);
 
-// Latched fault bits (the supervisor of issue 8 adds more).
+// Latched fault bits: the supervisor's table (vf/safety/faults.hpp); the
+// first five are named here for the runtime's own checks.
 enum FaultBit : std::uint32_t {
-  kFaultEncoder = 1U << 0,         // the encoder driver reported a fault or timeout
-  kFaultForceSaturated = 1U << 1,  // a force channel at a rail
-  kFaultForceTimeout = 1U << 2,
-  kFaultNonFinite = 1U << 3,       // position, force, fixture output or duty not finite
-  kFaultWatchdogReset = 1U << 4,   // the last reset came from the watchdog
+  kFaultEncoder = safety::fault_bit(safety::Fault::Encoder),
+  kFaultForceSaturated = safety::fault_bit(safety::Fault::ForceSaturated),
+  kFaultForceTimeout = safety::fault_bit(safety::Fault::ForceTimeout),
+  kFaultNonFinite = safety::fault_bit(safety::Fault::NonFinite),
+  kFaultWatchdogReset = safety::fault_bit(safety::Fault::WatchdogReset),
 };
-constexpr std::size_t kFaultBitCount = 5;
+constexpr std::size_t kFaultBitCount = safety::kFaultCount;
 const char* fault_name(std::size_t bit);
 
 constexpr Real kMinRateHz = 100;    // the paper's control rate
@@ -49,6 +51,7 @@ struct ControllerConfig {
   Real accumulate_spacing_m = 1e-4F;  // accumulate mode: closer points are skipped
   Real param_ramp_s = 0.05F;          // c, c_tau and scaling ramp over this time
   std::uint16_t telemetry_decimation = 10;
+  safety::SafetyConfig safety;  // the supervisor's thresholds (docs/safety.md)
 };
 
 ConfigError check(const ControllerConfig& c);
@@ -70,6 +73,7 @@ struct StateRecord {
   bool brake = true;
   std::uint32_t path_vertices = 0;
   std::uint32_t path_full_drops = 0;  // accumulate mode: points refused by a full path
+  safety::Reaction reaction = safety::Reaction::None;  // of the latched faults
 };
 
 class Controller {
@@ -97,6 +101,8 @@ class Controller {
   Real period_s() const { return period_s_; }
   const FixtureConfig& fixture_config() const { return fixture_.config(); }
   const Path& path() const { return path_; }
+  safety::Supervisor& supervisor() { return supervisor_; }
+  const safety::Supervisor& supervisor() const { return supervisor_; }
 
  private:
   void install_fixture(const FixtureConfig& config);
@@ -115,6 +121,7 @@ class Controller {
   VisionInput vision_;
   TaskLoader loader_;
   VirtualFixture fixture_;
+  safety::Supervisor supervisor_;
   bool task_ready_ = true;
   RunState after_tare_ = RunState::Idle;
   // Bumpless parameter ramp: admittance and scaling move linearly from

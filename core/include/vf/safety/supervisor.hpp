@@ -45,9 +45,13 @@ struct SafetyConfig {
   std::int32_t force_code_min = -8388608;
   std::int32_t force_code_max = 8388607;
   std::int32_t force_rail_margin_codes = 16;
-  // Frozen codes: all channels bit-identical for this long. A live strain
-  // gauge bridge shows several LSB of noise at every sample; 0 disables.
-  Real force_stuck_s = 0.25F;
+  // Frozen codes while driving: all channels bit-identical for this long.
+  // A live strain-gauge bridge shows several LSB of noise at every sample,
+  // so a board with such a converter sets about 0.25 s. 0 (the default)
+  // disables it: simulated and fake converters without noise are frozen by
+  // construction. A driver that knows its sample is old reports
+  // kForceTimeout, which latches Fault::ForceTimeout at once.
+  Real force_stuck_s = 0;
 
   // Encoder jump: more motion in one tick than the stage's top speed allows,
   // plus a margin of a few counts for quantisation.
@@ -83,8 +87,13 @@ struct SafetyConfig {
   Real bucket_limit = 3;
   Real bucket_leak_per_s = 1;
 
-  // No valid frame from the host while running for this long; 0 disables.
-  Real host_silence_s = 1.0F;
+  // No valid frame from the host for this long while driving; 0 (the
+  // default) disables it. Protocol v1 has no heartbeat message, so a host
+  // that streams nothing is normal with vision off; with vision on, the
+  // measurement stream is the heartbeat and vision staleness catches its
+  // loss within 3 frames. A host that sends a frame at least every T sets
+  // about 2 T.
+  Real host_silence_s = 0;
 };
 
 ConfigError check(const SafetyConfig& c);
@@ -133,17 +142,18 @@ class Supervisor {
   Reaction vision_reaction() const;
   // Non-finite duty, following error.
   void check_servo(const runtime::ServoOutput& out, const Vec3& x_m);
-  // Evaluates a pending clear and closes the tick.
+  // Closes the tick: what fired in it decides whether a clear may succeed.
   void end_tick();
 
   // --- Events between ticks --------------------------------------------
   // The host decoder's counters, once per tick: bad frames (leaky bucket)
   // and host silence (frames_ok stops growing while driving).
   void check_link(const protocol::DecoderCounters& counters, std::uint64_t now_us);
-  // A tracker measurement before it is used: false (refuse it) when it is a
-  // duplicate, older than the last, its capture time went backwards, or a
-  // field is not finite. A gap is admitted and counted.
-  bool admit_measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us);
+  // A tracker measurement before it is used: refused when a field is not
+  // computable, it is a duplicate or older than the last, or its capture
+  // time went backwards. A gap is admitted and counted.
+  enum class Admission : std::uint8_t { Admitted, NotComputable, Duplicate, Old, TimeBackwards };
+  Admission admit_measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us);
   // A path point (a converted measurement) inside the workspace? Latches
   // Fault::PathInvalid when not.
   bool check_path_point(const Vec3& p_m);
@@ -158,15 +168,20 @@ class Supervisor {
 
   // Latches from outside (the Controller's own checks).
   void latch(Fault f, std::uint8_t axis = 0xFF, float value = 0);
-  // ClearFault: evaluated at the end of the next tick.
-  void request_clear();
+  // ClearFault: clears every latched fault when no detector fired in the
+  // last completed tick or since; false (nothing cleared) otherwise. Either
+  // way the measurement sequence starts anew (a restarted tracker numbers
+  // its frames from anywhere), so a refused clear can succeed once fresh
+  // measurements arrive.
+  bool request_clear();
   // Forgets the history (after a reconfiguration); keeps latched faults.
   void reset_history();
 
   std::uint32_t latched() const { return latched_; }
   // Bits latched since the last take_new_faults() (one per tick).
   std::uint32_t take_new_faults();
-  std::uint32_t active() const { return active_; }
+  // Detectors that fired in the last completed tick or since.
+  std::uint32_t active() const { return active_ | last_active_; }
   Reaction reaction() const;
   bool vision_stale() const { return vision_stale_; }
   const FaultRecord& record(Fault f) const { return records_[fault_index(f)]; }
@@ -183,8 +198,8 @@ class Supervisor {
   std::uint32_t tick_ = 0;
   std::uint32_t latched_ = 0;
   std::uint32_t new_ = 0;
-  std::uint32_t active_ = 0;  // detectors that fired during the current tick
-  bool clear_pending_ = false;
+  std::uint32_t active_ = 0;       // detectors that fired since the last end_tick()
+  std::uint32_t last_active_ = 0;  // ... in the last completed tick
   FaultRecord records_[kFaultCount];
   SafetyCounters counters_;
 

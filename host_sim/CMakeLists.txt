@@ -19,3 +19,6 @@ target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_warnings)
 # Host benchmark (not a test): ns per tick.
 add_executable(vfbench src/bench_main.cpp)
 target_link_libraries(vfbench PRIVATE vfcore CLI11::CLI11 vf_warnings)
+
+# vflink: the link protocol host library and CLI (issue 4).
+add_subdirectory(vflink)

@@ -5,6 +5,8 @@
 // nothing.
 #include "vf/runtime/runtime.hpp"
 
+#include <memory>
+
 #include "support/allocation_counter.hpp"
 #include "support/runtime_rig.hpp"
 
@@ -56,37 +58,21 @@ ParamSet params(std::initializer_list<ParamEntry> entries) {
 
 ParamEntry param(ParamId id, float value) { return {static_cast<std::uint8_t>(id), value}; }
 
-// Queues Begin, one segment, the vertices in chunks and Commit.
+// Queues the whole upload of a one-segment task (vf::protocol::task_part).
 void upload(RuntimeRig& rig, const WireSegment& segment, const std::vector<Vec3>& vertices,
             std::uint16_t task_id = 7) {
-  TaskUpload begin;
-  begin.part = static_cast<std::uint8_t>(TaskPart::Begin);
-  begin.header.task_id = task_id;
-  begin.header.segment_count = 1;
-  begin.header.vertex_count = static_cast<std::uint16_t>(vertices.size());
-  begin.header.c = static_cast<float>(kC);
-  rig.send(begin);
-  TaskUpload seg;
-  seg.part = static_cast<std::uint8_t>(TaskPart::Segment);
-  seg.segment = segment;
-  rig.send(seg);
-  std::uint16_t crc = kCrcInit;
-  for (std::size_t first = 0; first < vertices.size(); first += kMaxVerticesPerChunk) {
-    TaskUpload chunk;
-    chunk.part = static_cast<std::uint8_t>(TaskPart::Vertices);
-    chunk.first_vertex = static_cast<std::uint16_t>(first);
-    for (std::size_t i = first; i < vertices.size() && chunk.chunk_count < kMaxVerticesPerChunk; ++i) {
-      for (int k = 0; k < 3; ++k) chunk.vertices[chunk.chunk_count][k] = vertices[i](k);
-      ++chunk.chunk_count;
-    }
-    crc = vertex_crc(crc, chunk.vertices, chunk.chunk_count);
-    rig.send(chunk);
+  std::unique_ptr<float[][3]> v(new float[vertices.size()][3]);
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    for (int k = 0; k < 3; ++k) v[i][k] = vertices[i](k);
   }
-  TaskUpload commit;
-  commit.part = static_cast<std::uint8_t>(TaskPart::Commit);
-  commit.task_id = task_id;
-  commit.vertex_crc = crc;
-  rig.send(commit);
+  TaskPlan plan;
+  plan.header.task_id = task_id;
+  plan.header.segment_count = 1;
+  plan.header.vertex_count = static_cast<std::uint16_t>(vertices.size());
+  plan.header.c = static_cast<float>(kC);
+  plan.segments = &segment;
+  plan.vertices = v.get();
+  for (std::size_t k = 0; k < task_part_count(plan); ++k) rig.send(task_part(plan, k));
 }
 
 WireSegment curve_segment() {

@@ -1,1 +1,18 @@
-# Host board: wiring added with the runtime (issue 4).
+# The host board: POSIX drivers (serial link over a pty, socket or tty; the
+# monotonic clock), the built-in eq. (16) stage, and the static driver objects
+# handed to the runtime (src/board.cpp). vflink uses the same link drivers.
+add_library(vfboard_host STATIC
+  src/posix_serial_port.cpp
+  src/link_device.cpp
+  src/host_clock.cpp
+  src/mass_damper_stage.cpp
+  src/board.cpp
+)
+target_include_directories(vfboard_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vfboard_host PUBLIC vfruntime PRIVATE vf_warnings)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(CLI11 REQUIRED)
+  add_executable(vf_firmware_host src/main.cpp)
+  target_link_libraries(vf_firmware_host PRIVATE vfboard_host CLI11::CLI11 vf_warnings)
+endif()

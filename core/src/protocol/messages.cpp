@@ -292,6 +292,38 @@ std::uint16_t vertex_crc(std::uint16_t crc, const float (*vertices)[3], std::siz
   return crc;
 }
 
+std::size_t task_part_count(const TaskPlan& plan) {
+  const std::size_t chunks = (plan.header.vertex_count + kMaxVerticesPerChunk - 1) / kMaxVerticesPerChunk;
+  return 1 + plan.header.segment_count + chunks + 1;
+}
+
+TaskUpload task_part(const TaskPlan& plan, std::size_t k) {
+  TaskUpload m;
+  const std::size_t segments = plan.header.segment_count;
+  const std::size_t vertices = plan.header.vertex_count;
+  if (k == 0) {
+    m.part = static_cast<std::uint8_t>(TaskPart::Begin);
+    m.header = plan.header;
+  } else if (k <= segments) {
+    m.part = static_cast<std::uint8_t>(TaskPart::Segment);
+    m.segment = plan.segments[k - 1];
+    m.segment.index = static_cast<std::uint8_t>(k - 1);
+  } else if (k + 1 < task_part_count(plan)) {
+    m.part = static_cast<std::uint8_t>(TaskPart::Vertices);
+    const std::size_t first = (k - 1 - segments) * kMaxVerticesPerChunk;
+    m.first_vertex = static_cast<std::uint16_t>(first);
+    for (std::size_t i = first; i < vertices && m.chunk_count < kMaxVerticesPerChunk; ++i) {
+      for (int c = 0; c < 3; ++c) m.vertices[m.chunk_count][c] = plan.vertices[i][c];
+      ++m.chunk_count;
+    }
+  } else {
+    m.part = static_cast<std::uint8_t>(TaskPart::Commit);
+    m.task_id = plan.header.task_id;
+    m.vertex_crc = vertex_crc(kCrcInit, plan.vertices, vertices);
+  }
+  return m;
+}
+
 #define VF_PROTOCOL_CODEC(M, fields)                                         \
   std::size_t encode_payload(const M& m, std::uint8_t (&out)[kMaxPayload]) { \
     Writer w(out);                                                           \

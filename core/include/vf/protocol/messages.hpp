@@ -189,6 +189,20 @@ struct TaskUpload {
 // binary32 little-endian, 12 bytes each). Start from kCrcInit.
 std::uint16_t vertex_crc(std::uint16_t crc, const float (*vertices)[3], std::size_t count);
 
+// A whole task as its sequence of TaskUpload parts: Begin, one Segment per
+// segment, the vertices in chunks of kMaxVerticesPerChunk, Commit (with the
+// vertex CRC). header.segment_count and header.vertex_count give the sizes
+// of `segments` and `vertices`. Both the host tools and the tests upload
+// through this, so there is one way to cut a task into frames.
+struct TaskPlan {
+  WireTaskHeader header;
+  const WireSegment* segments = nullptr;
+  const float (*vertices)[3] = nullptr;
+};
+std::size_t task_part_count(const TaskPlan& plan);
+// Part k, 0 <= k < task_part_count(plan).
+TaskUpload task_part(const TaskPlan& plan, std::size_t k);
+
 enum class MeasurementFrame : std::uint8_t { Base = 0, Pixels = 1 };
 enum MeasurementFlags : std::uint8_t { kHasHalfWidth = 1U << 0 };
 

@@ -1,0 +1,84 @@
+// vf_firmware_host: the firmware's runtime as a Linux process. The host link
+// is a pty, a socket or a tty; the robot is the built-in eq. (16) stage.
+//   vf_firmware_host --link pty            (prints the pty to open)
+//   vflink monitor /dev/pts/N
+#include "vf/board/host/board.hpp"
+#include "vf/board/host/link_device.hpp"
+#include "vf/runtime/runtime.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace hb = vf::board::host;
+  CLI::App app{"vfcore runtime on the host board: eq. (16) stage, host link on a pty/socket/tty"};
+  std::string link_spec = "pty";
+  int baud = 115200;
+  float rate_hz = hb::kControlRateHz;
+  double duration_s = 0;
+  std::vector<float> hand_force{0, 0, 0};
+  app.add_option("--link", link_spec, "pty, /dev/tty..., unix:PATH, unix-listen:PATH, tcp:HOST:PORT, tcp-listen:PORT")
+      ->capture_default_str();
+  app.add_option("--baud", baud, "baud rate of a tty")->capture_default_str();
+  app.add_option("--rate", rate_hz, "control rate, Hz (100..10000)")->capture_default_str();
+  app.add_option("--duration", duration_s, "stop after this many seconds (0: until Ctrl-C or hang-up)");
+  app.add_option("--hand-force", hand_force,
+                 "hand force on the handle while running, N (fx fy fz); off during the tare")
+      ->expected(3);
+  CLI11_PARSE(app, argc, argv);
+
+  hb::OpenedLink link = hb::open_link(link_spec, baud);
+  if (link.fd < 0) {
+    std::fprintf(stderr, "vf_firmware_host: %s\n", link.error.c_str());
+    return 2;
+  }
+  if (!link.peer.empty()) std::printf("link: %s\n", link.peer.c_str());
+  std::fflush(stdout);
+  hb::host_link().attach(link.fd);
+  link.fd = -1;  // the port owns it now
+
+  vf::runtime::Runtime runtime(hb::devices(), hb::path(), hb::tracker());
+  const vf::runtime::ConfigError e = runtime.configure(hb::default_config(rate_hz));
+  if (!e.ok()) {
+    std::fprintf(stderr, "vf_firmware_host: configuration: %s %s (index %d)\n", e.field, e.problem, e.index);
+    return 2;
+  }
+  hb::stage() = hb::MassDamperStage(hb::stage_config(rate_hz));
+  const vf::Vec3 hand(hand_force[0], hand_force[1], hand_force[2]);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  const long period_ns = static_cast<long>(1e9 / static_cast<double>(rate_hz));
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const std::uint64_t ticks = duration_s > 0 ? static_cast<std::uint64_t>(duration_s * static_cast<double>(rate_hz)) : 0;
+  for (std::uint64_t k = 0; g_stop == 0 && (ticks == 0 || k < ticks); ++k) {
+    runtime.tick();
+    // The operator's hand is off the handle until the tare is done.
+    const bool running = runtime.controller().state().run_state == vf::runtime::RunState::Running;
+    hb::stage().set_hand_force(running ? hand : vf::Vec3::Zero());
+    hb::stage().advance();
+    if (hb::host_link().closed() && link.keep_open < 0) break;
+    next.tv_nsec += period_ns;
+    while (next.tv_nsec >= 1000000000L) {
+      next.tv_nsec -= 1000000000L;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+  const auto& s = runtime.controller().state();
+  std::printf("ticks=%u overruns=%u frames_dropped=%u state=%s\n", s.tick, runtime.overruns(),
+              runtime.link().decoder_counters().dropped(), vf::runtime::run_state_name(s.run_state));
+  hb::close_link(link);
+  return 0;
+}

@@ -1,0 +1,9 @@
+# vflink: the host library and CLI for the vfcore link protocol (issue 4).
+# The protocol itself is vf/protocol (one implementation, shared with the
+# firmware); the link drivers (tty, pty, sockets) are the host board's.
+add_library(vflink_lib STATIC link.cpp)
+target_include_directories(vflink_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vflink_lib PUBLIC vfcore vfruntime vfboard_host PRIVATE vf_warnings)
+
+add_executable(vflink main.cpp)
+target_link_libraries(vflink PRIVATE vflink_lib CLI11::CLI11 vf_warnings)

@@ -1,0 +1,283 @@
+// vflink: talk to a vfcore board (or vf_firmware_host) over its host link.
+//   vflink monitor /dev/ttyACM0                 print decoded telemetry
+//   vflink command /dev/ttyACM0 start           start | stop | tare | clear-fault
+//   vflink param unix:/tmp/vf.sock c=0.005 c_tau=0.3
+//   vflink upload /dev/pts/3 --kind curve --path sine.csv --c 0.005 --c-tau 0.3 --k-d 300
+//   vflink measure /dev/pts/3 --point 0.01 0 0 --tangent 1 0 0
+#include "link.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+namespace {
+
+using namespace vf::protocol;
+
+struct Common {
+  std::string device;
+  int baud = 115200;
+  int timeout_ms = 1000;
+};
+
+void add_common(CLI::App* cmd, Common& c) {
+  cmd->add_option("device", c.device, "/dev/tty..., /dev/pts/N, unix:PATH, tcp:HOST:PORT, pty, ...")->required();
+  cmd->add_option("--baud", c.baud, "baud rate of a tty")->capture_default_str();
+  cmd->add_option("--timeout-ms", c.timeout_ms, "wait this long for each answer")->capture_default_str();
+}
+
+int open_or_fail(vflink::Link& link, const Common& c) {
+  if (!link.open(c.device, c.baud)) {
+    std::fprintf(stderr, "vflink: %s\n", link.error().c_str());
+    return 2;
+  }
+  if (!link.peer().empty()) std::printf("link: %s\n", link.peer().c_str());
+  return 0;
+}
+
+int report(const char* what, const vflink::Answer& a) {
+  std::printf("%s: %s\n", what, a.text().c_str());
+  return a.ok() ? 0 : 1;
+}
+
+bool parse_command(const std::string& name, CommandCode* code) {
+  if (name == "start") *code = CommandCode::Start;
+  else if (name == "stop") *code = CommandCode::Stop;
+  else if (name == "tare") *code = CommandCode::Tare;
+  else if (name == "clear-fault") *code = CommandCode::ClearFault;
+  else return false;
+  return true;
+}
+
+bool param_id(const std::string& name, std::uint8_t* id) {
+  for (unsigned i = 1; i < 256; ++i) {
+    if (name == param_name(static_cast<std::uint8_t>(i))) {
+      *id = static_cast<std::uint8_t>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+bool parse_kind(const std::string& name, WireFixtureKind* kind) {
+  static const std::pair<const char*, WireFixtureKind> kinds[] = {
+      {"none", WireFixtureKind::None}, {"target", WireFixtureKind::Target}, {"curve", WireFixtureKind::Curve},
+      {"plane", WireFixtureKind::Plane}, {"tube", WireFixtureKind::Tube},   {"cone", WireFixtureKind::Cone}};
+  for (const auto& k : kinds) {
+    if (name == k.first) {
+      *kind = k.second;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Reads "x,y,z" (metres) per line; '#' starts a comment.
+bool read_path(const std::string& file, std::vector<float>* xyz, std::string* error) {
+  std::ifstream in(file);
+  if (!in) {
+    *error = file + ": cannot open";
+    return false;
+  }
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    for (char& ch : line) {
+      if (ch == ',') ch = ' ';
+    }
+    std::istringstream s(line);
+    float x = 0, y = 0, z = 0;
+    if (!(s >> x)) continue;  // blank line
+    if (!(s >> y >> z)) {
+      *error = file + ":" + std::to_string(number) + ": expected x,y,z";
+      return false;
+    }
+    xyz->insert(xyz->end(), {x, y, z});
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vflink: send and receive vfcore protocol frames on a serial link"};
+  app.require_subcommand(1);
+
+  Common mon;
+  long count = 0;
+  bool telemetry_only = false;
+  auto* monitor = app.add_subcommand("monitor", "print every decoded frame (telemetry, faults, answers)");
+  add_common(monitor, mon);
+  monitor->add_option("--count", count, "stop after this many frames (0: never)");
+  monitor->add_flag("--telemetry-only", telemetry_only, "print only Telemetry and FaultReport");
+
+  Common cmdc;
+  std::string command_name;
+  auto* command = app.add_subcommand("command", "send start, stop, tare or clear-fault");
+  add_common(command, cmdc);
+  command->add_option("name", command_name, "start | stop | tare | clear-fault")->required();
+
+  Common parc;
+  std::vector<std::string> assignments;
+  auto* param = app.add_subcommand("param", "set parameters, e.g. c=0.005 c_tau=0.3 (all or nothing)");
+  add_common(param, parc);
+  param->add_option("assignments", assignments, "name=value ...")->required();
+
+  Common upc;
+  std::string kind_name = "curve", path_file;
+  float c = 0.005F, c_tau = 0.3F, k_d = 0, v_max = -1, radius = 0.0017F, epsilon = 0.000425F;
+  std::vector<float> target{0, 0, 0};
+  bool start_after = false;
+  auto* upload = app.add_subcommand("upload", "upload a one-segment task (curve, tube, target, none)");
+  add_common(upload, upc);
+  upload->add_option("--kind", kind_name, "none | target | curve | tube")->capture_default_str();
+  upload->add_option("--path", path_file, "CSV of x,y,z path vertices in metres (curve, tube)");
+  upload->add_option("--c", c, "admittance c, (m/s)/N")->capture_default_str();
+  upload->add_option("--c-tau", c_tau, "c_tau")->capture_default_str();
+  upload->add_option("--k-d", k_d, "k_d, 1/m")->capture_default_str();
+  upload->add_option("--v-max", v_max, "v_max, m/s (negative: none)")->capture_default_str();
+  upload->add_option("--radius", radius, "tube radius, m")->capture_default_str();
+  upload->add_option("--epsilon", epsilon, "tube band epsilon, m")->capture_default_str();
+  upload->add_option("--target", target, "target x_t, m")->expected(3);
+  upload->add_flag("--start", start_after, "send start after the commit");
+
+  Common mec;
+  std::vector<float> point{0, 0, 0}, tangent{1, 0, 0};
+  bool pixels = false;
+  float half_width = -1;
+  std::uint32_t msg_seq = 0;
+  auto* measure = app.add_subcommand("measure", "send one tracker measurement");
+  add_common(measure, mec);
+  measure->add_option("--point", point, "path point (m, or px with --pixels)")->expected(3);
+  measure->add_option("--tangent", tangent, "unit tangent")->expected(3);
+  measure->add_flag("--pixels", pixels, "the point is in image pixels (needs a camera calibration)");
+  measure->add_option("--half-width", half_width, "tube half-width (negative: none)");
+  measure->add_option("--sequence", msg_seq, "tracker frame number");
+
+  CLI11_PARSE(app, argc, argv);
+  vflink::Link link;
+
+  if (monitor->parsed()) {
+    if (const int rc = open_or_fail(link, mon)) return rc;
+    long seen = 0;
+    while (link.up() && (count == 0 || seen < count)) {
+      for (const vflink::Frame& f : link.receive(1000)) {
+        const bool wanted = !telemetry_only || f.id == static_cast<std::uint8_t>(MessageId::Telemetry) ||
+                            f.id == static_cast<std::uint8_t>(MessageId::FaultReport);
+        if (!wanted) continue;
+        std::printf("%s\n", vflink::describe(f).c_str());
+        std::fflush(stdout);
+        if (count != 0 && ++seen >= count) break;
+      }
+    }
+    std::fprintf(stderr, "frames ok=%u dropped=%u lost=%u\n", link.counters().frames_ok,
+                 link.counters().dropped(), link.sequence_counters().lost);
+    return 0;
+  }
+  if (command->parsed()) {
+    CommandCode code{};
+    if (!parse_command(command_name, &code)) {
+      std::fprintf(stderr, "vflink command: '%s' is not start, stop, tare or clear-fault\n", command_name.c_str());
+      return 2;
+    }
+    if (const int rc = open_or_fail(link, cmdc)) return rc;
+    Command m;
+    m.command = static_cast<std::uint8_t>(code);
+    return report(command_name.c_str(), link.request(m, cmdc.timeout_ms));
+  }
+  if (param->parsed()) {
+    ParamSet m;
+    for (const std::string& a : assignments) {
+      const std::size_t eq = a.find('=');
+      std::uint8_t id = 0;
+      if (eq == std::string::npos || !param_id(a.substr(0, eq), &id)) {
+        std::fprintf(stderr, "vflink param: '%s' is not name=value with a known name\n", a.c_str());
+        return 2;
+      }
+      if (m.count >= kMaxParamsPerMessage) {
+        std::fprintf(stderr, "vflink param: at most %zu at once\n", kMaxParamsPerMessage);
+        return 2;
+      }
+      m.entries[m.count++] = {id, std::stof(a.substr(eq + 1))};
+    }
+    if (const int rc = open_or_fail(link, parc)) return rc;
+    return report("param", link.request(m, parc.timeout_ms));
+  }
+  if (upload->parsed()) {
+    WireFixtureKind kind{};
+    if (!parse_kind(kind_name, &kind)) {
+      std::fprintf(stderr, "vflink upload: unknown --kind '%s'\n", kind_name.c_str());
+      return 2;
+    }
+    std::vector<float> xyz;
+    std::string error;
+    if (!path_file.empty() && !read_path(path_file, &xyz, &error)) {
+      std::fprintf(stderr, "vflink upload: %s\n", error.c_str());
+      return 2;
+    }
+    WireSegment seg;
+    seg.kind = static_cast<std::uint8_t>(kind);
+    seg.c_tau = c_tau;
+    seg.k_d = k_d;
+    for (int i = 0; i < 3; ++i) seg.target[i] = target[static_cast<std::size_t>(i)];
+    seg.geometry[0] = radius;
+    seg.geometry[1] = epsilon;
+    const std::size_t n = xyz.size() / 3;
+    std::unique_ptr<float[][3]> vertices(new float[n == 0 ? 1 : n][3]);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < 3; ++k) vertices[i][k] = xyz[3 * i + k];
+    }
+    TaskPlan plan;
+    plan.header.task_id = 1;
+    plan.header.segment_count = 1;
+    plan.header.vertex_count = static_cast<std::uint16_t>(n);
+    plan.header.c = c;
+    plan.header.v_max = v_max;
+    plan.segments = &seg;
+    plan.vertices = vertices.get();
+    if (const int rc = open_or_fail(link, upc)) return rc;
+    std::string failed;
+    const vflink::Answer a = vflink::upload_task(link, plan, upc.timeout_ms, &failed);
+    if (!a.ok()) {
+      std::printf("upload: %s at %s\n", a.text().c_str(), failed.c_str());
+      return 1;
+    }
+    std::printf("upload: ack (%zu vertices, %zu frames)\n", n, task_part_count(plan));
+    if (!start_after) return 0;
+    Command s;
+    s.command = static_cast<std::uint8_t>(CommandCode::Start);
+    return report("start", link.request(s, upc.timeout_ms));
+  }
+  if (measure->parsed()) {
+    if (const int rc = open_or_fail(link, mec)) return rc;
+    TrackerMeasurement m;
+    m.sequence = msg_seq;
+    m.frame = static_cast<std::uint8_t>(pixels ? MeasurementFrame::Pixels : MeasurementFrame::Base);
+    for (std::size_t i = 0; i < 3; ++i) {
+      m.point[i] = point[i];
+      m.tangent[i] = tangent[i];
+    }
+    if (half_width >= 0) {
+      m.flags = kHasHalfWidth;
+      m.half_width = half_width;
+    }
+    if (!link.send(m)) return report("measure", vflink::Answer{vflink::Answer::Kind::LinkDown, {}});
+    // Only a refusal is answered; wait briefly for one.
+    for (const vflink::Frame& f : link.receive(mec.timeout_ms / 4)) {
+      Nack nack;
+      if (f.as(nack) && nack.acked_id == static_cast<std::uint8_t>(MessageId::TrackerMeasurement)) {
+        std::printf("measure: %s\n", vflink::describe(f).c_str());
+        return 1;
+      }
+    }
+    std::printf("measure: sent\n");
+    return 0;
+  }
+  return 0;
+}

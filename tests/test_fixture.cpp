@@ -92,7 +92,9 @@ TEST(Fixture, testThatAllocationCounterSeesAllocations) {
   }
   {
     vf_test::AllocationCounter counter;
-    void* m = std::malloc(16);
+    // Through a volatile pointer: the optimiser may drop a malloc/free pair.
+    void* (*volatile allocate)(std::size_t) = std::malloc;
+    void* m = allocate(16);
     seen_malloc = counter.count();
     std::free(m);
   }

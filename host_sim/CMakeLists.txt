@@ -9,7 +9,11 @@ add_library(vfsim_law STATIC
   src/fixture_toml.cpp
   src/csv.cpp
   src/law_command.cpp
+  src/field_command.cpp
 )
+# vfsim field finds host_sim/plot_field.py in the source tree.
+set_source_files_properties(src/field_command.cpp PROPERTIES
+  COMPILE_DEFINITIONS VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(vfsim_law PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(vfsim_law PUBLIC vfcore tomlplusplus::tomlplusplus PRIVATE vf_warnings)
 

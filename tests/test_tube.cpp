@@ -190,9 +190,9 @@ TEST(Tube, testThatHardTubeInsideIsFree) {
 // 10^5 ticks of adversarial forces on an integrated tool: it never ends up
 // more than epsilon outside the hard tube.
 TEST(Tube, testThatHardTubeHoldsAdversarialClosedLoop) {
-  vf::PathBuffer<129> path;
-  sine_path(path, 129);
-  vf::ClosestPointTrackerBuffer<129> tracker;
+  vf::PathBuffer<65> path;
+  sine_path(path, 65);
+  vf::ClosestPointTrackerBuffer<65> tracker;
   const float r = 0.0017F;
   const float eps = 0.000425F;
   vf::FixtureConfig cfg = tube_config(r, eps, 1, 300, 0.0F);
@@ -208,8 +208,8 @@ TEST(Tube, testThatHardTubeHoldsAdversarialClosedLoop) {
   int outside_ticks = 0;
   int strategy = 0;
   Vec3 held = Vec3::Zero();
+  vf::ClosestPoint cp = vf::closest_point_global(path, x);
   for (int tick = 0; tick < 100000; ++tick) {
-    const vf::ClosestPoint cp = vf::closest_point_global(path, x);
     const Vec3 away = vf::unit_or_zero(x - cp.point);
     if (tick % 40 == 0) {
       strategy = static_cast<int>(rng.next() % 5);
@@ -225,7 +225,8 @@ TEST(Tube, testThatHardTubeHoldsAdversarialClosedLoop) {
     }
     const vf::FixtureOutput out = fixture.step({x, f});
     x += out.v * dt;
-    const float outside = vf::closest_point_global(path, x).distance_m - r;
+    cp = vf::closest_point_global(path, x);  // checked here, used by the next tick's adversary
+    const float outside = cp.distance_m - r;
     if (outside > 0) ++outside_ticks;
     worst_outside = std::fmax(worst_outside, outside);
   }

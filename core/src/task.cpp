@@ -129,7 +129,7 @@ bool TaskRunner::advance_due(const TaskSegment& seg, const ClosestPoint& cp,
   return false;
 }
 
-void TaskRunner::switch_to_next(const TaskConfig& task) {
+void TaskRunner::switch_to_next(const TaskConfig& task, const ClosestPoint& cp) {
   const TaskSegment& old = task.segments[active_];
   previous_ = current_;
   ++active_;
@@ -138,7 +138,9 @@ void TaskRunner::switch_to_next(const TaskConfig& task) {
   if (seg.kind == FixtureKind::Cone && seg.cone.from_tube && old.kind == FixtureKind::Tube) {
     // II-C3: x_s is the path point of the last tool position before the
     // sphere was entered, i.e. of the previous tick.
-    const Vec3 x_s = have_path_point_ ? last_path_point_ : old.advance.center;
+    // Starting inside the sphere there is no previous tick: this tick's path
+    // point stands in.
+    const Vec3 x_s = have_path_point_ ? last_path_point_ : (cp.valid ? cp.point : old.advance.center);
     current_.activate_cone_from_tube(seg, old.tube, old.advance.radius_m, x_s);
   } else {
     current_.activate(seg, tan_alpha_[active_]);
@@ -156,7 +158,7 @@ FixtureOutput TaskRunner::step(const TaskConfig& task, const Admittance& a, cons
     cp = tracker->update(*path, in.x_a);
     have_cp = true;
   }
-  if (active_ + 1 < task.count && advance_due(task.segments[active_], cp, in)) switch_to_next(task);
+  if (active_ + 1 < task.count && advance_due(task.segments[active_], cp, in)) switch_to_next(task, cp);
   const TaskSegment& seg = task.segments[active_];
   const TaskSegment& prev = task.segments[active_ > 0 ? active_ - 1 : 0];
   const bool blending = blend_left_ > 0 && active_ > 0;

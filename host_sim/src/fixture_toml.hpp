@@ -24,6 +24,8 @@ class FixtureSession {
  public:
   explicit FixtureSession(const FixtureFile& file);
   vf::FixtureOutput step(const vf::FixtureInput& in) { return fixture_.step(in); }
+  // Back to the fixture's initial state (vfsim field samples each point afresh).
+  void reset() { fixture_.reset(); }
   const vf::Path& path() const { return *path_; }
 
  private:

@@ -1,9 +1,12 @@
 // vfsim: the host front end of vfcore. Each subcommand is one job:
 //   law    apply a fixture to a recorded stream of positions and forces
+//   field  draw what a fixture does on a slice through it
+#include "field_command.hpp"
 #include "law_command.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 
@@ -20,7 +23,34 @@ int main(int argc, char** argv) {
   law->add_option("--in", in_path, "Input CSV (default: standard input)");
   law->add_option("--out", out_path, "Output CSV (default: standard output)");
 
+  std::string field_fixture;
+  std::string field_out;
+  vfsim::FieldOptions field_options;
+  std::vector<double> field_box;
+  std::vector<double> field_push;
+  CLI::App* field = app.add_subcommand(
+      "field", "Picture of FIXTURE.toml on the slice z = const: arrows for one push, admittance rings");
+  field->add_option("fixture", field_fixture, "Fixture file (TOML, SI units)")->required();
+  field->add_option("--out", field_out, "Picture (.png, .svg, .pdf) or, ending in .csv, the data only")->required();
+  field->add_option("--grid", field_options.grid, "Grid points per side (default 41)");
+  field->add_option("--z", field_options.z_m, "The slice, m (default 0)");
+  field->add_option("--box", field_box, "x_min x_max y_min y_max, m (default: the geometry)")->expected(4);
+  field->add_option("--push", field_push, "fx fy fz, N (default 1 N along +x, or toward the target)")->expected(3);
+  field->add_option("--python", field_options.python, "Python with matplotlib (default /usr/bin/python3)");
+
   CLI11_PARSE(app, argc, argv);
+
+  if (field->parsed()) {
+    if (field_box.size() == 4) {
+      field_options.have_box = true;
+      std::copy(field_box.begin(), field_box.end(), field_options.box.begin());
+    }
+    if (field_push.size() == 3) {
+      field_options.have_push = true;
+      std::copy(field_push.begin(), field_push.end(), field_options.push.begin());
+    }
+    return vfsim::run_field(field_fixture, field_out, field_options, std::cerr);
+  }
 
   if (law->parsed()) {
     std::ifstream in_file;

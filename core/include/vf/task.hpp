@@ -110,7 +110,7 @@ class TaskRunner {
 
  private:
   bool advance_due(const TaskSegment& seg, const ClosestPoint& cp, const FixtureInput& in) const;
-  void switch_to_next(const TaskConfig& task);
+  void switch_to_next(const TaskConfig& task, const ClosestPoint& cp);
 
   SegmentRunner current_;
   SegmentRunner previous_;

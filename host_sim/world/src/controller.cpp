@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace vfsim::world {
 
@@ -11,12 +13,81 @@ Vec3d from_core(const vf::Vec3& v) { return v.cast<double>(); }
 vf::Real real(double x) { return static_cast<vf::Real>(x); }
 }  // namespace
 
+namespace {
+vf::PositioningConfig positioning_config(const ControllerConfig& c) {
+  vf::PositioningConfig p;
+  p.sphere_radius_m = real(c.positioning.sphere_radius_m);
+  p.scheme = c.positioning.scheme;
+  p.k_c = real(c.positioning.k_c);
+  p.reference_speed_mps = real(c.positioning.reference_speed_m_per_s);
+  p.slow_radius_m = real(c.positioning.slow_radius_m);
+  p.slow_floor_mps = real(c.positioning.slow_floor_m_per_s);
+  p.tolerance_m = real(c.reached_tolerance_m);
+  p.smoothing_samples = static_cast<std::uint16_t>(c.positioning.smoothing_samples);
+  return p;
+}
+}  // namespace
+
 InterimController::InterimController(const ControllerConfig& cfg) : cfg_(cfg) {
-  fixture_cfg_.admittance = vf::Admittance{real(cfg.c), real(cfg.c_tau)};
-  fixture_cfg_.scaling = vf::Scaling{real(cfg.s1), real(cfg.s2), real(cfg.kappa), real(cfg.v_max)};
-  fixture_cfg_.k_d = real(cfg.k_d);
-  fixture_cfg_.target = to_core(cfg.target);
-  fixture_cfg_.kind = cfg.fixture == FixtureChoice::Target ? vf::FixtureKind::Target : vf::FixtureKind::None;
+  vf::FixtureConfig& f = fixture_cfg_;
+  f.admittance = vf::Admittance{real(cfg.c), real(cfg.c_tau)};
+  f.scaling = vf::Scaling{real(cfg.s1), real(cfg.s2), real(cfg.kappa), real(cfg.v_max)};
+  f.k_d = real(cfg.k_d);
+  f.target = to_core(cfg.target);
+  f.tube.radius_m = real(cfg.tube_radius_m);
+  f.tube.epsilon_m = real(cfg.epsilon_m > 0 ? cfg.epsilon_m : cfg.tube_radius_m / 4);
+  f.tube.n = cfg.shape_n;
+  f.cone.start = to_core(cfg.cone_start);
+  f.cone.alpha_deg = real(cfg.cone_alpha_deg);
+  f.cone.epsilon_m = real(cfg.epsilon_m > 0 ? cfg.epsilon_m : 0.0005);
+  f.cone.n = cfg.shape_n;
+  f.positioning = positioning_config(cfg);
+  switch (cfg.fixture) {
+    case FixtureChoice::None: f.kind = vf::FixtureKind::None; break;
+    case FixtureChoice::CurveVision: f.kind = vf::FixtureKind::None; break;  // stepped by hand below
+    case FixtureChoice::Target: f.kind = vf::FixtureKind::Target; break;
+    case FixtureChoice::Tube: f.kind = vf::FixtureKind::Tube; break;
+    case FixtureChoice::Cone: f.kind = vf::FixtureKind::Cone; break;
+    case FixtureChoice::CurveThenTarget:
+    case FixtureChoice::TubeThenCone: {
+      f.kind = vf::FixtureKind::Task;
+      const bool tube = cfg.fixture == FixtureChoice::TubeThenCone;
+      vf::TaskSegment& a = f.task.segments[0];
+      a.kind = tube ? vf::FixtureKind::Tube : vf::FixtureKind::Curve;
+      a.c_tau = real(cfg.c_tau);
+      a.k_d = real(cfg.k_d);
+      a.tube = f.tube;
+      a.advance.kind = vf::AdvanceKind::Sphere;
+      a.advance.center = to_core(cfg.target);
+      a.advance.radius_m = real(cfg.switch_radius_m);
+      vf::TaskSegment& b = f.task.segments[1];
+      b.kind = tube ? vf::FixtureKind::Cone : vf::FixtureKind::Target;
+      b.c_tau = real(cfg.c_tau);
+      b.k_d = real(cfg.k_d);
+      b.target = to_core(cfg.target);
+      b.cone = f.cone;
+      b.cone.from_tube = tube;
+      b.positioning = f.positioning;
+      b.advance.kind = vf::AdvanceKind::Never;
+      f.task.count = 2;
+      break;
+    }
+  }
+  if (!cfg.path_m.empty()) {
+    path_ = std::make_unique<vf::PathBuffer<>>();
+    // Thin the dense world polyline to the core's capacity.
+    const std::size_t cap = path_->capacity();
+    const std::size_t stride = (cfg.path_m.size() + cap - 2) / (cap - 1);
+    for (std::size_t i = 0; i < cfg.path_m.size(); i += std::max<std::size_t>(stride, 1))
+      path_->append(to_core(Vec3d(cfg.path_m[i].x(), cfg.path_m[i].y(), 0.0)));
+    const Vec2d last = cfg.path_m.back();
+    path_->append(to_core(Vec3d(last.x(), last.y(), 0.0)));  // Duplicate is refused, so no repeat
+    tracker_ = std::make_unique<vf::ClosestPointTrackerBuffer<>>();
+  }
+  fixture_ = std::make_unique<vf::VirtualFixture>(f, path_.get(), tracker_.get());
+  if (!fixture_->problem().ok())
+    throw std::invalid_argument(std::string("vfcore rejects the fixture: ") + fixture_->problem().key + ": " +
+                                fixture_->problem().problem);
 }
 
 const ControllerState& InterimController::step(const ControllerInput& in, double dt_s) {
@@ -88,16 +159,18 @@ const ControllerState& InterimController::step(const ControllerInput& in, double
     }
     st_.error = Vec3d(e_vision_.x(), e_vision_.y(), 0.0);
   } else {
-    vf::VirtualFixture fixture(fixture_cfg_, nullptr, nullptr);
-    out = fixture.step(vf::FixtureInput{x_core, f_core});
+    out = fixture_->step(vf::FixtureInput{x_core, f_core});
     st_.error = from_core(out.error);
   }
   if (in.taring) out = vf::FixtureOutput{};
   st_.v_cmd = from_core(out.v);
   st_.c_tau_eff = static_cast<double>(out.c_tau_eff);
   st_.mode = out.mode;
-  if (cfg_.fixture == FixtureChoice::Target)
-    st_.target_reached = (x - cfg_.target).norm() <= cfg_.reached_tolerance_m;
+  st_.target_reached = st_.target_reached || out.reached || out.mode == vf::Mode::Reached;
+  st_.fine_engaged = out.mode == vf::Mode::FineFree || out.mode == vf::Mode::FineHard ||
+                     out.mode == vf::Mode::SnapVelocity || out.mode == vf::Mode::SnapAcceleration ||
+                     out.mode == vf::Mode::Reached;
+  st_.task_segment = out.task_segment;
 
   // Joint servo, eq. (16): PD on the integrated set-point plus velocity
   // feed-forward; the output force becomes a duty, with anti-windup.

@@ -147,13 +147,32 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   const double speed_wanted = v_wanted.norm();
   Vec2d f = Vec2d::Zero();
   if (speed_wanted > 0) f = gain_.force_for_speed(speed_wanted) * (v_wanted / speed_wanted);
+  if (end_ == RouteEnd::Stop) {
+    const Vec2d to_end = route_.point_at(route_.length_m()) - tip_seen;
+    if (to_end.norm() < p_.visual_resolution_m) {
+      // On the mark as far as the eye can tell: short gentle pushes toward
+      // where it seems to be, until the robot says done.
+      integral_v_.setZero();
+      if (t_s >= next_pulse_s_) {
+        // Toward where the mark seems to be, judged to within the resolution.
+        const Vec2d judged(to_end.x() + p_.visual_resolution_m * rng_.gaussian(),
+                           to_end.y() + p_.visual_resolution_m * rng_.gaussian());
+        pulse_dir_ = judged.norm() > 0 ? Vec2d(judged.normalized()) : along_dir;
+        next_pulse_s_ = t_s + p_.search_period_s;
+      }
+      const bool pushing = t_s < next_pulse_s_ - p_.search_period_s + p_.search_pulse_s;
+      f = pushing ? Vec2d(p_.min_push_N * pulse_dir_) : Vec2d::Zero();
+    } else if (f.norm() < p_.min_push_N && f.norm() > 0) {
+      f *= p_.min_push_N / f.norm();
+    }
+  }
 
   // Tremor (band-pass resonator) and drift (Ornstein-Uhlenbeck), per axis.
   const double w = kTwoPi * p_.tremor_frequency_hz;
   const double zeta = p_.tremor_bandwidth_hz / (2.0 * p_.tremor_frequency_hz);
-  const double noise_scale = tremor_input_gain_ / std::sqrt(dt);
+  const double drive_scale = tremor_input_gain_ / std::sqrt(dt);
   for (int i = 0; i < 2; ++i) {
-    const double drive = noise_scale * rng_.gaussian();
+    const double drive = drive_scale * rng_.gaussian();
     tremor_v_(i) += dt * (drive - 2.0 * zeta * w * tremor_v_(i) - w * w * tremor_x_(i));
     tremor_x_(i) += dt * tremor_v_(i);
   }
@@ -169,7 +188,10 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
     }
     drift_elapsed_s_ = 0;
   }
-  f += tremor_x_ + drift_N_;
+  // Signal-dependent noise (Harris & Wolpert 1998): tremor and drift grow
+  // with the force the person exerts; rms values are given at the reference.
+  const double noise_scale = (f.norm() + p_.noise_floor_N) / (p_.noise_reference_force_N + p_.noise_floor_N);
+  f += noise_scale * (tremor_x_ + drift_N_);
   if (p_.probe_force_N > 0) {
     const Vec2d normal(-along_dir.y(), along_dir.x());
     f += p_.probe_force_N * std::sin(kTwoPi * t_s / p_.probe_period_s + probe_phase_) * normal;

@@ -64,6 +64,8 @@ void metrics_json(std::ostream& out, const RunMetrics& m, const char* indent) {
       << indent << "\"avoidance_time_s\": " << num(m.avoidance_time_s) << ",\n"
       << indent << "\"path_time_s\": " << num(m.path_time_s) << ",\n"
       << indent << "\"obstacle_intrusion_m\": " << num(m.obstacle_intrusion_m) << ",\n"
+      << indent << "\"time_after_switch_s\": " << num(m.time_after_switch_s) << ",\n"
+      << indent << "\"late_mean_error_px\": " << num(m.late_mean_error_px) << ",\n"
       << indent << "\"frames\": " << m.frames << ",\n"
       << indent << "\"frames_dropped\": " << m.frames_dropped << ",\n"
       << indent << "\"failure\": " << (m.failure.empty() ? "null" : json_string(m.failure)) << ",\n"

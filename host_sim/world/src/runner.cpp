@@ -1,5 +1,6 @@
 #include "vfsim/world/runner.hpp"
 
+#include "toml_reader.hpp"
 #include "vfsim/world/sha256.hpp"
 #include "vfsim/world/stats.hpp"
 
@@ -10,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 namespace vfsim::world {
@@ -29,6 +31,12 @@ ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
   c.force_sensor_to_base = sensor.sensor_to_base();
   c.camera_footprint_m = s.camera.pixel_footprint_m;
   c.camera_rotation_deg = s.camera.rotation_deg;
+  // Path-based fixtures get the printed path in the base frame (the runtime's
+  // "accumulated path" way); tubes default to the printed width.
+  if (c.fixture == FixtureChoice::Tube || c.fixture == FixtureChoice::CurveThenTarget ||
+      c.fixture == FixtureChoice::TubeThenCone)
+    c.path_m = s.path.build().vertices();
+  if (c.tube_radius_m <= 0) c.tube_radius_m = 0.5 * s.path.width_m;
   return c;
 }
 
@@ -57,7 +65,8 @@ double RunMetrics::metric(const std::string& name) const {
   if (name == "path_time_s") return path_time_s;
   if (name == "mean_error_px_no_reversals") return mean_error_px_no_reversals;
   if (name == "true_mean_error_px") return true_mean_error_px;
-  if (name == "time_after_switch_s") return time_s;
+  if (name == "time_after_switch_s") return time_after_switch_s;
+  if (name == "late_mean_error_px") return late_mean_error_px;
   return std::nan("");
 }
 
@@ -73,10 +82,21 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   const Curve path = s.path.build();
   const Vec3d start(s.task.start_m.x(), s.task.start_m.y(), 0.0);
   Robot robot(s.robot, start);
+  // A hard cone: the tool should never leave it (exits), as for a hard tube.
+  const bool hard_cone = s.controller.fixture == FixtureChoice::Cone && s.controller.c_tau == 0;
+  const Vec2d cone_axis = (s.controller.target.head<2>() - s.controller.cone_start.head<2>()).normalized();
+  const double cone_tan = std::tan(s.controller.cone_alpha_deg * 3.14159265358979323846 / 180.0);
+  double switch_time = -1;
   ForceSensor sensor(s.force_sensor, derive_seed(s.seed, "force_sensor", sub, tri));
   Camera camera(s.camera, derive_seed(s.seed, "camera", sub, tri));
   const ControllerConfig ccfg = calibrated(s, sensor);
-  InterimController controller(ccfg);
+  std::unique_ptr<InterimController> controller_owner;
+  try {
+    controller_owner = std::make_unique<InterimController>(ccfg);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(s.file + ": [controller]: " + e.what());
+  }
+  InterimController& controller = *controller_owner;
 
   // The person's route and task.
   std::unique_ptr<HumanOperator> human;
@@ -87,7 +107,9 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     if (s.task.kind == TaskSpec::Kind::Avoid) {
       route = detour_around(path, s.task.obstacle, s.task.obstacle_clearance_m, &leave_s, &rejoin_s);
     } else if (s.task.kind == TaskSpec::Kind::Position) {
-      route = Curve::line(s.task.start_m, s.task.target_m);
+      // Straight to the target, or along the path up to it (III-G).
+      route = s.task.along_path ? path.slice(0, path.closest(s.task.target_m).s_m)
+                                : Curve::line(s.task.start_m, s.task.target_m);
       end = RouteEnd::Stop;
     }
     human = std::make_unique<HumanOperator>(s.op.human, learned_gain(s.controller), std::move(route), end, dt,
@@ -169,7 +191,19 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
       m.max_error_px = std::max(m.max_error_px, ve);
       true_sum += true_err;
       m.true_max_error_m = std::max(m.true_max_error_m, true_err);
-      if (tube_half_m > 0 && cp.distance_m > tube_half_m + 1e-6) ++m.exits;
+      const bool tube_fixture = s.controller.fixture == FixtureChoice::Tube ||
+                                (s.controller.fixture == FixtureChoice::TubeThenCone && st.task_segment == 0);
+      if (tube_fixture && tube_half_m > 0 && cp.distance_m > tube_half_m + 1e-6) ++m.exits;
+      if (hard_cone) {
+        const Vec2d to_target = s.controller.target.head<2>() - tip_after.head<2>();
+        const double along = to_target.dot(cone_axis);
+        const double perp = (to_target - along * cone_axis).norm();
+        // The tip region (inside S, where fine positioning takes over) is not the cone's.
+        const bool in_tip = to_target.norm() <= std::max(s.controller.positioning.sphere_radius_m,
+                                                        s.controller.epsilon_m / std::sin(std::atan(cone_tan)));
+        if (!in_tip && perp > cone_tan * std::fabs(along) + 1e-6) ++m.exits;
+      }
+      if (st.fine_engaged && switch_time < 0) switch_time = t_task;
       for (int i = 0; i < 2; ++i) {
         const double v = robot.axis(static_cast<std::size_t>(i)).velocity_m_per_s();
         const int dir = v > kReversalSpeed_m_per_s ? 1 : (v < -kReversalSpeed_m_per_s ? -1 : 0);
@@ -249,6 +283,10 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
       }
     }
     m.mean_error_px = sum / static_cast<double>(vision_err_px.size());
+    double late = 0;
+    const std::size_t half = vision_err_px.size() / 2;
+    for (std::size_t i = half; i < vision_err_px.size(); ++i) late += static_cast<double>(vision_err_px[i]);
+    m.late_mean_error_px = late / static_cast<double>(vision_err_px.size() - half);
     m.mean_error_px_no_reversals = n_nr > 0 ? sum_nr / static_cast<double>(n_nr) : m.mean_error_px;
     m.mean_error_m = m.mean_error_px * s.camera.pixel_footprint_m;
     m.true_mean_error_m = true_sum / static_cast<double>(task_ticks);
@@ -258,6 +296,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     m.avoidance_time_s = off_first >= 0 ? off_last - off_first : 0.0;
     m.path_time_s = m.time_s - m.avoidance_time_s;
   }
+  m.time_after_switch_s = switch_time >= 0 && m.reached_target ? m.time_s - switch_time : std::nan("");
   if (opt.hash_trace) m.trace_sha256 = hash.hex();
   (void)leave_s;
   (void)rejoin_s;
@@ -333,12 +372,14 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
       std::vector<double> per_subject;
       for (int subj = 0; subj < s.study.subjects; ++subj) {
         std::vector<double> trials;
+        // A metric a run does not have (NaN, e.g. the time after a switch
+        // that never came) is left out of the means; `completed` counts runs.
         for (const RunResult& r : cr.runs)
-          if (r.subject == subj) trials.push_back(r.metrics.metric(name));
+          if (r.subject == subj && std::isfinite(r.metrics.metric(name))) trials.push_back(r.metrics.metric(name));
         all.insert(all.end(), trials.begin(), trials.end());
-        per_subject.push_back(mean(trials));
+        if (!trials.empty()) per_subject.push_back(mean(trials));
       }
-      cr.mean[name] = mean(all);
+      cr.mean[name] = all.empty() ? std::nan("") : mean(all);
       cr.subject_sd[name] = sample_sd(per_subject);
       cr.subject_means[name] = per_subject;
     }

@@ -100,9 +100,14 @@ void read_task(const TomlReader& r, Scenario& s) {
   const char* w = "[task]";
   TaskSpec& k = s.task;
   const std::string kind = choice(r, *t, w, "kind", {"follow", "avoid", "position"}, "follow");
-  r.check_keys(*t, w, {"kind", "start_m", "target_m", "obstacle_center_m", "obstacle_radius_m",
+  r.check_keys(*t, w, {"kind", "start_m", "target_m", "along_path", "obstacle_center_m", "obstacle_radius_m",
                        "obstacle_clearance_m", "leave_threshold_m", "finish_tolerance_m"});
   k.kind = kind == "follow" ? TaskSpec::Kind::Follow : kind == "avoid" ? TaskSpec::Kind::Avoid : TaskSpec::Kind::Position;
+  if (r.has(*t, "along_path")) {
+    const toml::node* n = t->get("along_path");
+    if (!n->is_boolean()) r.fail(n, w, "along_path", "expected true or false");
+    k.along_path = n->as_boolean()->get();
+  }
   k.start_m = vec2(r, *t, w, "start_m");
   if (k.kind == TaskSpec::Kind::Position) k.target_m = vec2(r, *t, w, "target_m");
   else if (r.has(*t, "target_m")) r.fail(t->get("target_m"), w, "target_m", "only a \"position\" task has a target");
@@ -123,9 +128,54 @@ void read_controller(const TomlReader& r, Scenario& s) {
   const char* w = "[controller]";
   ControllerConfig& c = s.controller;
   r.check_keys(*t, w, {"fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
-                       "target_m", "reached_tolerance_m", "vision_timeout_s", "servo"});
-  const std::string kind = choice(r, *t, w, "fixture", {"none", "curve", "target"}, "curve");
-  c.fixture = kind == "none" ? FixtureChoice::None : kind == "curve" ? FixtureChoice::CurveVision : FixtureChoice::Target;
+                       "target_m", "reached_tolerance_m", "vision_timeout_s", "servo", "tube_radius_m", "epsilon_m",
+                       "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning"});
+  const std::string kind = choice(r, *t, w, "fixture",
+                                  {"none", "curve", "target", "tube", "cone", "curve_then_target", "tube_then_cone"}, "curve");
+  c.fixture = kind == "none" ? FixtureChoice::None
+              : kind == "curve" ? FixtureChoice::CurveVision
+              : kind == "target" ? FixtureChoice::Target
+              : kind == "tube" ? FixtureChoice::Tube
+              : kind == "cone" ? FixtureChoice::Cone
+              : kind == "curve_then_target" ? FixtureChoice::CurveThenTarget
+                                            : FixtureChoice::TubeThenCone;
+  opt_positive(r, *t, w, "tube_radius_m", c.tube_radius_m);
+  opt_positive(r, *t, w, "epsilon_m", c.epsilon_m);
+  if (r.has(*t, "shape_n")) {
+    const std::int64_t n = r.integer(*t, w, "shape_n");
+    if (n < 1 || n > 16) r.fail(t->get("shape_n"), w, "shape_n", "must be in [1, 16]");
+    c.shape_n = static_cast<int>(n);
+  }
+  opt(r, *t, w, "cone_alpha_deg", c.cone_alpha_deg, 0.0, 90.0, true);
+  c.cone_start = Vec3d(s.task.start_m.x(), s.task.start_m.y(), 0.0);
+  if (r.has(*t, "cone_start_m")) {
+    const Vec2d p = vec2(r, *t, w, "cone_start_m");
+    c.cone_start = Vec3d(p.x(), p.y(), 0.0);
+  }
+  opt_positive(r, *t, w, "switch_radius_m", c.switch_radius_m);
+  if (const toml::table* pt = r.table(*t, "positioning", "[controller.positioning]", false)) {
+    const char* wp = "[controller.positioning]";
+    r.check_keys(*pt, wp, {"sphere_radius_m", "scheme", "k_c", "reference_speed_m_per_s", "slow_radius_m",
+                           "slow_floor_m_per_s", "smoothing_samples"});
+    PositioningChoice& p = c.positioning;
+    opt_nonnegative(r, *pt, wp, "sphere_radius_m", p.sphere_radius_m);
+    const std::string scheme = choice(r, *pt, wp, "scheme", {"free", "hard", "velocity", "acceleration"}, "hard");
+    p.scheme = scheme == "free" ? vf::FineScheme::Free
+               : scheme == "hard" ? vf::FineScheme::Hard
+               : scheme == "velocity" ? vf::FineScheme::Velocity
+                                      : vf::FineScheme::Acceleration;
+    opt_positive(r, *pt, wp, "k_c", p.k_c);
+    opt_nonnegative(r, *pt, wp, "reference_speed_m_per_s", p.reference_speed_m_per_s);
+    opt_nonnegative(r, *pt, wp, "slow_radius_m", p.slow_radius_m);
+    opt_positive(r, *pt, wp, "slow_floor_m_per_s", p.slow_floor_m_per_s);
+    if (r.has(*pt, "smoothing_samples")) {
+      const std::int64_t n = r.integer(*pt, wp, "smoothing_samples");
+      if (n < 0 || n > 1000) r.fail(pt->get("smoothing_samples"), wp, "smoothing_samples", "must be in [0, 1000]");
+      p.smoothing_samples = static_cast<int>(n);
+    }
+  }
+  const bool needs_target = c.fixture == FixtureChoice::Target || c.fixture == FixtureChoice::Cone ||
+                            c.fixture == FixtureChoice::CurveThenTarget || c.fixture == FixtureChoice::TubeThenCone;
   opt_positive(r, *t, w, "c", c.c);
   opt(r, *t, w, "c_tau", c.c_tau, 0.0, 1.0);
   opt_nonnegative(r, *t, w, "k_d", c.k_d);
@@ -139,8 +189,8 @@ void read_controller(const TomlReader& r, Scenario& s) {
   } else if (s.task.kind == TaskSpec::Kind::Position) {
     c.target = Vec3d(s.task.target_m.x(), s.task.target_m.y(), 0);
   }
-  if (c.fixture == FixtureChoice::Target && s.task.kind != TaskSpec::Kind::Position && !r.has(*t, "target_m"))
-    r.fail(t, w, "target_m", "a \"target\" fixture needs target_m (or a \"position\" task)");
+  if (needs_target && s.task.kind != TaskSpec::Kind::Position && !r.has(*t, "target_m"))
+    r.fail(t, w, "target_m", "the \"" + kind + "\" fixture needs target_m (or a \"position\" task)");
   opt_positive(r, *t, w, "reached_tolerance_m", c.reached_tolerance_m);
   opt_positive(r, *t, w, "vision_timeout_s", c.vision_timeout_s);
   if (const toml::table* sv = r.table(*t, "servo", "[controller.servo]", false)) {
@@ -240,7 +290,14 @@ void read_operator(const TomlReader& r, Scenario& s) {
                        "comfort_error_m", "correction_rate_per_s", "correction_damping_s",
                        "correction_integral_per_s", "max_force_N", "tremor_rms_N", "tremor_frequency_hz",
                        "tremor_bandwidth_hz", "drift_rms_N", "drift_time_constant_s", "approach_time_s",
-                       "probe_force_N", "probe_period_s", "subject_cv", "trial_cv"});
+                       "probe_force_N", "probe_period_s", "visual_resolution_m", "min_push_N", "search_pulse_s",
+                       "search_period_s", "subject_cv", "trial_cv"});
+  // Vernier acuity on the magnified monitor image: a fifth of a pixel.
+  h.visual_resolution_m = 0.2 * s.camera.pixel_footprint_m;
+  opt_positive(r, *t, w, "visual_resolution_m", h.visual_resolution_m);
+  opt_nonnegative(r, *t, w, "min_push_N", h.min_push_N);
+  opt_positive(r, *t, w, "search_pulse_s", h.search_pulse_s);
+  opt_positive(r, *t, w, "search_period_s", h.search_period_s);
   opt_positive(r, *t, w, "preferred_speed_m_per_s", h.preferred_speed_m_per_s);
   opt(r, *t, w, "reaction_delay_s", h.reaction_delay_s, 0.0, 2.0);
   opt(r, *t, w, "anticipation", h.anticipation, 0.0, 1.0);
@@ -386,6 +443,8 @@ const std::vector<SweepKey>& sweep_table() {
        [](Scenario& s) -> double& { return s.op.human.preferred_speed_m_per_s; }},
       {"camera.point_noise_px", 0.0, 100.0, [](Scenario& s) -> double& { return s.camera.point_noise_px; }},
       {"camera.latency_s", 0.0, 10.0, [](Scenario& s) -> double& { return s.camera.latency_s; }},
+      // 0 free, 1 hard, 2 velocity, 3 acceleration (vf::FineScheme order).
+      {"controller.positioning.scheme", 0.0, 3.0, [](Scenario& s) -> double& { return s.fine_scheme_index; }},
   };
   return keys;
 }
@@ -406,6 +465,11 @@ void apply_sweep(Scenario& s, const std::string& key, double value, const std::s
       throw ConfigError(msg.str());
     }
     k.field(s) = value;
+    if (key == "controller.positioning.scheme") {
+      const double i = std::round(value);
+      if (i != value) throw ConfigError(where + ": controller.positioning.scheme takes 0 (free), 1 (hard), 2 (velocity) or 3 (acceleration)");
+      s.controller.positioning.scheme = static_cast<vf::FineScheme>(static_cast<int>(i));
+    }
     return;
   }
   std::string list;
@@ -415,7 +479,7 @@ void apply_sweep(Scenario& s, const std::string& key, double value, const std::s
 
 std::vector<std::string> known_metrics() {
   return {"mean_error_px", "max_error_px", "mean_error_m", "time_s", "avoidance_time_s", "path_time_s",
-          "mean_error_px_no_reversals", "true_mean_error_px", "time_after_switch_s"};
+          "mean_error_px_no_reversals", "true_mean_error_px", "time_after_switch_s", "late_mean_error_px"};
 }
 
 }  // namespace vfsim::world

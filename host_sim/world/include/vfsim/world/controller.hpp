@@ -15,13 +15,30 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <vector>
 
 namespace vfsim::world {
 
 enum class FixtureChoice : std::uint8_t {
-  None,         // isotropic admittance, v = c f
-  CurveVision,  // reference curve from the tracker, eqs. (12)-(13)
-  Target,       // reference target, eq. (7)
+  None,            // isotropic admittance, v = c f
+  CurveVision,     // reference curve from the tracker, eqs. (12)-(13) (the paper's way)
+  Target,          // reference target, eq. (7), with the switching sphere of II-B2
+  Tube,            // eqs. (19)-(21) about the path in the base frame
+  Cone,            // eqs. (22)-(30)
+  CurveThenTarget, // task: the path, then the target at a sphere S(mu) (II-B3, III-G1)
+  TubeThenCone,    // task: the tube, then a cone built from it (II-C3, III-G2)
+};
+
+// The part of II-B2 the target, cone and task fixtures use near the target.
+struct PositioningChoice {
+  double sphere_radius_m = 0;      // rho; 0: no fine-positioning switch
+  vf::FineScheme scheme = vf::FineScheme::Hard;
+  double k_c = 5;                  // 1/s, eq. (17)
+  double reference_speed_m_per_s = 0;  // eq. (18)
+  double slow_radius_m = 0;        // III-A velocity reduction: 10 mm ...
+  double slow_floor_m_per_s = 1e-4;    // ... down to 0.1 mm/s
+  int smoothing_samples = 5;
 };
 
 struct ServoGains {
@@ -41,6 +58,15 @@ struct ControllerConfig {
   double v_max = 1e9;             // m/s
   Vec3d target = Vec3d::Zero();   // m
   double reached_tolerance_m = 5e-6;
+  // Path-based fixtures (Tube, tasks): the path in the base frame, and tubes and cones.
+  std::vector<Vec2d> path_m;
+  double tube_radius_m = 0;       // 0: half the printed width
+  double epsilon_m = 0;           // 0: a quarter of the radius (III-F)
+  int shape_n = 1;                // n of eqs. (19) and (28)
+  double cone_alpha_deg = 8.13;   // III-F: 10 mm base over 70 mm
+  Vec3d cone_start = Vec3d::Zero();
+  double switch_radius_m = 0.010; // tasks: mu of S(mu) (III-G: 10 mm)
+  PositioningChoice positioning;
   ServoGains servo;
   // What the controller knows of its devices (its calibration).
   std::array<double, 3> counts_per_m{2e6, 2e6, 2e6};
@@ -77,6 +103,8 @@ struct ControllerState {
   vf::Mode mode = vf::Mode::Isotropic;
   bool have_vision = false;
   bool target_reached = false;
+  bool fine_engaged = false;           // inside the switching sphere
+  std::uint8_t task_segment = 0;
   std::uint32_t faults = 0;            // bit set, see kFault*
 };
 
@@ -92,6 +120,8 @@ class Controller {
 
 class InterimController final : public Controller {
  public:
+  // Throws std::invalid_argument naming the problem when vfcore rejects the
+  // fixture configuration (check_fixture_config).
   explicit InterimController(const ControllerConfig& cfg);
   const ControllerState& step(const ControllerInput& in, double dt_s) override;
 
@@ -107,6 +137,9 @@ class InterimController final : public Controller {
   Vec2d e_vision_ = Vec2d::Zero();
   Vec2d t_vision_ = Vec2d::UnitX();
   vf::FixtureConfig fixture_cfg_;
+  std::unique_ptr<vf::PathBuffer<>> path_;
+  std::unique_ptr<vf::ClosestPointTrackerBuffer<>> tracker_;
+  std::unique_ptr<vf::VirtualFixture> fixture_;
   double filter_dt_s_ = -1;
   double filter_alpha_ = 0;
 };

@@ -10,6 +10,7 @@
 //   tool does not go where wanted), in velocity terms, and turns the wanted
 //   velocity into a push through the learned force-to-speed law.
 // - Adds physiological tremor (8-12 Hz band) and a slow drift.
+// - At a target, below what it can see, searches in short gentle pushes.
 // - Every parameter varies from subject to subject, drawn from the seed.
 // The autonomous "operator" of III-B is AutonomousDriver below.
 #include "vfsim/world/curve.hpp"
@@ -49,7 +50,18 @@ struct OperatorParams {
   double tremor_bandwidth_hz = 4.0;
   double drift_rms_N = 0.12;               // slow wander of the push
   double drift_time_constant_s = 1.5;
+  // Tremor and drift scale with the exerted force: their rms values above are
+  // at noise_reference_force_N, and fall to a floor at zero force.
+  double noise_reference_force_N = 2.0;
+  double noise_floor_N = 0.1;
   double approach_time_s = 0.6;            // final approach: speed = distance / this
+  // Near a target the person cannot see below `visual_resolution_m` (vernier
+  // acuity on the monitor: about a fifth of a pixel) nor push more gently than
+  // `min_push_N`: there they search in short pushes.
+  double visual_resolution_m = 0.013e-3;
+  double min_push_N = 0.15;
+  double search_pulse_s = 0.12;
+  double search_period_s = 0.5;
   double probe_force_N = 0.0;              // sideways probing (cone and tube demos)
   double probe_period_s = 4.0;
   double subject_cv = 0.2;                 // spread of the parameters between subjects
@@ -95,6 +107,8 @@ class HumanOperator {
   double probe_phase_ = 0;
   double next_plan_s_ = -1e9;
   double drift_elapsed_s_ = 0;
+  double next_pulse_s_ = 0;
+  Vec2d pulse_dir_ = Vec2d::Zero();
   double turn_speed_limit_ = 1e9;
 };
 

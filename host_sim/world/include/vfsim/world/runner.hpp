@@ -42,12 +42,14 @@ struct RunMetrics {
   double true_mean_error_m = 0;    // ground truth: tip to printed path
   double true_max_error_m = 0;
   double true_mean_error_px = 0;
-  std::int64_t exits = 0;          // ticks > 1 um outside the printed tube
+  std::int64_t exits = 0;          // ticks > 1 um outside a hard tube (printed width) or hard cone
   std::int64_t faults = 0;         // fault onsets
   std::uint32_t fault_bits = 0;
   double avoidance_time_s = 0;     // Table III
   double path_time_s = 0;
   double obstacle_intrusion_m = 0;
+  double time_after_switch_s = 0;  // Table VI: from entering S(rho) to the target (NaN if never)
+  double late_mean_error_px = 0;   // over the second half of the task (Fig. 8's "soon after")
   std::int64_t ticks = 0;
   std::uint32_t frames = 0;
   std::uint32_t frames_dropped = 0;

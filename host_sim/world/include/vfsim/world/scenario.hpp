@@ -35,6 +35,7 @@ struct TaskSpec {
   enum class Kind : std::uint8_t { Follow, Avoid, Position } kind = Kind::Follow;
   Vec2d start_m = Vec2d::Zero();
   Vec2d target_m = Vec2d::Zero();
+  bool along_path = false;            // position task: reach the target by following the path to it
   Circle obstacle;
   double obstacle_clearance_m = 1.0e-3;
   double leave_threshold_m = 0.5e-3;  // off the path by more than this = avoiding
@@ -85,6 +86,7 @@ struct Scenario {
   StudySpec study;
   std::vector<PaperRow> paper;
   OutputSpec output;
+  double fine_scheme_index = 1;  // the sweepable form of controller.positioning.scheme
 };
 
 // Reads and validates a scenario file. Throws vfsim::ConfigError.

@@ -71,13 +71,28 @@ vf::FixtureConfig base_config(vf::FixtureKind kind) {
   return cfg;
 }
 
+// Tube and cone as in the paper's III-F demonstrations: a 3.4 mm wide hard
+// tube (r = 1.7 mm, epsilon = r/4), and a hard cone whose wall the sine's
+// inputs cross (30 degrees from (80 mm, 0) toward (-10 mm, 0)).
+vf::FixtureConfig volume_config(vf::FixtureKind kind) {
+  vf::FixtureConfig cfg = base_config(kind);
+  cfg.admittance.c_tau = 0.0F;
+  cfg.tube = {0.0017F, 0.000425F, 1};
+  cfg.target = vf::Vec3(-0.01F, 0.0F, 0.0F);
+  cfg.cone.start = vf::Vec3(0.08F, 0.0F, 0.0F);
+  cfg.cone.alpha_deg = 30.0F;
+  cfg.cone.epsilon_m = 0.0005F;
+  return cfg;
+}
+
 template <std::size_t N>
-double bench_curve(std::size_t vertices, long ticks, int repeats, vf::TrackerStats* stats) {
+double bench_curve(std::size_t vertices, long ticks, int repeats, vf::TrackerStats* stats,
+                   const vf::FixtureConfig& config = base_config(vf::FixtureKind::Curve)) {
   auto path = std::make_unique<vf::PathBuffer<N>>();
   auto tracker = std::make_unique<vf::ClosestPointTrackerBuffer<N>>();
   sine_path(*path, vertices);
   const std::vector<vf::FixtureInput> in = inputs_along(*path, 200000);
-  vf::VirtualFixture fixture(base_config(vf::FixtureKind::Curve), path.get(), tracker.get());
+  vf::VirtualFixture fixture(config, path.get(), tracker.get());
   const double ns = ns_per_tick([&](const vf::FixtureInput& i) { return fixture.step(i); }, in, ticks, repeats);
   *stats = tracker->stats();
   return ns;
@@ -121,5 +136,17 @@ int main(int argc, char** argv) {
   std::printf("%-22s %12.1f  global=%u sphere_checks=%u block_scans=%u\n", "curve, 4096 vertices", c4k,
               st.global_searches, st.block_checks, st.block_scans);
   std::printf("curve 4096/64 ratio: %.2f\n", c4k / c64);
+  const double t1k = bench_curve<1024>(1024, ticks, repeats, &st, volume_config(vf::FixtureKind::Tube));
+  std::printf("%-22s %12.1f  global=%u sphere_checks=%u block_scans=%u\n", "tube, 1024 vertices", t1k,
+              st.global_searches, st.block_checks, st.block_scans);
+  {
+    // The cone needs no path; the same inputs cross its wall and band.
+    auto path = std::make_unique<vf::PathBuffer<1024>>();
+    sine_path(*path, 1024);
+    const std::vector<vf::FixtureInput> in = inputs_along(*path, 200000);
+    vf::VirtualFixture fixture(volume_config(vf::FixtureKind::Cone), nullptr, nullptr);
+    const double ns = ns_per_tick([&](const vf::FixtureInput& i) { return fixture.step(i); }, in, ticks, repeats);
+    std::printf("%-22s %12.1f  (inputs of the 1024-vertex sine)\n", "cone", ns);
+  }
   return 0;
 }

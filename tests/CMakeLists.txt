@@ -52,3 +52,13 @@ vf_add_suite(test_task test_task.cpp)
 vf_add_suite(test_paper_notes test_paper_notes.cpp)
 vf_add_suite(test_runtime_loop test_runtime_loop.cpp)
 target_link_libraries(test_runtime_loop PRIVATE vfruntime)
+
+# The simulated world of host_sim (issue 5).
+if(TARGET vfsim_world)
+  foreach(suite test_world_models test_world_runner test_world_scenario)
+    vf_add_suite(${suite} ${suite}.cpp)
+    target_link_libraries(${suite} PRIVATE vfsim_world)
+    target_compile_definitions(${suite} PRIVATE
+      VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  endforeach()
+endif()

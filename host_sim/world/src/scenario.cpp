@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <sstream>
 
 namespace vfsim::world {
@@ -429,35 +428,34 @@ Scenario load_scenario(const std::string& path) {
 }
 
 namespace {
+// The sweepable keys: a fixed table of function pointers (no heap, no static
+// initialisation order to worry about).
 struct SweepKey {
   const char* key;
   double lo, hi;
-  std::function<double&(Scenario&)> field;
+  double& (*field)(Scenario&);
 };
-const std::vector<SweepKey>& sweep_table() {
-  static const std::vector<SweepKey> keys = {
-      {"controller.c_tau", 0.0, 1.0, [](Scenario& s) -> double& { return s.controller.c_tau; }},
-      {"controller.k_d", 0.0, 1e9, [](Scenario& s) -> double& { return s.controller.k_d; }},
-      {"controller.v_max_m_per_s", 1e-9, 1e9, [](Scenario& s) -> double& { return s.controller.v_max; }},
-      {"operator.preferred_speed_m_per_s", 1e-9, 1e9,
-       [](Scenario& s) -> double& { return s.op.human.preferred_speed_m_per_s; }},
-      {"camera.point_noise_px", 0.0, 100.0, [](Scenario& s) -> double& { return s.camera.point_noise_px; }},
-      {"camera.latency_s", 0.0, 10.0, [](Scenario& s) -> double& { return s.camera.latency_s; }},
-      // 0 free, 1 hard, 2 velocity, 3 acceleration (vf::FineScheme order).
-      {"controller.positioning.scheme", 0.0, 3.0, [](Scenario& s) -> double& { return s.fine_scheme_index; }},
-  };
-  return keys;
-}
+constexpr SweepKey kSweepKeys[] = {
+    {"controller.c_tau", 0.0, 1.0, [](Scenario& s) -> double& { return s.controller.c_tau; }},
+    {"controller.k_d", 0.0, 1e9, [](Scenario& s) -> double& { return s.controller.k_d; }},
+    {"controller.v_max_m_per_s", 1e-9, 1e9, [](Scenario& s) -> double& { return s.controller.v_max; }},
+    {"operator.preferred_speed_m_per_s", 1e-9, 1e9,
+     [](Scenario& s) -> double& { return s.op.human.preferred_speed_m_per_s; }},
+    {"camera.point_noise_px", 0.0, 100.0, [](Scenario& s) -> double& { return s.camera.point_noise_px; }},
+    {"camera.latency_s", 0.0, 10.0, [](Scenario& s) -> double& { return s.camera.latency_s; }},
+    // 0 free, 1 hard, 2 velocity, 3 acceleration (vf::FineScheme order).
+    {"controller.positioning.scheme", 0.0, 3.0, [](Scenario& s) -> double& { return s.fine_scheme_index; }},
+};
 }  // namespace
 
 std::vector<std::string> sweepable_keys() {
   std::vector<std::string> out;
-  for (const auto& k : sweep_table()) out.emplace_back(k.key);
+  for (const auto& k : kSweepKeys) out.emplace_back(k.key);
   return out;
 }
 
 void apply_sweep(Scenario& s, const std::string& key, double value, const std::string& where) {
-  for (const auto& k : sweep_table()) {
+  for (const auto& k : kSweepKeys) {
     if (key != k.key) continue;
     if (!(value >= k.lo && value <= k.hi)) {
       std::ostringstream msg;
@@ -473,7 +471,7 @@ void apply_sweep(Scenario& s, const std::string& key, double value, const std::s
     return;
   }
   std::string list;
-  for (const auto& k : sweep_table()) list += (list.empty() ? "" : ", ") + std::string(k.key);
+  for (const auto& k : kSweepKeys) list += (list.empty() ? "" : ", ") + std::string(k.key);
   throw ConfigError(where + ": cannot sweep \"" + key + "\" (sweepable: " + list + ")");
 }
 

@@ -1,0 +1,102 @@
+// The lock-step runner and the mechanisms the paper's ordering rests on:
+// determinism for a seed, the autonomous baselines' magnitude, lower c_tau
+// giving lower error in a small Table I run, a hard tube never exited, and a
+// study whose result does not depend on the thread count.
+#include "toml_reader.hpp"
+#include "vfsim/world/runner.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <string>
+
+using namespace vfsim::world;
+
+namespace {
+
+Scenario shipped(const std::string& name) {
+  return load_scenario(std::string(VF_SOURCE_DIR) + "/host_sim/scenarios/" + name + ".toml");
+}
+
+RunOptions fast() {
+  RunOptions o;
+  o.record_trace = false;
+  o.hash_trace = true;
+  return o;
+}
+
+}  // namespace
+
+TEST_GROUP(WorldRunner){};
+
+TEST(WorldRunner, testThatTheSameSeedGivesTheSameTraceHash) {
+  Scenario s = shipped("baseline_macro_10mms");
+  s.duration_s = 3;  // a few seconds are enough to compare
+  const RunResult a = run_once(s, 0, 0, fast());
+  const RunResult b = run_once(s, 0, 0, fast());
+  CHECK_EQUAL(64u, a.metrics.trace_sha256.size());
+  STRCMP_EQUAL(a.metrics.trace_sha256.c_str(), b.metrics.trace_sha256.c_str());
+  s.seed += 1;
+  const RunResult c = run_once(s, 0, 0, fast());
+  CHECK(a.metrics.trace_sha256 != c.metrics.trace_sha256);
+}
+
+TEST(WorldRunner, testThatTheRecordedTraceHasEveryTick) {
+  Scenario s = shipped("baseline_macro_10mms");
+  s.duration_s = 1;
+  RunOptions o;
+  const RunResult r = run_once(s, 0, 0, o);
+  const auto ticks = static_cast<std::size_t>((s.duration_s + s.tare_s) * s.tick_hz + 0.5);
+  CHECK_EQUAL(ticks, r.trace.size());
+  CHECK_FALSE(r.metrics.completed);  // 1 s is too short for 162 mm: it says so
+  CHECK(r.metrics.failure.find("time limit") != std::string::npos);
+}
+
+TEST(WorldRunner, testThatTheMacroBaselineAt10MmPerSecondIsAtThePapersMagnitude) {
+  const RunResult r = run_once(shipped("baseline_macro_10mms"), 0, 0, fast());
+  CHECK(r.metrics.completed);
+  // Paper: 0.53 px; the vision-noise model is calibrated on the 1 mm/s run.
+  CHECK(r.metrics.mean_error_px > 0.40 && r.metrics.mean_error_px < 0.70);
+  DOUBLES_EQUAL(16.2, r.metrics.time_s, 0.5);  // 162 mm at 10 mm/s
+}
+
+TEST(WorldRunner, testThatLowerCTauGivesLowerErrorInASmallTableIRun) {
+  Scenario s = shipped("table1_user_study");
+  s.study.subjects = 2;
+  s.study.trials = 1;
+  s.study.sweep_values = {0.0, 0.6, 1.0};
+  const StudyResult r = run_study(s, fast(), 2);
+  CHECK_EQUAL(3u, r.conditions.size());
+  const double e0 = r.conditions[0].mean.at("mean_error_px");
+  const double e6 = r.conditions[1].mean.at("mean_error_px");
+  const double e1 = r.conditions[2].mean.at("mean_error_px");
+  CHECK(e0 < e6);
+  CHECK(e6 < e1);
+  // And the hard fixture is the fastest along the path (Table I).
+  CHECK(r.conditions[0].mean.at("time_s") < r.conditions[2].mean.at("time_s"));
+}
+
+TEST(WorldRunner, testThatAHardTubeIsNeverExited) {
+  const RunResult r = run_once(shipped("tube_fig16"), 0, 0, fast());
+  CHECK(r.metrics.completed);
+  LONGS_EQUAL(0, r.metrics.exits);
+  // The user did wander inside it: the tube is free inside, not a curve fixture.
+  CHECK(r.metrics.true_max_error_m > 0.3e-3);
+}
+
+TEST(WorldRunner, testThatAHardConeIsNeverExitedAndReachesTheTarget) {
+  const RunResult r = run_once(shipped("cone_fig14"), 0, 0, fast());
+  LONGS_EQUAL(0, r.metrics.exits);
+  CHECK(r.metrics.reached_target);
+}
+
+TEST(WorldRunner, testThatTheStudyDoesNotDependOnTheThreadCount) {
+  Scenario s = shipped("table1_user_study");
+  s.study.subjects = 2;
+  s.study.trials = 1;
+  s.study.sweep_values = {0.3};
+  const StudyResult one = run_study(s, fast(), 1);
+  const StudyResult two = run_study(s, fast(), 2);
+  for (std::size_t i = 0; i < one.conditions[0].runs.size(); ++i)
+    STRCMP_EQUAL(one.conditions[0].runs[i].metrics.trace_sha256.c_str(),
+                 two.conditions[0].runs[i].metrics.trace_sha256.c_str());
+}

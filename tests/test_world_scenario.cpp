@@ -1,0 +1,144 @@
+// Scenario files: every shipped one loads; a mistake gets an error that names
+// the file, the line, the key and what is wrong.
+#include "toml_reader.hpp"
+#include "vfsim/world/scenario.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using namespace vfsim::world;
+
+namespace {
+
+const char* kMinimal = R"([scenario]
+name = "t"
+[path]
+kind = "line"
+start_m = [0.0, 0.0]
+end_m = [0.01, 0.0]
+[task]
+kind = "follow"
+start_m = [0.0, 0.0]
+[controller]
+fixture = "curve"
+[operator]
+kind = "autonomous"
+)";
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = std::string(VF_TEST_TMP_DIR) + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// Loads `text`; returns the error message ("" when it loaded).
+std::string load_error(const std::string& text) {
+  const std::string path = write_temp("world_scenario_test.toml", text);
+  try {
+    (void)load_scenario(path);
+  } catch (const vfsim::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_GROUP(WorldScenario){};
+
+TEST(WorldScenario, testThatEveryShippedScenarioLoads) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(VF_SOURCE_DIR) + "/host_sim/scenarios")) {
+    if (e.path().extension() != ".toml") continue;
+    const Scenario s = load_scenario(e.path().string());
+    CHECK(!s.name.empty());
+    CHECK(!s.path.build().empty());
+    ++n;
+  }
+  CHECK(n >= 12);
+}
+
+TEST(WorldScenario, testThatAMinimalScenarioLoadsWithDefaults) {
+  STRCMP_EQUAL("", load_error(kMinimal).c_str());
+}
+
+TEST(WorldScenario, testThatAnUnknownKeyNamesTheFileTheLineAndTheKey) {
+  const std::string err = load_error(std::string(kMinimal) + "[robot]\nmas_kg = 3.0\n");
+  CHECK(contains(err, "world_scenario_test.toml:15"));
+  CHECK(contains(err, "[robot].mas_kg"));
+  CHECK(contains(err, "unknown key"));
+  CHECK(contains(err, "mass_kg"));  // and lists what is allowed
+}
+
+TEST(WorldScenario, testThatAnUnknownTopLevelTableIsAnError) {
+  const std::string err = load_error(std::string(kMinimal) + "[robots]\nmass_kg = 3.0\n");
+  CHECK(contains(err, "robots"));
+  CHECK(contains(err, "unknown key"));
+}
+
+TEST(WorldScenario, testThatAWrongTypeIsAnError) {
+  std::string text = kMinimal;
+  text.replace(text.find("fixture = \"curve\""), 17, "c_tau = \"hard\"");
+  const std::string err = load_error(text);
+  CHECK(contains(err, "[controller].c_tau"));
+  CHECK(contains(err, "expected a number, got a string"));
+}
+
+TEST(WorldScenario, testThatAnOutOfRangeValueIsAnError) {
+  std::string text = kMinimal;
+  text.replace(text.find("fixture = \"curve\""), 17, "c_tau = 1.5");
+  const std::string err = load_error(text);
+  CHECK(contains(err, "[controller].c_tau"));
+  CHECK(contains(err, "out of range [0, 1]"));
+}
+
+TEST(WorldScenario, testThatAnUnknownChoiceListsTheChoices) {
+  std::string text = kMinimal;
+  text.replace(text.find("fixture = \"curve\""), 17, "fixture = \"tubes\"");
+  const std::string err = load_error(text);
+  CHECK(contains(err, "[controller].fixture"));
+  CHECK(contains(err, "unknown value \"tubes\""));
+  CHECK(contains(err, "tube"));
+}
+
+TEST(WorldScenario, testThatAMissingTableIsAnError) {
+  std::string text = kMinimal;
+  text.erase(text.find("[operator]"));
+  const std::string err = load_error(text);
+  CHECK(contains(err, "missing required table [operator]"));
+}
+
+TEST(WorldScenario, testThatASyntaxErrorNamesTheLine) {
+  const std::string err = load_error(std::string(kMinimal) + "[camera\n");
+  CHECK(contains(err, "world_scenario_test.toml:14"));
+  CHECK(contains(err, "TOML syntax error"));
+}
+
+TEST(WorldScenario, testThatABadSweepIsAnErrorBeforeAnythingRuns) {
+  const std::string bad_key = load_error(std::string(kMinimal) + "[study]\nsweep = \"robot.mass_kg\"\nvalues = [1, 2]\n");
+  CHECK(contains(bad_key, "cannot sweep \"robot.mass_kg\""));
+  CHECK(contains(bad_key, "controller.c_tau"));
+  const std::string bad_value = load_error(std::string(kMinimal) + "[study]\nsweep = \"controller.c_tau\"\nvalues = [0, 2]\n");
+  CHECK(contains(bad_value, "out of range"));
+  const std::string half = load_error(std::string(kMinimal) + "[study]\nsweep = \"controller.c_tau\"\n");
+  CHECK(contains(half, "[study].values"));
+}
+
+TEST(WorldScenario, testThatAnUnknownPaperMetricIsAnError) {
+  const std::string err = load_error(std::string(kMinimal) + "[[paper.row]]\ncondition = \"0\"\nerror_pixels = 1.1\n");
+  CHECK(contains(err, "[[paper.row]] #1.error_pixels"));
+  CHECK(contains(err, "unknown metric"));
+}
+
+TEST(WorldScenario, testThatATaskWithTheWrongKeysIsAnError) {
+  std::string text = kMinimal;
+  text.replace(text.find("kind = \"follow\""), 15, "kind = \"follow\"\nobstacle_radius_m = 0.01");
+  const std::string err = load_error(text);
+  CHECK(contains(err, "[task].obstacle_radius_m"));
+  CHECK(contains(err, "only an \"avoid\" task"));
+}

@@ -50,6 +50,12 @@ vf_add_suite(test_cone test_cone.cpp)
 vf_add_suite(test_positioning test_positioning.cpp)
 vf_add_suite(test_task test_task.cpp)
 vf_add_suite(test_paper_notes test_paper_notes.cpp)
+if(TARGET vfsim_law)
+  vf_add_suite(test_law_fixtures test_law_fixtures.cpp)
+  target_link_libraries(test_law_fixtures PRIVATE vfsim_law)
+  target_compile_definitions(test_law_fixtures PRIVATE
+    VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+endif()
 vf_add_suite(test_runtime_loop test_runtime_loop.cpp)
 target_link_libraries(test_runtime_loop PRIVATE vfruntime)
 

@@ -8,15 +8,14 @@ namespace {
 
 mps2::CmsdkUart g_uart0(kUart0Base);
 mps2::CmsdkUart g_uart1(kUart1Base);
-
-TickFunction g_tick = nullptr;
-void* g_tick_context = nullptr;
-volatile std::uint32_t g_ticks = 0;
+mps2::CmsdkWatchdog g_watchdog;
 
 }  // namespace
 
 mps2::CmsdkUart& host_link() { return g_uart0; }
 mps2::CmsdkUart& hil_link() { return g_uart1; }
+mps2::CmsdkWatchdog& watchdog() { return g_watchdog; }
+void start_watchdog() { g_watchdog.init(kWatchdogTimeoutClocks); }
 
 void initialize() {
   g_uart0.init(kPeripheralClockHz, kLinkBaud);
@@ -24,22 +23,12 @@ void initialize() {
 }
 
 void start_control_tick(TickFunction tick, void* context) {
-  g_tick = tick;
-  g_tick_context = context;
-  g_ticks = 0;
-  cortex_m::start_systick(kCoreClockHz / kControlRateHz, true);
+  cortex_m::control_tick().start(kCoreClockHz, kControlRateHz, tick, context);
 }
 
-void stop_control_tick() { cortex_m::reg32(cortex_m::kSysTickCtrl) = 0; }
-
-std::uint32_t control_ticks() { return g_ticks; }
+cortex_m::ControlTick& control_tick() { return cortex_m::control_tick(); }
 
 }  // namespace vf::board
-
-extern "C" void SysTick_Handler() {
-  if (vf::board::g_tick != nullptr) vf::board::g_tick(vf::board::g_tick_context);
-  vf::board::g_ticks = vf::board::g_ticks + 1U;
-}
 
 // The AN386 external interrupts (UARTs, timers, ...). The drivers poll, so
 // all of them go to the default handler for now.

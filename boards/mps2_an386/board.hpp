@@ -2,6 +2,9 @@
 // The MPS2 AN386 board (QEMU mps2-an386) in one header, after modm's
 // board.hpp: clock, memory-mapped addresses, the control tick, the links.
 #include "cmsdk_uart.hpp"
+#include "cmsdk_watchdog.hpp"
+
+#include "vf/cortex_m/control_tick.hpp"
 
 #include <cstdint>
 
@@ -14,17 +17,21 @@ constexpr std::uint32_t kLinkBaud = 115'200;  // QEMU ignores it; a real MPS2 wo
 
 constexpr std::uintptr_t kUart0Base = 0x40004000U;  // host link (the protocol)
 constexpr std::uintptr_t kUart1Base = 0x40005000U;  // HIL link (encoders, force, PWM)
+constexpr std::uintptr_t kWatchdogBase = 0x40008000U;
+constexpr std::uint32_t kWatchdogTimeoutClocks = kPeripheralClockHz / 20U;  // 50 ms
 
 mps2::CmsdkUart& host_link();
 mps2::CmsdkUart& hil_link();
+// Started by start_watchdog(), not by initialize(): a test image that
+// stops ticking must be able to finish without being reset.
+mps2::CmsdkWatchdog& watchdog();
+void start_watchdog();
 
 // The control tick: SysTick calls `tick(context)` kControlRateHz times a
-// second from its interrupt, once start_control_tick has run.
-using TickFunction = void (*)(void* context);
+// second from its interrupt; it is also the board's hal::Clock.
+using TickFunction = cortex_m::ControlTick::Function;
 void start_control_tick(TickFunction tick, void* context);
-void stop_control_tick();
-// Ticks run since start_control_tick.
-std::uint32_t control_ticks();
+cortex_m::ControlTick& control_tick();
 
 // Brings up the UARTs. Call first thing in main().
 void initialize();

@@ -1,106 +1,102 @@
-// Self-test image (mps2_an386-selftest.elf): the firmware's control tick,
-// driven by SysTick, closes the loop around the built-in simulated plant. A
-// hand pushes along a straight path and sideways; the curve fixture must carry
-// the tool along the path and hold it near it. Pass/fail is the semihosting
-// exit code, so CTest runs it under QEMU.
+// Self-test image (mps2_an386-selftest.elf): the firmware's whole runtime --
+// host link on UART0, sense, fixture, scaling, eq. (16) servo, PWM,
+// telemetry, watchdog -- ticks from SysTick at 1 kHz around the built-in
+// simulated plant (the eq. (16) stage). A hand pushes along a straight
+// 1,024-vertex path and sideways; the curve fixture must carry the tool along
+// the path and hold it near it, with no fault. Pass/fail is the semihosting
+// exit code, so CTest runs it under QEMU. Its sizes are the board's firmware
+// figures (docs/benchmarks.md).
 #include "board.hpp"
-#include "sim_plant.hpp"
 
+#include "vf/board/host/mass_damper_stage.hpp"
 #include "vf/cortex_m/registers.hpp"
 #include "vf/cortex_m/semihosting.hpp"
 #include "vf/cortex_m/startup.hpp"
-#include "vf/fixture.hpp"
+#include "vf/runtime/runtime.hpp"
 
 #include <cmath>
+#include <new>
 
 namespace {
 
 using vf::Real;
 using vf::Vec3;
 
-constexpr std::size_t kPathVertices = 64;
-constexpr std::uint32_t kTicks = 2000;  // 2 s at 1 kHz
-constexpr Real kPeriod_s = 1.0F / static_cast<Real>(vf::board::kControlRateHz);
+constexpr std::uint32_t kTareTicks = 200;  // hand off the handle: tare (100) and settle
+constexpr std::uint32_t kTicks = 2200;     // then 2 s of pushing
+const Vec3 kHandForce_n(2.0F, 0.5F, 0.0F);
 
-struct Loop {
-  vf::mps2::SimPlant plant{vf::mps2::SimPlantConfig{}};
-  vf::PathBuffer<kPathVertices> path;
-  vf::ClosestPointTrackerBuffer<kPathVertices> tracker;
-  vf::VirtualFixture fixture{vf::FixtureConfig{}, &path, &tracker};
-  Vec3 x_ref_m = Vec3::Zero();
-  Real max_lateral_error_m = 0;
-};
+vf::PathBuffer<vf::kDefaultPathCapacity> g_path;
+vf::ClosestPointTrackerBuffer<vf::kDefaultPathCapacity> g_tracker;
+vf::board::host::MassDamperStage g_plant{vf::board::host::StageConfig{}};
+Real g_max_lateral_error_m = 0;
+alignas(vf::runtime::Runtime) unsigned char g_runtime_storage[sizeof(vf::runtime::Runtime)];
 
-Loop g_loop;
 
-// One control tick: sense, fixture (eq. 6, 31-32), servo, PWM.
 void control_tick(void* context) {
-  Loop& loop = *static_cast<Loop*>(context);
-  const vf::mps2::SimPlantConfig plant_config{};
-  std::uint32_t counts[vf::hal::kAxisCount];
-  std::int32_t codes[vf::hal::kMaxForceChannels];
-  (void)loop.plant.read(counts);
-  (void)loop.plant.read(codes);
-  vf::FixtureInput in;
-  for (Eigen::Index i = 0; i < 3; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    in.x_a[i] = static_cast<Real>(static_cast<std::int32_t>(counts[k])) * plant_config.metres_per_count;
-    in.f[i] = static_cast<Real>(codes[k]) * plant_config.newtons_per_code;
-  }
-  const vf::FixtureOutput out = loop.fixture.step(in);
-  // Velocity servo: feed-forward of v plus a proportional pull to the
-  // integrated reference, so encoder quantisation does not accumulate.
-  constexpr Real kP_per_s = 50.0F;
-  loop.x_ref_m += kPeriod_s * out.v;
-  const Vec3 v_servo = out.v + kP_per_s * (loop.x_ref_m - in.x_a);
-  float duty[vf::hal::kAxisCount];
-  for (Eigen::Index i = 0; i < 3; ++i) {
-    duty[static_cast<std::size_t>(i)] = v_servo[i] / plant_config.axis_speed_mps;
-  }
-  loop.plant.write(duty);
-  loop.plant.advance();
-  const Real lateral = std::fabs(loop.plant.position_m().y());
-  if (lateral > loop.max_lateral_error_m) loop.max_lateral_error_m = lateral;
+  auto& runtime = *static_cast<vf::runtime::Runtime*>(context);
+  const std::uint32_t tick = vf::cortex_m::control_tick().ticks();
+  g_plant.set_hand_force(tick < kTareTicks ? Vec3(Vec3::Zero()) : kHandForce_n);
+  runtime.tick();
+  g_plant.advance();
+  const Real lateral = std::fabs(g_plant.position_m().y());
+  if (lateral > g_max_lateral_error_m) g_max_lateral_error_m = lateral;
 }
 
-void say(const char* label, Real value_um) {
+void say(const char* label, unsigned long value, const char* unit) {
   vf::semihost::write(label);
-  vf::semihost::write_unsigned(static_cast<unsigned long>(std::lround(value_um)));
-  vf::semihost::write(" um\n");
+  vf::semihost::write_unsigned(value);
+  vf::semihost::write(unit);
 }
 
 }  // namespace
 
 int main() {
   vf::board::initialize();
-  for (std::size_t i = 0; i < kPathVertices; ++i) {
-    (void)g_loop.path.append(
-        Vec3(0.1F * static_cast<Real>(i) / static_cast<Real>(kPathVertices - 1), 0, 0));
+  for (std::size_t i = 0; i < vf::kDefaultPathCapacity; ++i) {
+    const Real x = 0.09F * static_cast<Real>(i) / static_cast<Real>(vf::kDefaultPathCapacity - 1);
+    (void)g_path.append(Vec3(x, 0, 0));
   }
-  vf::FixtureConfig config;
-  config.kind = vf::FixtureKind::Curve;
-  config.admittance = {0.005F, 0.1F};
-  config.k_d = 300;
-  config.scaling.v_max = 0.015F;
-  g_loop.fixture = vf::VirtualFixture(config, &g_loop.path, &g_loop.tracker);
-  g_loop.plant.set_enabled(true);
-  g_loop.plant.set_brake(false);
-  g_loop.plant.set_hand_force(Vec3(2.0F, 0.5F, 0.0F));
+  const vf::hal::Devices devices{g_plant, g_plant, g_plant, vf::board::host_link(),
+                                 vf::board::control_tick(), vf::board::watchdog()};
+  // The runtime is large (the controller holds whole fixture and task
+  // configurations): static storage, not the stack.
+  auto& runtime = *new (g_runtime_storage) vf::runtime::Runtime(devices, g_path, g_tracker);
+  vf::runtime::ControllerConfig config;
+  config.rate_hz = static_cast<Real>(vf::board::kControlRateHz);
+  config.fixture.kind = vf::FixtureKind::Curve;
+  config.fixture.admittance = {0.005F, 0.1F};
+  config.fixture.k_d = 300;
+  config.fixture.scaling.v_max = 0.015F;
+  const vf::runtime::ConfigError e = runtime.configure(config);
+  if (!e.ok()) {
+    vf::semihost::write("selftest FAIL: configuration rejected: ");
+    vf::semihost::write(e.problem);
+    vf::semihost::write("\n");
+    vf::semihost::exit(2);
+  }
+  (void)runtime.controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
 
-  vf::board::start_control_tick(control_tick, &g_loop);
+  vf::board::start_watchdog();
+  vf::board::start_control_tick(control_tick, &runtime);
   vf::cortex_m::enable_interrupts();
-  while (vf::board::control_ticks() < kTicks) vf::cortex_m::wait_for_interrupt();
-  vf::board::stop_control_tick();
+  while (vf::board::control_tick().ticks() < kTicks) vf::cortex_m::wait_for_interrupt();
+  vf::board::control_tick().stop();
 
-  // Expected: |v| = c |f_t| = 0.01 m/s along x for 2 s (20 mm); the sideways
-  // 0.5 N, scaled by c_tau = 0.1 and opposed by k_d e, leaves well under 1 mm.
-  const Real advanced_m = g_loop.plant.position_m().x();
-  say("selftest advanced_x=", advanced_m * 1e6F);
-  say("selftest max_lateral_error=", g_loop.max_lateral_error_m * 1e6F);
-  vf::semihost::write("selftest stack_high_water_bytes=");
-  vf::semihost::write_unsigned(vf::cortex_m::stack_high_water_bytes());
-  vf::semihost::write("\n");
-  const bool ok = advanced_m > 0.018F && advanced_m < 0.022F && g_loop.max_lateral_error_m < 1e-3F;
+  // Expected: |v| = c |f_t| = 0.01 m/s along x for 2 s, less the servo's and
+  // the force filter's lag; the sideways 0.5 N, scaled by c_tau = 0.1 and
+  // opposed by k_d e, leaves well under 1 mm.
+  const vf::runtime::StateRecord& state = runtime.controller().state();
+  const Real advanced_m = g_plant.position_m().x();
+  say("selftest advanced_x_um=", static_cast<unsigned long>(std::lround(advanced_m * 1e6F)), "\n");
+  say("selftest max_lateral_error_um=", static_cast<unsigned long>(std::lround(g_max_lateral_error_m * 1e6F)), "\n");
+  say("selftest faults=", state.faults, "\n");
+  say("selftest overruns=", runtime.overruns(), "\n");
+  say("selftest sizeof_runtime_bytes=", sizeof(vf::runtime::Runtime), "\n");
+  say("selftest stack_high_water_bytes=", vf::cortex_m::stack_high_water_bytes(), "");
+  say(" of ", vf::cortex_m::stack_size_bytes(), "\n");
+  const bool ok = state.run_state == vf::runtime::RunState::Running && state.faults == 0 &&
+                  advanced_m > 0.015F && advanced_m < 0.021F && g_max_lateral_error_m < 5e-4F;
   vf::semihost::write(ok ? "selftest PASS\n" : "selftest FAIL\n");
   vf::semihost::exit(ok ? 0 : 1);
 }

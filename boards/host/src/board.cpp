@@ -35,6 +35,11 @@ runtime::ControllerConfig default_config(Real rate_hz) {
   c.sensing.calibration = runtime::SensingConfig::default_calibration() * (s.newtons_per_code / 1e-3F);
   c.servo.newtons_per_duty.setConstant(s.newtons_per_duty);
   c.telemetry_decimation = static_cast<std::uint16_t>(rate_hz / 100);  // 100 Hz telemetry
+  // A Linux process is not real-time: under load a tick can start tens of
+  // milliseconds late, and the robot here is simulated in step with the
+  // ticks, so a late tick cannot hurt it. Only a stall of 100 periods
+  // latches; Runtime::overruns() still counts every late tick.
+  c.safety.overrun_factor = 100;
   return c;
 }
 

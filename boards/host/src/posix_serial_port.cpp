@@ -1,6 +1,7 @@
 #include "vf/board/host/posix_serial_port.hpp"
 
 #include <cerrno>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace vf::board::host {
@@ -9,6 +10,8 @@ void PosixSerialPort::attach(int fd) {
   close();
   fd_ = fd;
   closed_ = false;
+  const int flags = fcntl(fd, F_GETFL, 0);
+  if (flags < 0 || fcntl(fd, F_SETFL, flags | O_NONBLOCK) != 0) closed_ = true;
 }
 
 void PosixSerialPort::close() {

@@ -9,7 +9,8 @@
 // many ticks, which averages the 40-instruction quantum out; the calibration
 // case checks the conversion against a loop of known length.
 #include "board.hpp"
-#include "sim_plant.hpp"
+
+#include "vf/board/host/mass_damper_stage.hpp"
 
 #include "vf/cortex_m/registers.hpp"
 #include "vf/cortex_m/semihosting.hpp"
@@ -161,17 +162,23 @@ vf::runtime::ControllerConfig controller_config(const vf::FixtureConfig& fixture
 // along x with a sideways component, as in the paper's path-following task.
 const Vec3 kHandForce_n(2.0F, 0.4F, 0.1F);
 
-vf::mps2::SimPlantConfig plant_config() {
-  vf::mps2::SimPlantConfig p;
+vf::board::host::StageConfig plant_config() {
+  vf::board::host::StageConfig p;
   p.period_s = 1.0F / kRateHz;
   return p;
 }
 
-bool fail(const char* name, const char* what) {
+bool fail(const char* name, const char* what, std::uint32_t faults = 0) {
   vf::semihost::write("bench ");
   vf::semihost::write(name);
   vf::semihost::write(" FAILED: ");
   vf::semihost::write(what);
+  for (std::size_t bit = 0; bit < 32; ++bit) {
+    if ((faults & (1UL << bit)) == 0) continue;
+    vf::semihost::write(" [");
+    vf::semihost::write(vf::runtime::fault_name(bit));
+    vf::semihost::write("]");
+  }
   vf::semihost::write("\n");
   return false;
 }
@@ -179,7 +186,7 @@ bool fail(const char* name, const char* what) {
 // Full controller tick for one fixture configuration.
 __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
                          const vf::FixtureConfig& fixture) {
-  vf::mps2::SimPlant plant(plant_config());
+  vf::board::host::MassDamperStage plant(plant_config());
   auto* controller = new (g_controller_storage) vf::runtime::Controller(path, tracker);
   bool ok = true;
   const vf::runtime::ConfigError e = controller->configure(controller_config(fixture));
@@ -199,7 +206,7 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
   }
   const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
   if (ok && controller->state().run_state != vf::runtime::RunState::Running) {
-    ok = fail(name, "the controller is not running (fault or still taring)");
+    ok = fail(name, "the controller is not running (fault or still taring)", controller->state().faults);
   }
   if (ok && plant.position_m().x() <= 0.001F) ok = fail(name, "the tool did not move along the path");
   if (ok) print_case(name, tally, stack);
@@ -211,7 +218,7 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
 // The whole runtime tick: host link in, controller, telemetry out, watchdog.
 __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
                       const vf::FixtureConfig& fixture) {
-  vf::mps2::SimPlant plant(plant_config());
+  vf::board::host::MassDamperStage plant(plant_config());
   NullSerial serial;
   TickClock clock;
   NullWatchdog watchdog;
@@ -234,7 +241,7 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   }
   const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
   if (ok && runtime->controller().state().run_state != vf::runtime::RunState::Running) {
-    ok = fail(name, "the runtime is not running");
+    ok = fail(name, "the runtime is not running", runtime->controller().state().faults);
   }
   if (ok) print_case(name, tally, stack);
   runtime->~Runtime();
@@ -300,7 +307,7 @@ __attribute__((noinline)) void run_parts(const vf::FixtureConfig& curve, const v
     sink = sensing.update(counts, 32, 0, codes, 0).f_n.x();
   });
   // The simulated plant's HAL calls (in place of drivers).
-  vf::mps2::SimPlant plant(plant_config());
+  vf::board::host::MassDamperStage plant(plant_config());
   plant.set_hand_force(kHandForce_n);
   run_part("part_plant_io", [&](std::uint32_t) {
     std::uint32_t c[vf::hal::kAxisCount];

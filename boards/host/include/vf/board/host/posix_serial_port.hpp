@@ -8,8 +8,9 @@ namespace vf::board::host {
 class PosixSerialPort final : public hal::SerialPort {
  public:
   PosixSerialPort() = default;
-  explicit PosixSerialPort(int fd) : fd_(fd) {}
-  // Takes the descriptor (it must be non-blocking); closes a previous one.
+  explicit PosixSerialPort(int fd) { attach(fd); }
+  // Takes the descriptor and makes it non-blocking (a tick must never wait
+  // for bytes); closes a previous one.
   void attach(int fd);
   void close();
   int fd() const { return fd_; }

@@ -1,0 +1,29 @@
+# NUCLEO-F446RE: register-level drivers for the real board. It builds in CI
+# (size report, symbol check); the USART driver also runs on QEMU's
+# netduinoplus2 (an STM32F405 with the same USART block) in a smoke test.
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../cortex_m ${CMAKE_BINARY_DIR}/boards/cortex_m)
+
+add_library(vf_board_nucleo_f446re STATIC
+  board.cpp clock_tree.cpp encoders.cpp force_adc.cpp motor_pwm.cpp usart.cpp watchdog.cpp)
+target_include_directories(vf_board_nucleo_f446re PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vf_board_nucleo_f446re PUBLIC vfhal vfcore vf_cortex_m PRIVATE vf_warnings)
+
+add_library(vf_board INTERFACE)
+target_link_libraries(vf_board INTERFACE vf_board_nucleo_f446re)
+target_link_options(vf_board INTERFACE -T${CMAKE_CURRENT_SOURCE_DIR}/nucleo_f446re.ld)
+
+vf_firmware_image(nucleo_f446re-firmware firmware.cpp)
+target_link_libraries(nucleo_f446re-firmware PRIVATE vfruntime)
+
+# Budget of issue 6 with a 1,024-vertex path: flash <= 64 KiB, static RAM
+# (.data + .bss, the stack apart) <= 32 KiB: reported against it.
+add_test(NAME nucleo_f446re_size_report
+  COMMAND ${CMAKE_COMMAND} -DSIZE=${CMAKE_SIZE} -DELF=$<TARGET_FILE:nucleo_f446re-firmware>
+          -DFLASH_MAX=65536 -DRAM_MAX=32768
+          -P ${PROJECT_SOURCE_DIR}/toolchain/check-size.cmake)
+
+# USART smoke test on QEMU netduinoplus2, if QEMU is there.
+find_program(VF_QEMU_SYSTEM_ARM qemu-system-arm)
+if(VF_QEMU_SYSTEM_ARM)
+  add_subdirectory(netduinoplus2_smoke)
+endif()

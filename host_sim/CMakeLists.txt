@@ -29,3 +29,6 @@ add_subdirectory(world)
 
 # vflink: the link protocol host library and CLI (issue 4).
 add_subdirectory(vflink)
+
+# Fault injection and the fault scenarios (issue 8).
+add_subdirectory(faults)

@@ -9,10 +9,15 @@ using protocol::MessageId;
 using protocol::NackReason;
 using protocol::saturating_add;
 
+// Telemetry stays finite whatever the state holds: a non-finite value goes
+// out as 0, and the latched non-finite fault (whose FaultReport carries the
+// value) says that it happened.
+float finite_or_zero(Real v) { return is_finite(v) ? v : 0.0F; }
+
 void put3(float (&out)[3], const Vec3& v) {
-  out[0] = v.x();
-  out[1] = v.y();
-  out[2] = v.z();
+  out[0] = finite_or_zero(v.x());
+  out[1] = finite_or_zero(v.y());
+  out[2] = finite_or_zero(v.z());
 }
 
 }  // namespace
@@ -39,11 +44,11 @@ protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dr
   put3(t.error_m, s.fixture.error);
   put3(t.x_d_m, s.servo.x_d_m);
   put3(t.duty, s.duty);
-  t.k_f = s.fixture.k_f;
-  t.c_tau_eff = s.fixture.c_tau_eff;
-  t.s_hat_m = s.fixture.s_hat_m;
+  t.k_f = finite_or_zero(s.fixture.k_f);
+  t.c_tau_eff = finite_or_zero(s.fixture.c_tau_eff);
+  t.s_hat_m = finite_or_zero(s.fixture.s_hat_m);
   t.vision_sequence = s.vision.sequence;
-  t.vision_age_s = s.vision_age_s;
+  t.vision_age_s = finite_or_zero(s.vision_age_s);
   t.frames_dropped = frames_dropped;
   t.path_vertices = s.path_vertices;
   return t;

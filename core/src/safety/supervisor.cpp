@@ -153,12 +153,19 @@ void Supervisor::detect(Fault f, std::uint8_t axis, float value) {
   if ((latched_ & bit) != 0) return;  // the first cause stays on record
   latched_ |= bit;
   new_ |= bit;
-  records_[i].tick = tick_;
+  // Between ticks (the host link's poll), the tick that acts on it.
+  records_[i].tick = in_tick_ ? tick_ : tick_ + 1;
   records_[i].axis = axis;
   records_[i].value = value;
 }
 
-void Supervisor::latch(Fault f, std::uint8_t axis, float value) { detect(f, axis, value); }
+void Supervisor::latch(Fault f, std::uint8_t axis, float value) {
+  // A report of a past event (the watchdog reset), not a detector firing on
+  // this tick's data: it does not stand in the way of a clear.
+  const std::uint32_t active = active_;
+  detect(f, axis, value);
+  active_ = active;
+}
 
 bool Supervisor::request_clear() {
   saturating_add(counters_.clears_requested);
@@ -196,6 +203,7 @@ Reaction Supervisor::vision_reaction() const { return severity(fault_index(Fault
 
 void Supervisor::begin_tick(std::uint32_t tick, std::uint64_t now_us, bool driving) {
   tick_ = tick;
+  in_tick_ = true;
   driving_ = driving;
   if (have_tick_time_) {
     if (now_us < last_tick_us_) {
@@ -287,10 +295,13 @@ void Supervisor::check_sensed(const runtime::SensedState& s) {
 bool Supervisor::check_vision(bool valid, std::uint64_t received_us, std::uint64_t now_us, Real timeout_s) {
   if (valid && received_us != last_received_us_) {
     if (vision_was_valid_ && received_us > last_received_us_) {
-      // Running estimate of the frame interval (weight 1/8: a late or an
-      // early frame moves it little).
+      // Running estimate of the frame interval. It starts from the longest
+      // interval the timeout allows and moves 1/4 of the way per frame, so
+      // two frames arriving together cannot make the threshold tiny.
       const Real interval = seconds_between(last_received_us_, received_us);
-      interval_s_ = interval_s_ == 0 ? interval : interval_s_ + (interval - interval_s_) * Real(0.125);
+      const Real frames = static_cast<Real>(config_.vision_stale_frames);
+      if (interval_s_ <= 0) interval_s_ = timeout_s / frames;
+      interval_s_ += (interval - interval_s_) * Real(0.25);
     }
     last_received_us_ = received_us;
   }
@@ -370,6 +381,7 @@ void Supervisor::check_servo(const runtime::ServoOutput& out, const Vec3& x_m) {
 }
 
 void Supervisor::end_tick() {
+  in_tick_ = false;
   last_active_ = active_;
   active_ = 0;
 }

@@ -100,7 +100,7 @@ ConfigError check(const SafetyConfig& c);
 
 // Where and what, for one latched fault (FaultReport's tick, axis, value).
 struct FaultRecord {
-  std::uint32_t tick = 0;
+  std::uint32_t tick = 0;    // the tick that detected it (or, between ticks, the next one)
   std::uint8_t axis = 0xFF;  // axis or channel, 0xFF when not specific
   float value = 0;           // the offending value (a count, a time, a coordinate)
 };
@@ -166,7 +166,8 @@ class Supervisor {
   bool check_request(const protocol::TaskUpload& m);
   bool check_request(const protocol::CameraCalibration& m);
 
-  // Latches from outside (the Controller's own checks).
+  // Latches a past event reported from outside (the watchdog reset at
+  // start); it does not count as a detector firing on this tick's data.
   void latch(Fault f, std::uint8_t axis = 0xFF, float value = 0);
   // ClearFault: clears every latched fault when no detector fired in the
   // last completed tick or since; false (nothing cleared) otherwise. Either
@@ -196,6 +197,7 @@ class Supervisor {
   SafetyConfig config_;
   Real period_s_ = 0.001F;
   std::uint32_t tick_ = 0;
+  bool in_tick_ = false;
   std::uint32_t latched_ = 0;
   std::uint32_t new_ = 0;
   std::uint32_t active_ = 0;       // detectors that fired since the last end_tick()

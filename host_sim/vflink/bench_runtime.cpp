@@ -1,0 +1,181 @@
+// vfbench_runtime: host nanoseconds per FULL control tick of the runtime:
+// host link in -> sense (unwrap, calibration matrix, rotation, low-pass) ->
+// vision -> fixture -> scaling -> servo (eq. (16)) -> PWM -> telemetry out,
+// with the safety supervisor. A benchmark, not a test: it measures and prints.
+//   build/host/host_sim/vflink/vfbench_runtime [--ticks N] [--repeats R]
+// The devices replay a precomputed run (tool 0.3 mm off the paper's sine,
+// pushed along it), so their cost is a few loads; the serial port feeds a
+// tracker measurement every 33 ticks (30 Hz at 1 kHz) and swallows what the
+// runtime sends (Telemetry every 10 ticks).
+#include "vf/protocol/messages.hpp"
+#include "vf/runtime/runtime.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+namespace {
+
+constexpr std::size_t kReplayTicks = 100000;
+constexpr float kCountsPerM = 1e6F;
+
+struct Replay final : vf::hal::Encoders, vf::hal::ForceAdc, vf::hal::MotorPwm, vf::hal::SerialPort,
+                      vf::hal::Clock, vf::hal::Watchdog {
+  std::vector<std::uint32_t> counts;  // 3 per tick
+  std::vector<std::int32_t> codes;    // 3 per tick (fx, fy, fz)
+  bool measurements = false;
+  vf::protocol::MessageEncoder encoder;
+  std::size_t tick = 0;
+  std::uint64_t tx_bytes = 0;
+  float duty_sink = 0;
+
+  std::uint8_t read(std::uint32_t (&c)[vf::hal::kAxisCount]) override {
+    const std::size_t k = tick % kReplayTicks;
+    for (std::size_t i = 0; i < 3; ++i) c[i] = counts[3 * k + i];
+    return vf::hal::kEncoderOk;
+  }
+  std::uint8_t counter_bits() const override { return 32; }
+  std::uint8_t read(std::int32_t (&c)[vf::hal::kMaxForceChannels]) override {
+    const std::size_t k = tick % kReplayTicks;
+    for (std::int32_t& x : c) x = 0;
+    for (std::size_t i = 0; i < 3; ++i) c[i] = codes[3 * k + i];
+    return vf::hal::kForceOk;
+  }
+  std::uint8_t channel_count() const override { return 6; }
+  void write(const float (&d)[vf::hal::kAxisCount]) override { duty_sink += d[0]; }
+  void set_enabled(bool) override {}
+  void set_brake(bool) override {}
+  // A tracker measurement every 33 ticks (30 Hz at 1 kHz), numbered and
+  // time-stamped onwards (the supervisor refuses repeats): encoding it costs
+  // the benchmark about 15 ns per tick, averaged.
+  std::size_t read(std::uint8_t* data, std::size_t capacity) override {
+    if (!measurements || tick % 33 != 0 || capacity < vf::protocol::kMaxWireFrame) return 0;
+    const std::size_t k = tick % kReplayTicks;
+    vf::protocol::TrackerMeasurement m;
+    m.sequence = static_cast<std::uint32_t>(tick / 33);
+    m.capture_time_us = now_us();
+    for (std::size_t i = 0; i < 3; ++i) {
+      m.point[i] = static_cast<float>(static_cast<std::int32_t>(counts[3 * k + i])) / kCountsPerM;
+    }
+    m.point[1] -= 0.0003F;
+    m.tangent[0] = 1;
+    return encoder.encode(m, data, capacity);
+  }
+  std::size_t write(const std::uint8_t*, std::size_t size) override {
+    tx_bytes += size;
+    return size;
+  }
+  bool take_overrun() override { return false; }
+  std::uint64_t now_us() const override { return 1000 * static_cast<std::uint64_t>(tick); }
+  void kick() override {}
+  bool caused_last_reset() const override { return false; }
+};
+
+std::vector<vf::Vec3> sine(std::size_t n) {
+  std::vector<vf::Vec3> v;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = 0.07 * static_cast<double>(i) / static_cast<double>(n - 1);
+    v.emplace_back(static_cast<float>(x), static_cast<float>(0.035 * std::sin(2 * M_PI * x / 0.07)), 0.0F);
+  }
+  return v;
+}
+
+void make_replay(Replay& r, const vf::Path& path, bool measurements) {
+  r.counts.resize(3 * kReplayTicks);
+  r.codes.resize(3 * kReplayTicks);
+  r.measurements = measurements;
+  const double length = static_cast<double>(path.length_m());
+  for (std::size_t k = 0; k < kReplayTicks; ++k) {
+    const double phase = static_cast<double>(k) / kReplayTicks;
+    const double s = length * (phase < 0.5 ? 2 * phase : 2 - 2 * phase);
+    const vf::Vec3 p = path.point_at(static_cast<float>(s)) + vf::Vec3(0, 0.0003F, 0);
+    for (int i = 0; i < 3; ++i) r.counts[3 * k + static_cast<std::size_t>(i)] =
+        static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(p(i) * kCountsPerM)));
+    r.codes[3 * k + 0] = 2000;  // 2 N along x at 1 mN/code
+    r.codes[3 * k + 1] = static_cast<std::int32_t>(500 * std::sin(0.01 * static_cast<double>(k)));
+    r.codes[3 * k + 2] = 0;
+  }
+}
+
+struct Case {
+  const char* name;
+  vf::FixtureKind kind;
+  std::size_t vertices;
+  vf::runtime::VisionMode vision;
+};
+
+double run_case(const Case& c, long ticks, int repeats) {
+  auto path = std::make_unique<vf::PathBuffer<4096>>();
+  auto tracker = std::make_unique<vf::ClosestPointTrackerBuffer<4096>>();
+  for (const vf::Vec3& p : sine(c.vertices)) (void)path->append(p);
+  auto dev = std::make_unique<Replay>();
+  make_replay(*dev, *path, c.vision != vf::runtime::VisionMode::Off);
+  vf::hal::Devices devices{*dev, *dev, *dev, *dev, *dev, *dev};
+  auto runtime = std::make_unique<vf::runtime::Runtime>(devices, *path, *tracker);
+  vf::runtime::ControllerConfig cfg;
+  for (auto& a : cfg.sensing.axis) a.counts_per_m = kCountsPerM;
+  cfg.sensing.tare_samples = 1;
+  cfg.fixture.kind = c.kind;
+  cfg.fixture.admittance = {0.005F, c.kind == vf::FixtureKind::Tube ? 0.0F : 0.3F};
+  cfg.fixture.scaling.v_max = 0.01F;
+  cfg.fixture.k_d = 300;
+  cfg.fixture.target = vf::Vec3(-0.035F, 0, 0);
+  cfg.vision_mode = c.vision;
+  cfg.vision_timeout_s = 0.1F;
+  // The replay jumps back to the start every kReplayTicks; the supervisor
+  // would (rightly) call that an encoder jump. Loosen it for the benchmark.
+  cfg.safety.max_joint_speed_mps = 1000;
+  cfg.safety.max_velocity_mps = 1000;
+  cfg.safety.max_acceleration_mps2 = 1e9F;
+  cfg.safety.following_error_limit_m = 1;
+  const vf::runtime::ConfigError e = runtime->configure(cfg);
+  if (!e.ok()) {
+    std::printf("%s: configuration refused: %s %s\n", c.name, e.field, e.problem);
+    return -1;
+  }
+  (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  std::vector<double> runs;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long t = 0; t < ticks; ++t) {
+      runtime->tick();
+      ++dev->tick;
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    runs.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(ticks));
+  }
+  std::sort(runs.begin(), runs.end());
+  const auto& s = runtime->controller().state();
+  std::printf("%-26s %10.1f %10.1f  state=%s faults=0x%x tx=%.1f B/tick\n", c.name, runs[runs.size() / 2], runs.front(),
+              vf::runtime::run_state_name(s.run_state), s.faults,
+              static_cast<double>(dev->tx_bytes) / static_cast<double>(ticks * repeats));
+  return runs[runs.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vfbench_runtime: host ns per full runtime tick"};
+  long ticks = 300000;
+  int repeats = 5;
+  app.add_option("--ticks", ticks, "Ticks per run")->check(CLI::PositiveNumber);
+  app.add_option("--repeats", repeats, "Runs per case (the median is reported)")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  const Case cases[] = {
+      {"tick none (isotropic)", vf::FixtureKind::None, 64, vf::runtime::VisionMode::Off},
+      {"tick target", vf::FixtureKind::Target, 64, vf::runtime::VisionMode::Off},
+      {"tick curve 64", vf::FixtureKind::Curve, 64, vf::runtime::VisionMode::Off},
+      {"tick curve 1024", vf::FixtureKind::Curve, 1024, vf::runtime::VisionMode::Off},
+      {"tick curve 4096", vf::FixtureKind::Curve, 4096, vf::runtime::VisionMode::Off},
+      {"tick tube 1024", vf::FixtureKind::Tube, 1024, vf::runtime::VisionMode::Off},
+      {"tick paper vision 30 Hz", vf::FixtureKind::Curve, 64, vf::runtime::VisionMode::Paper},
+  };
+  std::printf("%-26s %10s %10s\n", "case", "median ns", "min ns");
+  for (const Case& c : cases) (void)run_case(c, ticks, repeats);
+  return 0;
+}

@@ -7,8 +7,9 @@
 #       An on-target test image; <target> must end in "-tests" (the name the
 #       ELF symbol check exempts). Links the heap and semihosting (rdimon).
 #
-# The board defines an INTERFACE target `vf_board` that carries its linker
-# script (-T) and drivers.
+#   vf_define_board(<board> LINKER_SCRIPT <ld> SOURCES <sources...>)
+#       The board's drivers as vf_board_<board>, and the INTERFACE target
+#       `vf_board` every image links: the drivers plus the linker script.
 
 function(_vf_image target)
   set_target_properties(${target} PROPERTIES SUFFIX ".elf")
@@ -36,4 +37,15 @@ function(vf_test_image target)
   add_executable(${target} ${ARGN})
   _vf_image(${target})
   target_link_options(${target} PRIVATE --specs=rdimon.specs)
+endfunction()
+
+function(vf_define_board board)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "LINKER_SCRIPT" "SOURCES")
+  add_library(vf_board_${board} STATIC ${arg_SOURCES})
+  target_include_directories(vf_board_${board} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(vf_board_${board} PUBLIC vfhal vfcore vf_cortex_m PRIVATE vf_warnings)
+  target_compile_options(vf_board_${board} PRIVATE -fno-exceptions -fno-rtti)
+  add_library(vf_board INTERFACE)
+  target_link_libraries(vf_board INTERFACE vf_board_${board})
+  target_link_options(vf_board INTERFACE -T${arg_LINKER_SCRIPT})
 endfunction()

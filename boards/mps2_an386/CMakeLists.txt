@@ -19,16 +19,10 @@ set(VF_QEMU_MPS2_AN386_ICOUNT ${VF_QEMU_MPS2_AN386} -icount shift=0,sleep=off CA
 
 # The self-test's simulated plant is the host board's eq. (16) stage
 # (portable: HAL and core only), built here from the same source.
-add_library(vf_board_mps2_an386 STATIC board.cpp cmsdk_uart.cpp cmsdk_watchdog.cpp
-  ${PROJECT_SOURCE_DIR}/boards/host/src/mass_damper_stage.cpp)
-target_include_directories(vf_board_mps2_an386 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/boards/host/include)
-target_link_libraries(vf_board_mps2_an386 PUBLIC vfhal vfcore vf_cortex_m PRIVATE vf_warnings)
-target_compile_options(vf_board_mps2_an386 PRIVATE -fno-exceptions -fno-rtti)
-
-add_library(vf_board INTERFACE)
-target_link_libraries(vf_board INTERFACE vf_board_mps2_an386)
-target_link_options(vf_board INTERFACE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+vf_define_board(mps2_an386 LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
+  SOURCES board.cpp cmsdk_uart.cpp cmsdk_watchdog.cpp
+          ${PROJECT_SOURCE_DIR}/boards/host/src/mass_damper_stage.cpp)
+target_include_directories(vf_board_mps2_an386 PUBLIC ${PROJECT_SOURCE_DIR}/boards/host/include)
 
 vf_firmware_image(mps2_an386-selftest selftest.cpp)
 target_link_libraries(mps2_an386-selftest PRIVATE vfruntime)

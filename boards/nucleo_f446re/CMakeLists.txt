@@ -3,14 +3,8 @@
 # netduinoplus2 (an STM32F405 with the same USART block) in a smoke test.
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../cortex_m ${CMAKE_BINARY_DIR}/boards/cortex_m)
 
-add_library(vf_board_nucleo_f446re STATIC
-  board.cpp clock_tree.cpp encoders.cpp force_adc.cpp motor_pwm.cpp usart.cpp watchdog.cpp)
-target_include_directories(vf_board_nucleo_f446re PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vf_board_nucleo_f446re PUBLIC vfhal vfcore vf_cortex_m PRIVATE vf_warnings)
-
-add_library(vf_board INTERFACE)
-target_link_libraries(vf_board INTERFACE vf_board_nucleo_f446re)
-target_link_options(vf_board INTERFACE -T${CMAKE_CURRENT_SOURCE_DIR}/nucleo_f446re.ld)
+vf_define_board(nucleo_f446re LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/nucleo_f446re.ld
+  SOURCES board.cpp clock_tree.cpp encoders.cpp force_adc.cpp motor_pwm.cpp usart.cpp watchdog.cpp)
 
 vf_firmware_image(nucleo_f446re-firmware firmware.cpp)
 target_link_libraries(nucleo_f446re-firmware PRIVATE vfruntime)

@@ -15,9 +15,10 @@ namespace {
 
 constexpr std::uint32_t kBaud = 115'200;
 constexpr std::uint32_t kMaxPolls = 2'000'000;
-// Long enough for the test driver's line to arrive (it waits 0.5 s), short
+// Each poll is an emulated register access (about 1 us under QEMU): long
+// enough for the test driver's line, which it repeats every 0.2 s, short
 // enough to fail in seconds when nothing comes.
-constexpr std::uint32_t kMaxRxPolls = 100'000'000;
+constexpr std::uint32_t kMaxRxPolls = 5'000'000;
 
 bool send(vf::stm32f4::Usart& usart, const char* text) {
   for (const char* p = text; *p != '\0'; ++p) {
@@ -37,14 +38,23 @@ int main() {
   usart.init(clocks.pclk2_hz, kBaud);
   bool ok = send(usart, "vfcore usart smoke: tx ok\n");
 
-  // Echo one line (or whatever arrives before the polls run out).
+  // Echo one line. Lines start with '>': bytes that reach QEMU's USART
+  // before the receiver is enabled are dropped, so the first line may come
+  // in cut; the driver repeats it.
   char line[64];
   std::size_t n = 0;
+  bool in_line = false;
   for (std::uint32_t polls = 0; polls < kMaxRxPolls && n + 1 < sizeof line; ++polls) {
     std::uint8_t byte = 0;
     if (!usart.read_byte(&byte)) continue;
-    if (byte == '\n') break;
-    line[n++] = static_cast<char>(byte);
+    if (byte == '>') {
+      in_line = true;
+      n = 0;
+    } else if (in_line && byte == '\n') {
+      break;
+    } else if (in_line) {
+      line[n++] = static_cast<char>(byte);
+    }
   }
   line[n] = '\0';
   ok = send(usart, "echo: ") && send(usart, line) && send(usart, "\n") && ok;

@@ -88,3 +88,6 @@ option(VF_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 if(VF_FUZZ)
   add_subdirectory(fuzz)
 endif()
+add_test(NAME runtime_no_transcendentals
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:vfruntime>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_transcendentals.cmake)

@@ -489,3 +489,89 @@ TEST(RuntimeLoop, testThatAControlTickOfTheWholeLoopDoesNotAllocate) {
   CHECK_EQUAL(0U, allocations.count());
   CHECK_TRUE(rig.runtime.controller().state().run_state == RunState::Running);
 }
+
+TEST(RuntimeLoop, testThatA16BitEncoderWrapsWhileRunningWithoutAJump) {
+  RuntimeRig rig(false, 16);
+  vf::runtime::ControllerConfig c = loop_config();
+  for (auto& a : c.sensing.axis) a.counts_per_m = 1e7F;  // 0.1 um per count: 6.5 mm per wrap
+  CHECK_TRUE(rig.runtime.configure(c).ok());
+  rig.encoders.set_count(0, 65000);  // near the top of the counter
+  set_bias_only(rig);
+  rig.send(command(CommandCode::Start));
+  rig.tick(5);
+  CHECK_TRUE(rig.runtime.controller().state().run_state == RunState::Running);
+  const Real x0 = rig.runtime.controller().state().sensed.x_m.x();
+  for (int k = 0; k < 200; ++k) {
+    rig.encoders.advance(0, 50);  // 5 um per tick = 5 mm/s, through the wrap at tick 11
+    rig.tick();
+  }
+  const auto& s = rig.runtime.controller().state();
+  CHECK_TRUE(s.run_state == RunState::Running);
+  CHECK_EQUAL(0U, s.faults);
+  DOUBLES_EQUAL(0.001, static_cast<double>(s.sensed.x_m.x() - x0), 1e-7);
+  DOUBLES_EQUAL(0.005, static_cast<double>(s.sensed.v_mps.x()), 1e-5);
+}
+
+TEST(RuntimeLoop, testThatTheLinkCountsHostSequenceNumbersAcrossTheWrap) {
+  RuntimeRig rig;
+  CHECK_TRUE(rig.runtime.configure(loop_config()).ok());
+  rig.host_sequence = 65530;
+  for (int i = 0; i < 12; ++i) rig.send(command(CommandCode::Stop));
+  rig.host_sequence = 10;  // 6 .. 9 never sent: a gap of 4 after the wrap
+  rig.send(command(CommandCode::Stop));
+  rig.tick();
+  const SequenceCounters& c = rig.runtime.link().sequence_counters();
+  CHECK_EQUAL(13U, c.received);
+  CHECK_EQUAL(4U, c.lost);
+  CHECK_EQUAL(1U, c.gaps);
+  CHECK_EQUAL(0U, c.duplicates + c.reordered);
+  // Every one was answered, under its own number.
+  std::size_t acks = 0;
+  for (const auto& f : rig.received()) {
+    Ack a;
+    if (vf_test::payload_as(f, a) && a.acked_id == static_cast<std::uint8_t>(MessageId::Command)) ++acks;
+  }
+  CHECK_EQUAL(13U, acks);
+}
+
+TEST(RuntimeLoop, testThatTelemetryIsDecimated) {
+  RuntimeRig rig;
+  vf::runtime::ControllerConfig c = loop_config();
+  c.telemetry_decimation = 10;
+  CHECK_TRUE(rig.runtime.configure(c).ok());
+  rig.tick(100);
+  CHECK_EQUAL(10U, count_of(rig.received(), MessageId::Telemetry));
+  rig.send(params({param(ParamId::TelemetryDecimation, 4)}));
+  rig.tick(100);
+  CHECK_EQUAL(25U, count_of(rig.received(), MessageId::Telemetry));
+}
+
+TEST(RuntimeLoop, testThatTheControlRateIsConfigurableFrom100HzTo10kHz) {
+  for (const Real rate : {100.0F, 1000.0F, 10000.0F}) {
+    RuntimeRig rig;
+    vf::runtime::ControllerConfig c = loop_config();
+    c.rate_hz = rate;
+    // A force step gives a velocity step of 10 mm/s in one tick: 100 m/s^2
+    // at 10 kHz, beyond the supervisor's default limit (which is right to
+    // stop it; here the servo's arithmetic is under test).
+    c.safety.max_acceleration_mps2 = 1000;
+    CHECK_TRUE(rig.runtime.configure(c).ok());
+    rig.period_us = static_cast<std::uint64_t>(1e6F / rate);
+    rig.set_position_counts(50000, 0, 0);
+    set_bias_only(rig);
+    upload(rig, curve_segment(), {Vec3(0, 0, 0), Vec3(0.1F, 0, 0)});
+    rig.send(command(CommandCode::Start));
+    rig.tick(5);
+    set_force(rig, 2.0, 0, 0);
+    rig.tick();
+    // The set-point advances by v T: the first duty is (k_p v T + k_v v) / N.
+    const double v = 0.01;
+    const double u = kKp * v / static_cast<double>(rate) + kKv * v;
+    DOUBLES_EQUAL(u / kNewtonsPerDuty, static_cast<double>(rig.motors.duty(0)), 1e-6);
+  }
+  for (const Real bad : {50.0F, 20000.0F}) {
+    vf::runtime::ControllerConfig c = loop_config();
+    c.rate_hz = bad;
+    STRCMP_EQUAL("rate_hz", vf::runtime::check(c).field);
+  }
+}

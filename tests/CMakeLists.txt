@@ -91,3 +91,5 @@ endif()
 add_test(NAME runtime_no_transcendentals
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:vfruntime>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_transcendentals.cmake)
+vf_add_suite(test_task_upload test_task_upload.cpp)
+target_link_libraries(test_task_upload PRIVATE vfruntime)

@@ -34,16 +34,35 @@ target_link_libraries(vf_target_test_support PUBLIC vfcore vf_cpputest_target PR
 
 # The suites that run on the target: every core suite (no files, no host
 # libraries). A suite is listed here once it is registered in
-# tests/CMakeLists.txt.
+# tests/CMakeLists.txt. Not yet here: test_protocol, which does not compile for
+# a 32-bit target (tests/test_protocol.cpp converts uint64_t to size_t under
+# -Wconversion); its owner is told.
 set(VF_TARGET_SUITES
   test_admittance
   test_closest_point
   test_fixture
+  test_vision_prediction
+  test_plane
+  test_tube
+  test_cone
+  test_positioning
+  test_task
+  test_paper_notes
+  test_sensing
+  test_servo
+  test_runtime_loop
+  test_safety_supervisor
+  test_safety_loop
 )
 
 foreach(suite IN LISTS VF_TARGET_SUITES)
   vf_test_image(${suite}-tests ${PROJECT_SOURCE_DIR}/tests/${suite}.cpp)
-  target_link_libraries(${suite}-tests PRIVATE vf_target_test_support m)
+  target_link_libraries(${suite}-tests PRIVATE vf_target_test_support vfruntime m)
+  # Suites that read a file of the source tree (test_protocol reads
+  # docs/protocol.md) do so through semihosting, from the host's disk.
+  # _GNU_SOURCE: g++ on Linux predefines it, and the suites use POSIX M_PI,
+  # which newlib shows only with it.
+  target_compile_definitions(${suite}-tests PRIVATE VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" _GNU_SOURCE)
   # No built-in malloc/new semantics: GCC would otherwise delete an unused
   # malloc/free or new/delete pair, and the allocation counter's self-test
   # (test_fixture) would see nothing. (The host build gets the same effect

@@ -575,3 +575,28 @@ TEST(RuntimeLoop, testThatTheControlRateIsConfigurableFrom100HzTo10kHz) {
     STRCMP_EQUAL("rate_hz", vf::runtime::check(c).field);
   }
 }
+
+TEST(RuntimeLoop, testThatASlowOrStalledLinkNeverSendsPartOfAFrame) {
+  RuntimeRig rig;
+  vf::runtime::ControllerConfig c = loop_config();
+  c.telemetry_decimation = 2;
+  CHECK_TRUE(rig.runtime.configure(c).ok());
+  // 50 bytes per tick take Telemetry (about 140 bytes) every other tick:
+  // more than the link carries, so the queue fills and whole frames drop.
+  rig.serial.set_max_write(50);
+  rig.tick(200);
+  // Stalled completely for a while.
+  rig.serial.set_max_write(0);
+  rig.tick(100);
+  rig.serial.set_max_write(vf_test::FakeSerialPort::kTxCapacity);
+  rig.tick(20);
+  const auto frames = rig.received();
+  CHECK_TRUE(frames.size() > 50);
+  CHECK_EQUAL(0U, rig.host_decoder.counters().dropped());  // every frame arrived whole
+  CHECK_TRUE(rig.runtime.link().counters().tx_dropped > 0);
+  // The frames that were sent are in order, and each dropped one is a gap.
+  vf::protocol::SequenceTracker seq;
+  for (const auto& f : frames) CHECK_TRUE(seq.observe(f.sequence) != vf::protocol::SequenceEvent::Reordered);
+  CHECK_EQUAL(0U, seq.counters().duplicates);
+  CHECK_EQUAL(rig.runtime.link().counters().tx_dropped, seq.counters().lost);
+}

@@ -24,6 +24,7 @@ class FakeSerialPort final : public vf::hal::SerialPort {
   std::size_t write(const std::uint8_t* data, std::size_t size) override {
     std::size_t n = kTxCapacity - tx_size_;
     if (n > size) n = size;
+    if (n > max_write_) n = max_write_;
     std::memcpy(tx_ + tx_size_, data, n);
     tx_size_ += n;
     return n;
@@ -46,6 +47,8 @@ class FakeSerialPort final : public vf::hal::SerialPort {
   // Limits how many bytes one read() returns, to script chunk splitting.
   void set_max_read(std::size_t n) { max_read_ = n; }
   void set_overrun() { overrun_ = true; }
+  // Limits how many bytes one write() takes, to script a slow or stalled link.
+  void set_max_write(std::size_t n) { max_write_ = n; }
 
   const std::uint8_t* tx() const { return tx_; }
   std::size_t tx_size() const { return tx_size_; }
@@ -58,6 +61,7 @@ class FakeSerialPort final : public vf::hal::SerialPort {
   std::size_t max_read_ = kRxCapacity;
   std::uint8_t tx_[kTxCapacity] = {};
   std::size_t tx_size_ = 0;
+  std::size_t max_write_ = kTxCapacity;
   bool overrun_ = false;
 };
 

@@ -67,7 +67,10 @@ template <class M>
 void HostLink::send(const M& m) {
   const std::size_t room = kTxQueueBytes - queue_size_;
   if (room < protocol::kMaxWireFrame) {
+    // Dropped whole, and its sequence number used up, so that the host sees
+    // the loss as a gap.
     saturating_add(counters_.tx_dropped);
+    encoder_.set_next_sequence(static_cast<std::uint16_t>(encoder_.next_sequence() + 1U));
     return;
   }
   const std::size_t n = encoder_.encode(m, queue_ + queue_size_, room);

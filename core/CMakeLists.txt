@@ -51,3 +51,25 @@ add_library(vfruntime STATIC
 )
 target_link_libraries(vfruntime PUBLIC vfcore vfhal PRIVATE vf_warnings)
 target_compile_options(vfruntime PRIVATE -fno-exceptions -fno-rtti)
+
+# Packaging (issue 6): `cmake --install` puts the core's headers, library and
+# a CMake package under the prefix; another project then uses
+# find_package(vfcore) and links vf::vfcore (docs/examples/consumer).
+# vf_warnings is exported only because CMake records a static library's
+# private link dependencies; it adds nothing to a consumer's compile flags.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS vfcore vf_warnings EXPORT vfcoreTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/vf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp"
+  PATTERN "runtime" EXCLUDE PATTERN "safety" EXCLUDE)
+install(EXPORT vfcoreTargets NAMESPACE vf:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vfcore)
+configure_package_config_file(cmake/vfcoreConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vfcoreConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vfcore)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vfcoreConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vfcoreConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/vfcoreConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vfcore)

@@ -83,3 +83,14 @@ if(VF_BOARD STREQUAL "mps2_an386")
   add_test(NAME vf_bench COMMAND ${VF_QEMU_MPS2_AN386_ICOUNT} -kernel $<TARGET_FILE:vf-bench>)
   set_tests_properties(vf_bench PROPERTIES TIMEOUT 300 LABELS target)
 endif()
+
+# Packaging: a firmware project uses the core, installed (find_package) or
+# as a subdirectory (docs/examples/consumer), cross-built with this toolchain.
+foreach(mode install subdir)
+  add_test(NAME packaging_${mode}
+    COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE}
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/packaging_${mode}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_packaging.cmake)
+  set_tests_properties(packaging_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK vf_build_tree)
+endforeach()

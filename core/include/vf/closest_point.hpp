@@ -89,7 +89,7 @@ class ClosestPointTrackerBuffer final : public ClosestPointTracker {
   ClosestPointTrackerBuffer() : ClosestPointTracker(tree_, tracker_leaf_count(Capacity)) {}
 
  private:
-  Real tree_[2 * tracker_leaf_count(Capacity)];
+  Real tree_[2 * tracker_leaf_count(Capacity)] = {};
 };
 
 }  // namespace vf

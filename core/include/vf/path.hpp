@@ -18,7 +18,7 @@ constexpr std::size_t path_block_count(std::size_t vertex_capacity) {
 
 struct PathBlock {
   Vec3 center;
-  Real radius_m;
+  Real radius_m = 0;
 };
 
 enum class PathAppend : std::uint8_t { Ok, Full, NotFinite, Duplicate };
@@ -77,8 +77,8 @@ class PathBuffer final : public Path {
 
  private:
   Vec3 vertices_[Capacity];
-  Real arc_length_m_[Capacity];
-  PathBlock blocks_[path_block_count(Capacity)];
+  Real arc_length_m_[Capacity] = {};
+  PathBlock blocks_[path_block_count(Capacity)] = {};
 };
 
 }  // namespace vf

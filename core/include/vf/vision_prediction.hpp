@@ -41,12 +41,12 @@ class PositionHistory {
 
  private:
   struct Sample {
-    std::uint64_t time_us;
+    std::uint64_t time_us = 0;
     Vec3 x;
   };
   const Sample& sample(std::size_t age) const;  // age 0 = newest
 
-  Sample ring_[kCapacity];
+  Sample ring_[kCapacity] = {};
   std::size_t head_ = 0;  // index of the newest sample
   std::size_t count_ = 0;
   std::uint32_t min_spacing_us_;

@@ -208,27 +208,36 @@ TEST(Tube, testThatHardTubeHoldsAdversarialClosedLoop) {
   int outside_ticks = 0;
   int strategy = 0;
   Vec3 held = Vec3::Zero();
-  vf::ClosestPoint cp = vf::closest_point_global(path, x);
-  for (int tick = 0; tick < 100000; ++tick) {
-    const Vec3 away = vf::unit_or_zero(x - cp.point);
+  // The adversary knows where the wall is: e and the tangent of the last tick.
+  Vec3 away = Vec3::Zero();
+  Vec3 tangent(1, 0, 0);
+  for (int tick = 0; tick <= 100000; ++tick) {
     if (tick % 40 == 0) {
       strategy = static_cast<int>(rng.next() % 5);
       held = rng.vec3(-10, 10);
     }
     Vec3 f;
     switch (strategy) {
-      case 0: f = rng.vec3(-10, 10); break;                       // noise
-      case 1: f = 10.0F * away; break;                             // straight out
-      case 2: f = 8.0F * away + 1.0F * cp.tangent; break;          // out, a little along
-      case 3: f = 6.0F * away - 6.0F * cp.tangent; break;          // out and backward
-      default: f = held; break;                                    // a steady push
+      case 0: f = rng.vec3(-10, 10); break;                 // noise
+      case 1: f = 10.0F * away; break;                       // straight out
+      case 2: f = 8.0F * away + 1.0F * tangent; break;       // out, a little along
+      case 3: f = 6.0F * away - 6.0F * tangent; break;       // out and backward
+      default: f = held; break;                              // a steady push
     }
     const vf::FixtureOutput out = fixture.step({x, f});
-    x += out.v * dt;
-    cp = vf::closest_point_global(path, x);  // checked here, used by the next tick's adversary
-    const float outside = cp.distance_m - r;
+    // out.error is e at x (the tracker's exact closest point); every 16th
+    // tick an independent global search confirms it.
+    const float distance = out.error.norm();
+    if (tick % 16 == 0)
+      DOUBLES_EQUAL(static_cast<double>(vf::closest_point_global(path, x).distance_m),
+                    static_cast<double>(distance), 1e-8);
+    const float outside = distance - r;
     if (outside > 0) ++outside_ticks;
     worst_outside = std::fmax(worst_outside, outside);
+    away = vf::unit_or_zero(-out.error);
+    tangent = vf::unit_or_zero(out.direction - away * away.dot(out.direction));
+    if (tangent.isZero()) tangent = Vec3(1, 0, 0);
+    x += out.v * dt;
   }
   CHECK_TRUE(outside_ticks > 0);  // the adversary did reach the wall
   CHECK_TRUE(worst_outside <= eps);

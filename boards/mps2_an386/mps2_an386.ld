@@ -5,5 +5,6 @@ MEMORY
   FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 4M
   RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
 }
-VF_STACK_SIZE = 16K;
+/* Generous: the benchmark's main keeps several whole configurations. */
+VF_STACK_SIZE = 32K;
 INCLUDE cortex_m_sections.ld

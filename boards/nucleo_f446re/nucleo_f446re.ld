@@ -5,5 +5,7 @@ MEMORY
   FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 512K
   RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
 }
-VF_STACK_SIZE = 8K;
+/* Configuring the runtime copies whole fixture configurations (a few KiB
+ * each) on the stack; the tick itself needs about 1.4 KiB (docs/benchmarks.md). */
+VF_STACK_SIZE = 16K;
 INCLUDE cortex_m_sections.ld

@@ -209,6 +209,9 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     ok = fail(name, "the controller is not running (fault or still taring)", controller->state().faults);
   }
   if (ok && plant.position_m().x() <= 0.001F) ok = fail(name, "the tool did not move along the path");
+  if (ok && fixture.kind == vf::FixtureKind::Task && controller->state().fixture.task_segment < 1) {
+    ok = fail(name, "the task never switched to its second segment");
+  }
   if (ok) print_case(name, tally, stack);
   g_last_mean_insns = tally.mean_insns();
   controller->~Controller();
@@ -415,6 +418,25 @@ int main() {
   cone.cone.start = Vec3::Zero();
   cone.target = Vec3(0.1F, 0.0F, 0.0F);
   ok = run_controller_case("cone", g_path_1024, g_tracker_1024, cone) && ok;
+
+  // A task (II-C3): a hard tube that advances on the sphere S(mu) about the
+  // target, then a cone built from the tube toward the target.
+  vf::FixtureConfig task = base_fixture(vf::FixtureKind::Task);
+  task.task.count = 2;
+  vf::TaskSegment& along = task.task.segments[0];
+  along.kind = vf::FixtureKind::Tube;
+  along.c_tau = 0.0F;
+  along.k_d = 300;
+  along.advance.kind = vf::AdvanceKind::Sphere;
+  along.advance.center = g_path_1024.vertex(200);  // reached after about 1.2 s
+  along.advance.radius_m = 0.005F;
+  vf::TaskSegment& into = task.task.segments[1];
+  into.kind = vf::FixtureKind::Cone;
+  into.c_tau = 0.0F;
+  into.k_d = 300;
+  into.target = g_path_1024.vertex(200);
+  into.cone.from_tube = true;
+  ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task) && ok;
 
   ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, tube) && ok;
 

@@ -255,6 +255,35 @@ TEST(Cone, testThatHardConeHoldsAdversarialClosedLoop) {
   (void)fine_ticks;
 }
 
+// Near the tip the fixture hands over to fine positioning; the adversary
+// pushes there too, and the tool still never ends more than epsilon outside.
+TEST(Cone, testThatHardConeHoldsAdversarialClosedLoopAtTheTip) {
+  vf::FixtureConfig cfg = cone_config(8.13F, 0.0005F, 1, 300, 0.0F);
+  cfg.scaling.v_max = 0.01F;
+  vf::VirtualFixture fixture(cfg, nullptr, nullptr);
+  vf_test::Rng rng(36);
+  const float t = vf::tan_degrees(8.13F);
+  const float cos_alpha = 1.0F / std::sqrt(1 + t * t);
+  Vec3 x = kTarget + Vec3(0.01F, 0, 0);
+  float worst = -1;
+  int fine_ticks = 0;
+  for (int tick = 0; tick < 20000; ++tick) {
+    const Vec3 d = kTarget - x;
+    const Vec3 radial = vf::unit_or_zero(Vec3(0, -d.y(), -d.z()));
+    Vec3 f = rng.vec3(-6, 6) + 4.0F * radial;
+    if (tick % 200 < 120) f += 3.0F * vf::unit_or_zero(d);  // back toward the tip
+    if (x.x() > kTarget.x() + 0.02F) f = Vec3(-3, 0, 0);
+    const vf::FixtureOutput out = fixture.step({x, f});
+    if (out.mode == vf::Mode::FineHard) ++fine_ticks;
+    x += out.v * 0.01F;
+    const Vec3 d2 = kTarget - x;
+    const float g = std::sqrt(d2.y() * d2.y() + d2.z() * d2.z()) - t * std::fabs(d2.x());
+    worst = std::fmax(worst, g * cos_alpha);
+  }
+  CHECK_TRUE(fine_ticks > 100);
+  CHECK_TRUE(worst <= 0.0005F);
+}
+
 TEST(Cone, testThatStartEqualToTargetIsRejected) {
   vf::FixtureConfig cfg = cone_config(8.13F, 0.0005F, 1, 300, 0.0F);
   cfg.cone.start = cfg.target;

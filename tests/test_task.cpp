@@ -12,6 +12,7 @@
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
+#include <limits>
 
 using vf::Real;
 using vf::Vec3;
@@ -352,4 +353,47 @@ TEST(Task, testThatTaskTickDoesNotAllocate) {
   }
   CHECK_EQUAL(0U, counter.count());
   CHECK_EQUAL(1U, fixture.task().switches());
+}
+
+// Bad input stays safe: non-finite or huge positions and forces never give
+// a non-finite or over-fast command, for every new kind.
+TEST(Task, testThatNoNewFixtureEmitsNonFiniteCommands) {
+  vf::PathBuffer<65> path;
+  sine_path(path, 65);
+  vf::ClosestPointTrackerBuffer<65> tracker;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const float specials[] = {0.0F, 1e-30F, 0.035F, -0.035F, 1e10F, -3e38F, nan, inf, -inf};
+  vf::FixtureConfig configs[5];
+  configs[0].kind = vf::FixtureKind::Plane;
+  configs[1].kind = vf::FixtureKind::Tube;
+  configs[2].kind = vf::FixtureKind::Cone;
+  configs[2].target = Vec3(-0.035F, 0, 0);
+  configs[2].cone.start = Vec3(0.035F, 0, 0);
+  configs[3].kind = vf::FixtureKind::Target;
+  configs[3].positioning = target_segment(Vec3::Zero(), 0).positioning;
+  configs[3].positioning.scheme = vf::FineScheme::Acceleration;
+  configs[4] = task_base();
+  configs[4].task.count = 2;
+  configs[4].task.segments[0].kind = vf::FixtureKind::Tube;
+  configs[4].task.segments[0].advance = {vf::AdvanceKind::Sphere, Vec3::Zero(), 0.01F, 0};
+  configs[4].task.segments[1].kind = vf::FixtureKind::Cone;
+  configs[4].task.segments[1].cone.from_tube = true;
+  configs[4].task.segments[1].positioning.tolerance_m = 5e-6F;
+  int n = 0;
+  for (vf::FixtureConfig& cfg : configs) {
+    cfg.admittance = {0.005F, 0.0F};
+    cfg.scaling.v_max = 0.01F;
+    cfg.k_d = 300;
+    vf::VirtualFixture fixture(cfg, &path, &tracker);
+    CHECK_TRUE(fixture.problem().ok());
+    for (float a : specials)
+      for (float b : specials) {
+        const vf::FixtureOutput out = fixture.step({Vec3(a, b, 0), Vec3(b, a, 1)});
+        CHECK_TRUE(vf::is_finite(out.v));
+        CHECK_TRUE(out.v.norm() <= 0.0100001F);
+        ++n;
+      }
+  }
+  CHECK_EQUAL(5 * 9 * 9, n);
 }

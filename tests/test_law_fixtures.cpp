@@ -137,18 +137,20 @@ TEST(LawFixtures, testThatTubeAgreesWithIndependentOracle) {
   int compared = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const double c = rng.uniform(0.001F, 0.02F);
-    const double c_tau = trial % 3 == 0 ? 0.0 : static_cast<double>(rng.uniform(0, 1));
+    const double c_tau = trial % 4 < 2 ? 0.0 : static_cast<double>(rng.uniform(0, 1));
     const double k_d = rng.uniform(0, 1000);
     const double radius = to_float(V(rng.uniform(0.001F, 0.004F), 0, 0)).x();
     const double eps = to_float(V(radius * static_cast<double>(rng.uniform(0.1F, 1)), 0, 0)).x();
     const int n = 1 + trial % 3;
+    const bool literal = trial % 2 == 1;  // hard_wall = false: eq. (6) as printed
     // A straight axis: its closest point is unambiguous.
     const V a = to_float(V(rng.uniform(-0.05F, -0.03F), rng.uniform(-0.01F, 0.01F), 0));
     const V b = to_float(V(rng.uniform(0.03F, 0.05F), rng.uniform(-0.01F, 0.01F), rng.uniform(-0.01F, 0.01F)));
     const std::string file = write_temp(
         "tube.toml", "[admittance]\nc = " + num(c) + "\nc_tau = " + num(c_tau) + "\n[fixture]\nkind = \"tube\"\nk_d = " +
                          num(k_d) + "\nradius = " + num(radius) + "\nepsilon = " + num(eps) + "\nn = " +
-                         std::to_string(n) + "\npoints = [" + vec(a) + ", " + vec(b) + "]\n");
+                         std::to_string(n) + (literal ? "\nhard_wall = false" : "") + "\npoints = [" + vec(a) +
+                         ", " + vec(b) + "]\n");
     std::vector<std::pair<V, V>> ticks;
     const V axis = (b - a).normalized();
     for (int t = 0; t < 50; ++t) {
@@ -172,7 +174,7 @@ TEST(LawFixtures, testThatTubeAgreesWithIndependentOracle) {
       else if (en > radius - eps && e.dot(f) < 0) c_tu = c_tau - std::pow((radius - en) / eps, n) * (c_tau - 1);
       const V e_t = en > radius ? V(e / en * (en - radius)) : V::Zero();  // eq. (21)
       const V delta = sgn(f.dot(axis)) * axis + k_d * e_t;               // eq. (20)
-      const bool hard_outside = c_tau == 0 && en > radius;
+      const bool hard_outside = !literal && c_tau == 0 && en > radius;
       const V want = law(c, c_tu, delta, f, hard_outside ? V(-e / en) : V::Zero());
       // Near the band's edges float rounding may pick the other branch.
       const bool edge = std::fabs(en - radius) < 1e-7 || std::fabs(en - (radius - eps)) < 1e-7;
@@ -188,17 +190,19 @@ TEST(LawFixtures, testThatConeAgreesWithIndependentOracle) {
   int compared = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const double c = rng.uniform(0.001F, 0.02F);
-    const double c_tau = trial % 3 == 0 ? 0.0 : static_cast<double>(rng.uniform(0, 1));
+    const double c_tau = trial % 4 < 2 ? 0.0 : static_cast<double>(rng.uniform(0, 1));
     const double k_d = rng.uniform(0, 1000);
     const double alpha = to_float(V(rng.uniform(3, 40), 0, 0)).x();
     const double eps = to_float(V(rng.uniform(0.0002F, 0.002F), 0, 0)).x();
     const int n = 1 + trial % 3;
+    const bool literal = trial % 2 == 1;
     const V x_s = to_float(V(rng.uniform(0.03F, 0.05F), rng.uniform(-0.01F, 0.01F), rng.uniform(-0.01F, 0.01F)));
     const V x_t = to_float(V(rng.uniform(-0.05F, -0.03F), rng.uniform(-0.01F, 0.01F), 0));
     const std::string file = write_temp(
         "cone.toml", "[admittance]\nc = " + num(c) + "\nc_tau = " + num(c_tau) + "\n[fixture]\nkind = \"cone\"\nk_d = " +
                          num(k_d) + "\nalpha_deg = " + num(alpha) + "\nepsilon = " + num(eps) + "\nn = " +
-                         std::to_string(n) + "\nstart = " + vec(x_s) + "\ntarget = " + vec(x_t) + "\n");
+                         std::to_string(n) + (literal ? "\nhard_wall = false" : "") + "\nstart = " + vec(x_s) +
+                         "\ntarget = " + vec(x_t) + "\n");
     const V a = (x_t - x_s).normalized();  // eq. (22)
     const double tan_alpha = std::tan(alpha * M_PI / 180);
     std::vector<std::pair<V, V>> ticks;
@@ -230,7 +234,7 @@ TEST(LawFixtures, testThatConeAgreesWithIndependentOracle) {
       const V e_co = inside ? V::Zero() : V(n_perp * (np - cone) / np);  // eq. (30)
       const V delta = sgn(f.dot(delta_t)) * delta_t + k_d * e_co;        // eq. (29)
       V outward = V::Zero();
-      if (c_tau == 0 && !inside) outward = (-n_perp / np + tan_alpha * sgn(a.dot(delta_t)) * a).normalized();
+      if (!literal && c_tau == 0 && !inside) outward = (-n_perp / np + tan_alpha * sgn(a.dot(delta_t)) * a).normalized();
       const V want = law(c, c_co, delta, f, outward);
       const bool edge = std::fabs(np - cone) < 1e-6 || std::fabs(np - (cone - eps)) < 1e-6;
       if (!edge) CHECK_TRUE((r.v[t] - want).norm() <= 1e-3 * c * f.norm() + 1e-9);

@@ -168,6 +168,11 @@ TEST(Tube, testThatHardWallStopsThePureOutwardPushThatLiteralEq20Follows) {
   // Pushing back in is followed.
   const vf::FixtureOutput in = fixture.step({x, Vec3(1, -2, 0)});
   CHECK_TRUE(in.v.y() < 0);
+  // hard_wall = false is eq. (6) as printed.
+  vf::FixtureConfig literal_cfg = tube_config(0.002F, 0.0005F, 1, 300, 0.0F);
+  literal_cfg.tube.hard_wall = false;
+  vf::VirtualFixture literal_fixture(literal_cfg, &path, &tracker);
+  CHECK_TRUE((literal_fixture.step({x, f}).v - literal).norm() < 1e-9F);
 }
 
 TEST(Tube, testThatHardTubeInsideIsFree) {

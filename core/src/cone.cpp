@@ -38,8 +38,9 @@ Real tan_degrees(Real deg) {
 }
 
 ConeGeometry make_cone(const Vec3& start, const Vec3& target, Real tan_alpha, Real epsilon_m,
-                       int n) {
+                       int n, bool hard_wall) {
   ConeGeometry c;
+  c.hard_wall = hard_wall;
   c.target = target;
   c.start = start;
   c.tan_alpha = tan_alpha;
@@ -58,7 +59,8 @@ ConeGeometry make_cone(const Vec3& start, const Vec3& target, Real tan_alpha, Re
 }
 
 ConeGeometry make_cone(const ConeConfig& config, const Vec3& target) {
-  return make_cone(config.start, target, tan_degrees(config.alpha_deg), config.epsilon_m, config.n);
+  return make_cone(config.start, target, tan_degrees(config.alpha_deg), config.epsilon_m, config.n,
+                   config.hard_wall);
 }
 
 ConeState cone_state(const ConeGeometry& cone, const Vec3& x_a) {
@@ -92,7 +94,7 @@ Guidance cone_guidance(const ConeGeometry& cone, const ConeState& state, const V
   if (!state.inside) {
     g.c_tau = c_tau;  // eq. (28), outside (paper-notes, Resolved)
     e_co = state.n_perp * ((state.n_perp_norm - state.cone_m) / state.n_perp_norm);  // eq. (30)
-    if (!(c_tau > Real(0))) {
+    if (cone.hard_wall && !(c_tau > Real(0))) {
       const Real along = cone.axis.dot(delta_t);
       // Gradient of |n_perp| - tan(alpha) |a . (x_t - x_a)| with respect to x_a.
       g.hard_wall_outward = unit_or_zero(-state.n_perp / state.n_perp_norm +

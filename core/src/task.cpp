@@ -17,7 +17,8 @@ const char* advance_kind_name(AdvanceKind k) {
 void SegmentRunner::activate(const TaskSegment& seg, Real tan_alpha) {
   plane_ = seg.kind == FixtureKind::Plane ? make_plane(seg.plane) : PlaneGeometry();
   cone_ = seg.kind == FixtureKind::Cone
-              ? make_cone(seg.cone.start, seg.target, tan_alpha, seg.cone.epsilon_m, seg.cone.n)
+              ? make_cone(seg.cone.start, seg.target, tan_alpha, seg.cone.epsilon_m, seg.cone.n,
+                          seg.cone.hard_wall)
               : ConeGeometry();
   positioner_.reset();
 }
@@ -28,7 +29,7 @@ void SegmentRunner::activate_cone_from_tube(const TaskSegment& seg, const TubeCo
   const Real r = tube.radius_m;
   const Real tan_alpha = mu_m > r ? r / std::sqrt(mu_m * mu_m - r * r) : Real(0);
   plane_ = PlaneGeometry();
-  cone_ = make_cone(x_s, seg.target, tan_alpha, tube.epsilon_m, tube.n);
+  cone_ = make_cone(x_s, seg.target, tan_alpha, tube.epsilon_m, tube.n, tube.hard_wall);
   positioner_.reset();
 }
 

@@ -20,7 +20,7 @@ Guidance tube_guidance(const TubeConfig& tube, const ClosestPoint& cp, const Vec
   if (e_norm > r) {
     g.c_tau = c_tau;                     // eq. (19), outside
     e_t = (e / e_norm) * (e_norm - r);   // eq. (21)
-    if (!(c_tau > Real(0))) g.hard_wall_outward = -e / e_norm;
+    if (tube.hard_wall && !(c_tau > Real(0))) g.hard_wall_outward = -e / e_norm;
   } else if (e_norm > r - tube.epsilon_m && e.dot(f) < Real(0)) {
     g.c_tau = shaped_gain(c_tau, r - e_norm, tube.epsilon_m, tube.n);  // eq. (19), band, outward
   } else {

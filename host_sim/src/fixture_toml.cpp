@@ -63,6 +63,13 @@ int shape_exponent(const TomlReader& r, const toml::table& t, const std::string&
   return static_cast<int>(n);
 }
 
+bool hard_wall(const TomlReader& r, const toml::table& t, const std::string& where) {
+  const toml::node* n = t.get("hard_wall");
+  if (n == nullptr) return true;
+  if (!n->is_boolean()) r.fail(n, where, "hard_wall", "expected true or false");
+  return n->value_or(true);
+}
+
 void read_plane(const TomlReader& r, const toml::table& t, const std::string& where, vf::PlaneConfig& p) {
   p.point = r.vec3(t, where, "point");
   p.normal = r.vec3(t, where, "normal");
@@ -76,6 +83,7 @@ void read_tube(const TomlReader& r, const toml::table& t, const std::string& whe
   if (tube.epsilon_m > tube.radius_m)
     r.fail(t.get("epsilon"), where, "epsilon", "must not exceed radius (0 < epsilon <= r)");
   tube.n = shape_exponent(r, t, where);
+  tube.hard_wall = hard_wall(r, t, where);
 }
 
 void read_cone(const TomlReader& r, const toml::table& t, const std::string& where, vf::ConeConfig& cone,
@@ -86,6 +94,7 @@ void read_cone(const TomlReader& r, const toml::table& t, const std::string& whe
   cone.alpha_deg = real_in(r, t, where, "alpha_deg", 0, 90, true, true);
   cone.epsilon_m = real_in(r, t, where, "epsilon", 0, 1, true);
   cone.n = shape_exponent(r, t, where);
+  cone.hard_wall = hard_wall(r, t, where);
 }
 
 vf::FineScheme fine_scheme(const TomlReader& r, const toml::table& t, const std::string& where) {
@@ -203,10 +212,10 @@ void read_task(const TomlReader& r, FixtureFile& file) {
         allowed.insert(allowed.end(), {"k_d", "point", "normal"});
         break;
       case vf::FixtureKind::Tube:
-        allowed.insert(allowed.end(), {"k_d", "radius", "epsilon", "n"});
+        allowed.insert(allowed.end(), {"k_d", "radius", "epsilon", "n", "hard_wall"});
         break;
       default:
-        allowed.insert(allowed.end(), {"k_d", "target", "start", "alpha_deg", "epsilon", "n", "from_tube", "positioning"});
+        allowed.insert(allowed.end(), {"k_d", "target", "start", "alpha_deg", "epsilon", "n", "hard_wall", "from_tube", "positioning"});
         break;
     }
     for (const auto& [k, v] : t) {
@@ -228,7 +237,7 @@ void read_task(const TomlReader& r, FixtureFile& file) {
       if (r.has(t, "from_tube") && !t.get("from_tube")->is_boolean())
         r.fail(t.get("from_tube"), where, "from_tube", "expected true or false");
       if (seg.cone.from_tube) {
-        for (const char* k : {"start", "alpha_deg", "epsilon", "n"})
+        for (const char* k : {"start", "alpha_deg", "epsilon", "n", "hard_wall"})
           if (r.has(t, k)) r.fail(t.get(k), where, k, "is taken from the tube before it when from_tube = true");
       } else {
         read_cone(r, t, where, seg.cone, seg.target);
@@ -290,14 +299,14 @@ void read_fixture(const TomlReader& r, FixtureFile& file) {
     cfg.k_d = static_cast<vf::Real>(r.number_in(*t, where, "k_d", 0, 1e9));
     read_plane(r, *t, where, cfg.plane);
   } else if (kind == "tube") {
-    r.check_keys(*t, where, {"kind", "points", "k_d", "radius", "epsilon", "n", "corner_radius", "corner_tolerance"});
+    r.check_keys(*t, where, {"kind", "points", "k_d", "radius", "epsilon", "n", "hard_wall", "corner_radius", "corner_tolerance"});
     cfg.kind = vf::FixtureKind::Tube;
     cfg.k_d = static_cast<vf::Real>(r.number_in(*t, where, "k_d", 0, 1e9));
     read_tube(r, *t, where, cfg.tube);
     read_polyline(r, *t, where, file);
     round_polyline(r, *t, where, file);
   } else if (kind == "cone") {
-    r.check_keys(*t, where, {"kind", "start", "target", "alpha_deg", "epsilon", "n", "k_d", "positioning"});
+    r.check_keys(*t, where, {"kind", "start", "target", "alpha_deg", "epsilon", "n", "hard_wall", "k_d", "positioning"});
     cfg.kind = vf::FixtureKind::Cone;
     cfg.k_d = static_cast<vf::Real>(r.number_in(*t, where, "k_d", 0, 1e9));
     cfg.target = r.vec3(*t, where, "target");

@@ -19,6 +19,8 @@ struct ConeConfig {
   Real alpha_deg = 8.13F;     // half-angle, in (0, 90) degrees
   Real epsilon_m = 0.0005F;   // the switching band, > 0
   int n = 1;                  // shape exponent of eq. (28), 1..kMaxShapeExponent
+  // With c_tau = 0: the hard-wall rule outside (as TubeConfig::hard_wall).
+  bool hard_wall = true;
   // Tasks only: build the cone from the tube segment before it (II-C3):
   // mu sin(alpha) = r, x_s = the path point of the last tool position before
   // the sphere was entered, and the tube's epsilon and n. alpha_deg, start,
@@ -35,6 +37,7 @@ struct ConeGeometry {
   Real tan_alpha = 0;
   Real epsilon_m = 0;
   int n = 1;
+  bool hard_wall = true;
   Real tip_radius_m = 0;       // epsilon / sin(alpha): the smallest sphere about
                                // x_t holding the tip region
   bool valid = false;          // false for x_s = x_t, or a bad alpha or epsilon
@@ -46,7 +49,7 @@ struct ConeGeometry {
 Real tan_degrees(Real deg);
 
 ConeGeometry make_cone(const Vec3& start, const Vec3& target, Real tan_alpha, Real epsilon_m,
-                       int n);
+                       int n, bool hard_wall = true);
 ConeGeometry make_cone(const ConeConfig& config, const Vec3& target);
 
 // The quantities of eqs. (23)-(26) at the tool.

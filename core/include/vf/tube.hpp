@@ -14,6 +14,9 @@ struct TubeConfig {
   Real radius_m = 0.0017F;     // r
   Real epsilon_m = 0.000425F;  // the switching band, 0 < epsilon <= r
   int n = 1;                   // shape exponent of eq. (19), 1..kMaxShapeExponent
+  // With c_tau = 0: apply the hard-wall rule outside (docs/fixture-format.md,
+  // "Hard walls"); false gives eq. (6) literally.
+  bool hard_wall = true;
 };
 
 // Eqs. (19)-(21) at the closest point `cp` (from a ClosestPointTracker):

@@ -1,5 +1,7 @@
 // vf_firmware_host: the firmware's runtime as a Linux process. The host link
 // is a pty, a socket or a tty; the robot is the built-in eq. (16) stage.
+// A pty outlives its peers; a listening socket waits for the next host after
+// a hang-up; any other link ends the run when the peer goes away.
 //   vf_firmware_host --link pty            (prints the pty to open)
 //   vflink monitor /dev/pts/N
 #include "vf/board/host/board.hpp"
@@ -68,7 +70,19 @@ int main(int argc, char** argv) {
     const bool running = runtime.controller().state().run_state == vf::runtime::RunState::Running;
     hb::stage().set_hand_force(running ? hand : vf::Vec3::Zero());
     hb::stage().advance();
-    if (hb::host_link().closed() && link.keep_open < 0) break;
+    if (hb::host_link().closed()) {
+      // A listening socket serves one host at a time: wait for the next one
+      // (the simulated world waits too). Any other link ends the run.
+      const bool listening = link_spec.find("-listen:") != std::string::npos;
+      if (!listening) break;
+      hb::OpenedLink again = hb::open_link(link_spec, baud);
+      if (again.fd < 0) {
+        std::fprintf(stderr, "vf_firmware_host: %s\n", again.error.c_str());
+        break;
+      }
+      hb::host_link().attach(again.fd);
+      clock_gettime(CLOCK_MONOTONIC, &next);
+    }
     next.tv_nsec += period_ns;
     while (next.tv_nsec >= 1000000000L) {
       next.tv_nsec -= 1000000000L;

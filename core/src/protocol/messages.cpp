@@ -14,22 +14,25 @@ float float_from_bits(std::uint32_t bits) {
 }
 
 // Writes fields little-endian; fails (and stops writing) past kMaxPayload.
+// The primitives are out of line (in Reader too): inlined into every field
+// of every message they made this file 15.6 kB of Cortex-M4 code, out of line
+// 6.4 kB, for a few calls per field.
 class Writer {
  public:
   explicit Writer(std::uint8_t (&out)[kMaxPayload]) : out_(out) {}
-  void u8(const std::uint8_t& v) { put(v); }
-  void u16(const std::uint16_t& v) {
+  [[gnu::noinline]] void u8(const std::uint8_t& v) { put(v); }
+  [[gnu::noinline]] void u16(const std::uint16_t& v) {
     put(static_cast<std::uint8_t>(v & 0xFFU));
     put(static_cast<std::uint8_t>(v >> 8));
   }
-  void u32(const std::uint32_t& v) {
+  [[gnu::noinline]] void u32(const std::uint32_t& v) {
     for (int shift = 0; shift < 32; shift += 8) put(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
   }
-  void u64(const std::uint64_t& v) {
+  [[gnu::noinline]] void u64(const std::uint64_t& v) {
     for (int shift = 0; shift < 64; shift += 8) put(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
   }
   void i32(const std::int32_t& v) { u32(static_cast<std::uint32_t>(v)); }
-  void f32(const float& v) {
+  [[gnu::noinline]] void f32(const float& v) {
     std::uint32_t bits = 0;
     std::memcpy(&bits, &v, sizeof bits);
     u32(bits);
@@ -65,17 +68,17 @@ class Writer {
 class Reader {
  public:
   Reader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
-  void u8(std::uint8_t& v) { v = get(); }
-  void u16(std::uint16_t& v) {
+  [[gnu::noinline]] void u8(std::uint8_t& v) { v = get(); }
+  [[gnu::noinline]] void u16(std::uint16_t& v) {
     const std::uint8_t lo = get();
     const std::uint8_t hi = get();
     v = static_cast<std::uint16_t>(lo | (hi << 8));
   }
-  void u32(std::uint32_t& v) {
+  [[gnu::noinline]] void u32(std::uint32_t& v) {
     v = 0;
     for (int shift = 0; shift < 32; shift += 8) v |= static_cast<std::uint32_t>(get()) << shift;
   }
-  void u64(std::uint64_t& v) {
+  [[gnu::noinline]] void u64(std::uint64_t& v) {
     v = 0;
     for (int shift = 0; shift < 64; shift += 8) v |= static_cast<std::uint64_t>(get()) << shift;
   }
@@ -84,7 +87,7 @@ class Reader {
     u32(bits);
     v = static_cast<std::int32_t>(bits);  // two's complement (C++20 guarantees; every target does)
   }
-  void f32(float& v) {
+  [[gnu::noinline]] void f32(float& v) {
     std::uint32_t bits = 0;
     u32(bits);
     v = float_from_bits(bits);

@@ -126,11 +126,9 @@ void read_controller(const TomlReader& r, Scenario& s) {
   const toml::table* t = r.table(r.root(), "controller", "[controller]", true);
   const char* w = "[controller]";
   ControllerConfig& c = s.controller;
-  r.check_keys(*t, w, {"loop", "fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
+  r.check_keys(*t, w, {"fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
                        "target_m", "reached_tolerance_m", "vision_timeout_s", "servo", "tube_radius_m", "epsilon_m",
                        "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning"});
-  c.loop = choice(r, *t, w, "loop", {"runtime", "interim"}, "runtime") == "runtime" ? ControlLoop::Runtime
-                                                                                 : ControlLoop::Interim;
   const std::string kind = choice(r, *t, w, "fixture",
                                   {"none", "curve", "target", "tube", "cone", "curve_then_target", "tube_then_cone"}, "curve");
   c.fixture = kind == "none" ? FixtureChoice::None
@@ -291,14 +289,12 @@ void read_operator(const TomlReader& r, Scenario& s) {
                        "comfort_error_m", "correction_rate_per_s", "correction_damping_s",
                        "correction_integral_per_s", "max_force_N", "tremor_rms_N", "tremor_frequency_hz",
                        "tremor_bandwidth_hz", "drift_rms_N", "drift_time_constant_s", "approach_time_s",
-                       "probe_force_N", "probe_period_s", "noise_reference_force_N", "noise_floor_N", "visual_resolution_m", "min_push_N", "search_pulse_s",
+                       "probe_force_N", "probe_period_s", "visual_resolution_m", "min_push_N", "search_pulse_s",
                        "search_period_s", "subject_cv", "trial_cv"});
   // Vernier acuity on the magnified monitor image: a fifth of a pixel.
   h.visual_resolution_m = 0.2 * s.camera.pixel_footprint_m;
   opt_positive(r, *t, w, "visual_resolution_m", h.visual_resolution_m);
   opt_nonnegative(r, *t, w, "min_push_N", h.min_push_N);
-  opt_nonnegative(r, *t, w, "noise_reference_force_N", h.noise_reference_force_N);
-  opt_nonnegative(r, *t, w, "noise_floor_N", h.noise_floor_N);
   opt_positive(r, *t, w, "search_pulse_s", h.search_pulse_s);
   opt_positive(r, *t, w, "search_period_s", h.search_period_s);
   opt_positive(r, *t, w, "preferred_speed_m_per_s", h.preferred_speed_m_per_s);

@@ -346,6 +346,23 @@ TEST(SafetyLoop, testThatALatchedHoldFaultHoldsThePositionAndStaysLatchedUntilCl
   CHECK_FALSE(rig->motors.enabled());
 }
 
+TEST(SafetyLoop, testThatStopEndsAHoldEvenWhileTheFaultCannotBeCleared) {
+  auto rig = running();
+  rig->tick(150);  // no new measurement: vision stale, hold
+  CHECK_TRUE(rig->runtime.controller().state().reaction == vf::safety::Reaction::Hold);
+  CHECK_TRUE(rig->motors.enabled());
+  Command stop;
+  stop.command = static_cast<std::uint8_t>(CommandCode::Stop);
+  rig->send(stop);
+  rig->tick();
+  CHECK_FALSE(rig->motors.enabled());
+  CHECK_TRUE(rig->motors.brake());
+  for (std::size_t i = 0; i < 3; ++i) CHECK_EQUAL(0.0F, rig->motors.duty(i));
+  rig->tick(10);
+  CHECK_FALSE(rig->motors.enabled());  // stays off
+  CHECK_TRUE((rig->runtime.controller().state().faults & fault_bit(Fault::VisionStale)) != 0);
+}
+
 TEST(SafetyLoop, testThatClearFaultIsRefusedWhileTheCausePersists) {
   auto rig = running(vf::runtime::VisionMode::Off);
   rig->force.set_status(vf::hal::kForceTimeout);

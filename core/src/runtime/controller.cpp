@@ -230,6 +230,10 @@ Reply Controller::command(std::uint8_t code) {
       return Reply::ack();
     case protocol::CommandCode::Stop:
       if (rs != RunState::Fault) rs = RunState::Idle;
+      // A fault that holds the position keeps the motors on only while they
+      // were on: Stop ends the hold at the next tick (motors off, brake on),
+      // even while the fault cannot be cleared.
+      state_.motors_enabled = false;
       return Reply::ack();
     case protocol::CommandCode::Tare:
       if (rs == RunState::Fault) return Reply::nack(NackReason::Faulted);

@@ -1,7 +1,8 @@
 // vfbench_runtime: host nanoseconds per FULL control tick of the runtime:
 // host link in -> sense (unwrap, calibration matrix, rotation, low-pass) ->
 // vision -> fixture -> scaling -> servo (eq. (16)) -> PWM -> telemetry out,
-// with the safety supervisor. A benchmark, not a test: it measures and prints.
+// with the safety supervisor. A benchmark, not a test: it measures and prints
+// thread CPU time per tick (median and minimum of the runs).
 //   build/host/host_sim/vflink/vfbench_runtime [--ticks N] [--repeats R]
 // The devices replay a precomputed run (tool 0.3 mm off the paper's sine,
 // pushed along it), so their cost is a few loads; the serial port feeds a
@@ -13,7 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -102,6 +103,12 @@ void make_replay(Replay& r, const vf::Path& path, bool measurements) {
   }
 }
 
+double thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
+}
+
 struct Case {
   const char* name;
   vf::FixtureKind kind;
@@ -139,15 +146,16 @@ double run_case(const Case& c, long ticks, int repeats) {
     return -1;
   }
   (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  // Thread CPU time, not wall time: on a shared machine other processes'
+  // time slices would otherwise count as ours.
   std::vector<double> runs;
   for (int r = 0; r < repeats; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_ns();
     for (long t = 0; t < ticks; ++t) {
       runtime->tick();
       ++dev->tick;
     }
-    const auto t1 = std::chrono::steady_clock::now();
-    runs.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(ticks));
+    runs.push_back((thread_cpu_ns() - t0) / static_cast<double>(ticks));
   }
   std::sort(runs.begin(), runs.end());
   const auto& s = runtime->controller().state();
@@ -175,7 +183,7 @@ int main(int argc, char** argv) {
       {"tick tube 1024", vf::FixtureKind::Tube, 1024, vf::runtime::VisionMode::Off},
       {"tick paper vision 30 Hz", vf::FixtureKind::Curve, 64, vf::runtime::VisionMode::Paper},
   };
-  std::printf("%-26s %10s %10s\n", "case", "median ns", "min ns");
+  std::printf("%-26s %10s %10s   (thread CPU ns per tick)\n", "case", "median", "min");
   for (const Case& c : cases) (void)run_case(c, ticks, repeats);
   return 0;
 }

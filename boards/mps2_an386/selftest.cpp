@@ -62,8 +62,9 @@ int main() {
   // The runtime is large (the controller holds whole fixture and task
   // configurations): static storage, not the stack.
   auto& runtime = *new (g_runtime_storage) vf::runtime::Runtime(devices, g_path, g_tracker);
-  // Static: a whole configuration is a few KiB.
-  static vf::runtime::ControllerConfig config;
+  // On the stack (it has room, see the linker script): static storage would
+  // keep a second copy of what the controller copies anyway.
+  vf::runtime::ControllerConfig config;
   config.rate_hz = static_cast<Real>(vf::board::kControlRateHz);
   config.fixture.kind = vf::FixtureKind::Curve;
   config.fixture.admittance = {0.005F, 0.1F};

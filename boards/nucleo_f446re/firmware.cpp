@@ -25,8 +25,9 @@ void control_tick(void* context) { static_cast<vf::runtime::Runtime*>(context)->
 int main() {
   vf::board::Board& board = vf::board::initialize();
   auto* runtime = new (g_runtime_storage) vf::runtime::Runtime(board.devices(), g_path, g_tracker);
-  // Static: a whole configuration is a few KiB.
-  static vf::runtime::ControllerConfig config;
+  // On the stack (it has room, see the linker script): static storage would
+  // keep a second copy of what the controller copies anyway.
+  vf::runtime::ControllerConfig config;
   config.rate_hz = static_cast<vf::Real>(vf::board::kControlRateHz);
   // The 12-bit ADC's codes, centred (AdcDmaForce): the supervisor's range.
   config.safety.force_code_min = -2048;

@@ -127,6 +127,7 @@ double run_case(const Case& c, long ticks, int repeats) {
   vf::runtime::ControllerConfig cfg;
   for (auto& a : cfg.sensing.axis) a.counts_per_m = kCountsPerM;
   cfg.sensing.tare_samples = 1;
+  cfg.telemetry_decimation = 10;
   cfg.fixture.kind = c.kind;
   cfg.fixture.admittance = {0.005F, c.kind == vf::FixtureKind::Tube ? 0.0F : 0.3F};
   cfg.fixture.scaling.v_max = 0.01F;

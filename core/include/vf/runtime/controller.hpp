@@ -50,7 +50,9 @@ struct ControllerConfig {
   Real vision_timeout_s = 0.1F;       // about 3 frames at 30 Hz
   Real accumulate_spacing_m = 1e-4F;  // accumulate mode: closer points are skipped
   Real param_ramp_s = 0.05F;          // c, c_tau and scaling ramp over this time
-  std::uint16_t telemetry_decimation = 10;
+  // Every 20th tick: 50 Hz at 1 kHz, 7.1 kB/s of Telemetry, which leaves a
+  // 115,200-baud UART (11.5 kB/s) room for answers and fault reports.
+  std::uint16_t telemetry_decimation = 20;
   safety::SafetyConfig safety;  // the supervisor's thresholds (docs/safety.md)
 };
 

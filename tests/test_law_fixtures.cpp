@@ -78,6 +78,19 @@ V law(double c, double c_tau, const V& delta, const V& f, const V& outward = V::
   return v;
 }
 
+// The admittance, c_tau (hard in half the trials) and k_d of a random trial.
+struct LawDraw {
+  double c, c_tau, k_d;
+};
+
+LawDraw draw_law(vf_test::Rng& rng, int trial) {
+  LawDraw d{};
+  d.c = rng.uniform(0.001F, 0.02F);
+  d.c_tau = trial % 4 < 2 ? 0.0 : static_cast<double>(rng.uniform(0, 1));
+  d.k_d = rng.uniform(0, 1000);
+  return d;
+}
+
 double sgn(double x) { return x > 0 ? 1 : (x < 0 ? -1 : 0); }
 
 }  // namespace
@@ -136,9 +149,8 @@ TEST(LawFixtures, testThatTubeAgreesWithIndependentOracle) {
   vf_test::Rng rng(302);
   int compared = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    const double c = rng.uniform(0.001F, 0.02F);
-    const double c_tau = trial % 4 < 2 ? 0.0 : static_cast<double>(rng.uniform(0, 1));
-    const double k_d = rng.uniform(0, 1000);
+    const LawDraw law_draw = draw_law(rng, trial);
+    const double c = law_draw.c, c_tau = law_draw.c_tau, k_d = law_draw.k_d;
     const double radius = to_float(V(rng.uniform(0.001F, 0.004F), 0, 0)).x();
     const double eps = to_float(V(radius * static_cast<double>(rng.uniform(0.1F, 1)), 0, 0)).x();
     const int n = 1 + trial % 3;
@@ -189,9 +201,8 @@ TEST(LawFixtures, testThatConeAgreesWithIndependentOracle) {
   vf_test::Rng rng(303);
   int compared = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    const double c = rng.uniform(0.001F, 0.02F);
-    const double c_tau = trial % 4 < 2 ? 0.0 : static_cast<double>(rng.uniform(0, 1));
-    const double k_d = rng.uniform(0, 1000);
+    const LawDraw law_draw = draw_law(rng, trial);
+    const double c = law_draw.c, c_tau = law_draw.c_tau, k_d = law_draw.k_d;
     const double alpha = to_float(V(rng.uniform(3, 40), 0, 0)).x();
     const double eps = to_float(V(rng.uniform(0.0002F, 0.002F), 0, 0)).x();
     const int n = 1 + trial % 3;

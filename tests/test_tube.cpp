@@ -53,6 +53,13 @@ vf::FixtureConfig tube_config(Real r, Real eps, int n, Real k_d, Real c_tau) {
   return cfg;
 }
 
+// A straight axis along x, 200 mm long, centred on the origin.
+void straight_axis(vf::PathBuffer<2>& path) {
+  path.clear();
+  (void)path.append(Vec3(-0.1F, 0, 0));
+  (void)path.append(Vec3(0.1F, 0, 0));
+}
+
 }  // namespace
 
 TEST_GROUP(Tube){};
@@ -97,8 +104,7 @@ TEST(Tube, testThatTubeMatchesEquations19To21) {
 // allows, including the two samples that straddle each edge.
 TEST(Tube, testThatEffectiveCtauIsContinuousAcrossWallAndBandEdge) {
   vf::PathBuffer<2> path;
-  (void)path.append(Vec3(-0.1F, 0, 0));
-  (void)path.append(Vec3(0.1F, 0, 0));
+  straight_axis(path);
   vf::ClosestPointTrackerBuffer<2> tracker;
   const float r = 0.002F;
   const float eps = 0.0005F;
@@ -152,8 +158,7 @@ TEST(Tube, testThatHardTubeOutsideNeverMovesFurtherOut) {
 // fixture holds still instead.
 TEST(Tube, testThatHardWallStopsThePureOutwardPushThatLiteralEq20Follows) {
   vf::PathBuffer<2> path;
-  (void)path.append(Vec3(-0.1F, 0, 0));
-  (void)path.append(Vec3(0.1F, 0, 0));
+  straight_axis(path);
   vf::ClosestPointTrackerBuffer<2> tracker;
   const vf::TubeConfig tube{0.002F, 0.0005F, 1};
   const Vec3 x(0, 0.003F, 0);  // 1 mm outside

@@ -505,3 +505,29 @@ TEST(Protocol, testThatDocWorkedExamplesDecode) {
   CHECK_TRUE(vf_test::frame_of(tm, 0x0102) == tm_wire);
   CHECK_EQUAL(0U, d.counters().dropped());
 }
+
+TEST(Protocol, testThatDocMessageTableMatchesTheCode) {
+  std::ifstream in(VF_SOURCE_DIR "/docs/protocol.md");
+  std::string line;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    // Rows like "| 0x20 | Telemetry | robot -> host | 132 |".
+    if (line.rfind("| 0x", 0) != 0) continue;
+    std::istringstream cells(line);
+    std::string cell[5];
+    for (std::string& c : cell) {
+      std::getline(cells, c, '|');
+      c.erase(0, c.find_first_not_of(' '));
+      c.erase(c.find_last_not_of(' ') + 1);
+    }
+    const auto id = static_cast<std::uint8_t>(std::stoul(cell[1], nullptr, 16));
+    STRCMP_EQUAL(message_name(id), cell[2].c_str());
+    ++rows;
+    if (cell[4].find_first_not_of("0123456789") != std::string::npos) continue;  // variable length
+    const std::size_t size = std::stoul(cell[4]);
+    CHECK_TRUE_TEXT(payload_size_allowed(id, size), line.c_str());
+    CHECK_FALSE(payload_size_allowed(id, size + 1));
+    CHECK_FALSE(payload_size_allowed(id, size - 1));
+  }
+  CHECK_EQUAL(11, rows);
+}

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <ctime>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -19,12 +20,15 @@ int main(int argc, char** argv) {
     vfsim::world::RunOptions opt;
     opt.record_trace = false;
     opt.hash_trace = false;
+    const std::clock_t cpu0 = std::clock();
     const vfsim::world::StudyResult r = vfsim::world::run_study(s, opt, threads);
+    // CPU time too: on a shared machine the wall-clock figure includes waiting.
+    const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     std::size_t runs = 0;
     for (const auto& c : r.conditions) runs += c.runs.size();
     std::cout << s.name << ": " << runs << " runs, " << r.simulated_s << " simulated s at " << s.tick_hz
               << " Hz in " << r.wall_s << " wall s on " << threads << " thread(s): " << r.simulated_s / r.wall_s
-              << "x real time\n";
+              << "x real time (" << r.simulated_s / cpu_s << "x per CPU second, " << cpu_s << " CPU s)\n";
   } catch (const vfsim::ConfigError& e) {
     std::cerr << e.what() << "\n";
     return 2;

@@ -28,8 +28,8 @@ vf::PositioningConfig positioning_config(const ControllerConfig& c) {
 }
 }  // namespace
 
-InterimController::InterimController(const ControllerConfig& cfg) : cfg_(cfg) {
-  vf::FixtureConfig& f = fixture_cfg_;
+vf::FixtureConfig make_fixture_config(const ControllerConfig& cfg) {
+  vf::FixtureConfig f;
   f.admittance = vf::Admittance{real(cfg.c), real(cfg.c_tau)};
   f.scaling = vf::Scaling{real(cfg.s1), real(cfg.s2), real(cfg.kappa), real(cfg.v_max)};
   f.k_d = real(cfg.k_d);
@@ -73,15 +73,26 @@ InterimController::InterimController(const ControllerConfig& cfg) : cfg_(cfg) {
       break;
     }
   }
+  return f;
+}
+
+void fill_path(vf::Path& path, const std::vector<Vec2d>& vertices) {
+  if (vertices.empty()) return;
+  // Thin the dense world polyline to the core's capacity.
+  const std::size_t cap = path.capacity();
+  const std::size_t stride = std::max<std::size_t>((vertices.size() + cap - 2) / (cap - 1), 1);
+  for (std::size_t i = 0; i < vertices.size(); i += stride)
+    path.append(to_core(Vec3d(vertices[i].x(), vertices[i].y(), 0.0)));
+  // The last vertex (refused as a duplicate when the stride already took it).
+  path.append(to_core(Vec3d(vertices.back().x(), vertices.back().y(), 0.0)));
+}
+
+InterimController::InterimController(const ControllerConfig& cfg) : cfg_(cfg) {
+  fixture_cfg_ = make_fixture_config(cfg);
+  const vf::FixtureConfig& f = fixture_cfg_;
   if (!cfg.path_m.empty()) {
     path_ = std::make_unique<vf::PathBuffer<>>();
-    // Thin the dense world polyline to the core's capacity.
-    const std::size_t cap = path_->capacity();
-    const std::size_t stride = (cfg.path_m.size() + cap - 2) / (cap - 1);
-    for (std::size_t i = 0; i < cfg.path_m.size(); i += std::max<std::size_t>(stride, 1))
-      path_->append(to_core(Vec3d(cfg.path_m[i].x(), cfg.path_m[i].y(), 0.0)));
-    const Vec2d last = cfg.path_m.back();
-    path_->append(to_core(Vec3d(last.x(), last.y(), 0.0)));  // Duplicate is refused, so no repeat
+    fill_path(*path_, cfg.path_m);
     tracker_ = std::make_unique<vf::ClosestPointTrackerBuffer<>>();
   }
   fixture_ = std::make_unique<vf::VirtualFixture>(f, path_.get(), tracker_.get());

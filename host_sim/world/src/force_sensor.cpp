@@ -28,10 +28,17 @@ ForceSensor::ForceSensor(const ForceSensorParams& p, std::uint64_t seed) : p_(p)
 }
 
 ForceSample ForceSensor::sample(const Vec3d& force_base_N, double dt_s) {
-  const Vec3d f_s = sensor_to_base_.transpose() * force_base_N;
-  const Vec3d torque_s = p_.grip_offset_m.cross(f_s);
-  Vec6d w_units;
-  w_units << f_s / p_.force_resolution_N, torque_s / p_.torque_resolution_N_m;
+  // The gauges' ideal outputs, recomputed only when the force changes (the
+  // operator's push is held over several ticks).
+  if (!have_ideal_ || force_base_N != last_force_N_) {
+    const Vec3d f_s = sensor_to_base_.transpose() * force_base_N;
+    const Vec3d torque_s = p_.grip_offset_m.cross(f_s);
+    Vec6d w_units;
+    w_units << f_s / p_.force_resolution_N, torque_s / p_.torque_resolution_N_m;
+    ideal_ = gauge_ * w_units;
+    last_force_N_ = force_base_N;
+    have_ideal_ = true;
+  }
   // The bias random walk moves far slower than a count per sample; it is
   // stepped every kDriftStep_s with the matching variance.
   drift_elapsed_s_ += std::max(dt_s, 0.0);
@@ -41,9 +48,9 @@ ForceSample ForceSensor::sample(const Vec3d& force_base_N, double dt_s) {
     drift_elapsed_s_ = 0;
   }
   ForceSample out;
-  const Vec6d ideal = gauge_ * w_units;
+  const Vec6d& ideal = ideal_;
   for (int i = 0; i < 6; ++i) {
-    const double analog = zero_code() + bias_counts_(i) + ideal(i) + p_.noise_rms_counts * rng_.gaussian();
+    const double analog = zero_code() + bias_counts_(i) + ideal(i) + p_.noise_rms_counts * rng_.gaussian_fast();
     const double code = std::floor(analog + 0.5);
     if (code <= 0 || code >= max_code()) out.saturated = true;
     out.codes[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(std::clamp(code, 0.0, static_cast<double>(max_code())));

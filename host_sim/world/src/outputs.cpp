@@ -70,15 +70,14 @@ void metrics_json(std::ostream& out, const RunMetrics& m, const char* indent) {
       << indent << "\"frames_dropped\": " << m.frames_dropped << ",\n"
       << indent << "\"failure\": " << (m.failure.empty() ? "null" : json_string(m.failure)) << ",\n"
       << indent << "\"trace_sha256\": " << (m.trace_sha256.empty() ? "null" : json_string(m.trace_sha256)) << ",\n"
-      // The controller runtime's telemetry stream does not exist yet (issue 4).
-      << indent << "\"telemetry_sha256\": null\n";
+      << indent << "\"telemetry_sha256\": " << (m.telemetry_sha256.empty() ? "null" : json_string(m.telemetry_sha256)) << "\n";
 }
 }  // namespace
 
 void write_summary_json(std::ostream& out, const Scenario& s, const StudyResult& study) {
   out << "{\n  \"scenario\": " << json_string(s.name) << ",\n  \"file\": " << json_string(s.file)
       << ",\n  \"paper_section\": " << json_string(s.paper_section) << ",\n  \"seed\": " << s.seed
-      << ",\n  \"controller\": \"interim\",\n";
+      << ",\n  \"controller\": " << (s.controller.loop == ControlLoop::Runtime ? "\"runtime\"" : "\"interim\"") << ",\n";
   // Top level: the first run (a single-run scenario has only that one).
   const RunResult* first = nullptr;
   for (const auto& c : study.conditions)

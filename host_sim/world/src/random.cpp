@@ -68,6 +68,15 @@ double Random::gaussian() {
   return u * scale;
 }
 
+double Random::gaussian_fast() {
+  const std::uint64_t r = next_u64();
+  const double sum = static_cast<double>((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48));
+  // Each term is uniform on {0..65535}: mean 32767.5, variance (65536^2 - 1) / 12.
+  constexpr double kMean = 4 * 32767.5;
+  constexpr double kSd = 37837.2269;  // sqrt(4 (65536^2 - 1) / 12)
+  return (sum - kMean) / kSd;
+}
+
 double Random::spread(double cv) {
   if (cv <= 0) return 1.0;
   const double sigma2 = std::log(1.0 + cv * cv);

@@ -36,7 +36,9 @@ void Axis::step(double duty, double external_force_N, double dt_s) {
   const double b = p_.damping_N_s_per_m;
   const double fc = p_.coulomb_friction_N;
 
-  if (std::fabs(v_) <= kRestSpeed_m_per_s && std::fabs(applied) <= fc) {
+  if (brake_) {
+    v_ = 0;
+  } else if (std::fabs(v_) <= kRestSpeed_m_per_s && std::fabs(applied) <= fc) {
     v_ = 0;  // stiction holds
   } else {
     const double dir = std::fabs(v_) > kRestSpeed_m_per_s ? (v_ > 0 ? 1.0 : -1.0) : (applied > 0 ? 1.0 : -1.0);
@@ -77,7 +79,8 @@ void Robot::step(const std::array<double, 3>& duty, const Vec3d& handle_force_N,
   for (std::size_t i = 0; i < 3; ++i) axes_[i].step(duty[i], handle_force_N(static_cast<Eigen::Index>(i)), dt_s);
   // The handle force bends the tool holder; the deflection settles with a
   // first-order lag (exact for a force held over the step).
-  const Vec3d target = p_.compliance_m_per_N * handle_force_N;
+  Vec3d target = p_.compliance_m_per_N * handle_force_N;
+  if (p_.planar) target.z() = 0;
   const double k = p_.flex_time_constant_s > 0 ? 1.0 - std::exp(-dt_s / p_.flex_time_constant_s) : 1.0;
   flex_m_ += k * (target - flex_m_);
 }
@@ -94,6 +97,10 @@ Vec3d Robot::velocity_m_per_s() const {
 std::array<std::int64_t, 3> Robot::encoder_counts() const {
   return {axes_[0].encoder_count(), axes_[1].encoder_count(), axes_[2].encoder_count()};
 }
+void Robot::set_brake(bool engaged) {
+  for (Axis& a : axes_) a.set_brake(engaged);
+}
+
 bool Robot::any_saturated() const {
   return axes_[0].saturated() || axes_[1].saturated() || axes_[2].saturated();
 }

@@ -1,6 +1,7 @@
 #include "vfsim/world/runner.hpp"
 
 #include "toml_reader.hpp"
+#include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
 #include "vfsim/world/stats.hpp"
 
@@ -27,6 +28,9 @@ ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
     c.peak_force_N[i] = s.robot.axes[i].peak_force_N();
   }
   c.force_calibration = sensor.calibration_matrix();
+  // A planar task (III-A): only the in-plane force rows are calibrated, so
+  // sensor noise and bias drift in z never move the unused axis.
+  if (s.robot.planar) c.force_calibration.bottomRows<4>().setZero();
   c.force_zero_code = sensor.zero_code();
   c.force_sensor_to_base = sensor.sensor_to_base();
   c.camera_footprint_m = s.camera.pixel_footprint_m;
@@ -90,15 +94,21 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   ForceSensor sensor(s.force_sensor, derive_seed(s.seed, "force_sensor", sub, tri));
   Camera camera(s.camera, derive_seed(s.seed, "camera", sub, tri));
   const ControllerConfig ccfg = calibrated(s, sensor);
-  std::unique_ptr<InterimController> controller_owner;
+  std::unique_ptr<Controller> controller_owner;
   try {
-    controller_owner = std::make_unique<InterimController>(ccfg);
+    if (ccfg.loop == ControlLoop::Runtime)
+      controller_owner = std::make_unique<RuntimeController>(ccfg, s.tick_hz, s.tare_s, opt.hash_trace);
+    else
+      controller_owner = std::make_unique<InterimController>(ccfg);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(s.file + ": [controller]: " + e.what());
   }
-  InterimController& controller = *controller_owner;
+  Controller& controller = *controller_owner;
 
-  // The person's route and task.
+  // The person's route and task. A person's push changes far slower than
+  // the control tick (tremor is 8-12 Hz): it is recomputed every
+  // operator_stride ticks (at about 500 Hz) and held in between.
+  const auto operator_stride = static_cast<std::int64_t>(std::max(1.0, std::floor(s.tick_hz / 500.0)));
   std::unique_ptr<HumanOperator> human;
   double leave_s = 0, rejoin_s = 0;
   if (s.op.kind == OperatorSpec::Kind::Human) {
@@ -112,7 +122,8 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
                                 : Curve::line(s.task.start_m, s.task.target_m);
       end = RouteEnd::Stop;
     }
-    human = std::make_unique<HumanOperator>(s.op.human, learned_gain(s.controller), std::move(route), end, dt,
+    human = std::make_unique<HumanOperator>(s.op.human, learned_gain(s.controller), std::move(route), end,
+                                            dt * static_cast<double>(operator_stride),
                                             derive_seed(s.seed, "subject", sub),
                                             derive_seed(s.seed, "trial", sub, tri));
   }
@@ -162,7 +173,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     if (taring) {
       f_hand.setZero();
     } else if (human) {
-      f_hand = human->force(t_task, tip);
+      if ((k - tare_ticks) % operator_stride == 0) f_hand = human->force(t_task, tip);
     } else {
       f_hand = driver.force(camera.direction_from_image(latest.tangent), have_latest);
     }
@@ -174,6 +185,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     in.force_saturated = fs.saturated;
     in.taring = taring;
     const ControllerState& st = controller.step(in, dt);
+    robot.set_brake(controller.brake());
     robot.step(st.duty, f_hand, dt);
 
     // Ground truth and metrics.
@@ -298,6 +310,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   }
   m.time_after_switch_s = switch_time >= 0 && m.reached_target ? m.time_s - switch_time : std::nan("");
   if (opt.hash_trace) m.trace_sha256 = hash.hex();
+  m.telemetry_sha256 = controller.telemetry_sha256();
   (void)leave_s;
   (void)rejoin_s;
   return result;

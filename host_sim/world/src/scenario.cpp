@@ -126,9 +126,11 @@ void read_controller(const TomlReader& r, Scenario& s) {
   const toml::table* t = r.table(r.root(), "controller", "[controller]", true);
   const char* w = "[controller]";
   ControllerConfig& c = s.controller;
-  r.check_keys(*t, w, {"fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
+  r.check_keys(*t, w, {"loop", "fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
                        "target_m", "reached_tolerance_m", "vision_timeout_s", "servo", "tube_radius_m", "epsilon_m",
                        "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning"});
+  c.loop = choice(r, *t, w, "loop", {"runtime", "interim"}, "runtime") == "runtime" ? ControlLoop::Runtime
+                                                                                 : ControlLoop::Interim;
   const std::string kind = choice(r, *t, w, "fixture",
                                   {"none", "curve", "target", "tube", "cone", "curve_then_target", "tube_then_cone"}, "curve");
   c.fixture = kind == "none" ? FixtureChoice::None
@@ -207,7 +209,7 @@ void read_robot(const TomlReader& r, Scenario& s) {
   const char* w = "[robot]";
   r.check_keys(*t, w, {"mass_kg", "damping_N_s_per_m", "motor_constant_N_m_per_A", "peak_current_A", "lead_m",
                        "screw_efficiency", "coulomb_friction_N", "backlash_m", "encoder_counts_per_m", "travel_m",
-                       "compliance_m_per_N", "flex_time_constant_s"});
+                       "compliance_m_per_N", "flex_time_constant_s", "planar"});
   // The same axis parameters for x, y and z: the paper's stages are alike.
   AxisParams a = s.robot.axes[0];
   opt_positive(r, *t, w, "mass_kg", a.mass_kg);
@@ -223,6 +225,11 @@ void read_robot(const TomlReader& r, Scenario& s) {
   s.robot.axes = {a, a, a};
   opt_nonnegative(r, *t, w, "compliance_m_per_N", s.robot.compliance_m_per_N);
   opt_nonnegative(r, *t, w, "flex_time_constant_s", s.robot.flex_time_constant_s);
+  if (r.has(*t, "planar")) {
+    const toml::node* n = t->get("planar");
+    if (!n->is_boolean()) r.fail(n, w, "planar", "expected true or false");
+    s.robot.planar = n->as_boolean()->get();
+  }
 }
 
 void read_force_sensor(const TomlReader& r, Scenario& s) {
@@ -289,12 +296,14 @@ void read_operator(const TomlReader& r, Scenario& s) {
                        "comfort_error_m", "correction_rate_per_s", "correction_damping_s",
                        "correction_integral_per_s", "max_force_N", "tremor_rms_N", "tremor_frequency_hz",
                        "tremor_bandwidth_hz", "drift_rms_N", "drift_time_constant_s", "approach_time_s",
-                       "probe_force_N", "probe_period_s", "visual_resolution_m", "min_push_N", "search_pulse_s",
+                       "probe_force_N", "probe_period_s", "noise_reference_force_N", "noise_floor_N", "visual_resolution_m", "min_push_N", "search_pulse_s",
                        "search_period_s", "subject_cv", "trial_cv"});
   // Vernier acuity on the magnified monitor image: a fifth of a pixel.
   h.visual_resolution_m = 0.2 * s.camera.pixel_footprint_m;
   opt_positive(r, *t, w, "visual_resolution_m", h.visual_resolution_m);
   opt_nonnegative(r, *t, w, "min_push_N", h.min_push_N);
+  opt_nonnegative(r, *t, w, "noise_reference_force_N", h.noise_reference_force_N);
+  opt_nonnegative(r, *t, w, "noise_floor_N", h.noise_floor_N);
   opt_positive(r, *t, w, "search_pulse_s", h.search_pulse_s);
   opt_positive(r, *t, w, "search_period_s", h.search_period_s);
   opt_positive(r, *t, w, "preferred_speed_m_per_s", h.preferred_speed_m_per_s);

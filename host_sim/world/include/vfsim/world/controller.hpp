@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace vfsim::world {
@@ -47,7 +48,13 @@ struct ServoGains {
   double velocity_filter_hz = 150.0;  // encoder velocity estimate
 };
 
+enum class ControlLoop : std::uint8_t {
+  Runtime,  // the firmware's runtime tick through world-backed HAL drivers
+  Interim,  // the world's stand-in: vfcore's fixture step plus a simple servo
+};
+
 struct ControllerConfig {
+  ControlLoop loop = ControlLoop::Runtime;
   FixtureChoice fixture = FixtureChoice::CurveVision;
   double c = 1.0;                 // (m/s)/N
   double c_tau = 0.0;
@@ -116,7 +123,18 @@ class Controller {
  public:
   virtual ~Controller() = default;
   virtual const ControllerState& step(const ControllerInput& in, double dt_s) = 0;
+  // SHA-256 of the bytes the controller sent on its host link (its
+  // telemetry stream); empty when it has no link.
+  virtual std::string telemetry_sha256() { return ""; }
+  // Whether the world should hold the axes (motor brake engaged).
+  virtual bool brake() const { return false; }
 };
+
+// The vfcore fixture configuration a ControllerConfig describes (shared by
+// both controllers, so they run the same fixture).
+vf::FixtureConfig make_fixture_config(const ControllerConfig& cfg);
+// The world's dense path thinned into a core path buffer.
+void fill_path(vf::Path& path, const std::vector<Vec2d>& vertices);
 
 class InterimController final : public Controller {
  public:

@@ -64,6 +64,9 @@ class ForceSensor {
   Eigen::Matrix3d sensor_to_base_;
   Vec6d bias_counts_;
   double drift_elapsed_s_ = 0;
+  bool have_ideal_ = false;
+  Vec3d last_force_N_ = Vec3d::Zero();
+  Vec6d ideal_ = Vec6d::Zero();
   static constexpr double kDriftStep_s = 0.01;
 };
 

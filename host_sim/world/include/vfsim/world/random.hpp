@@ -23,6 +23,10 @@ class Random {
   double uniform(double lo, double hi);   // [lo, hi)
   double gaussian();                      // N(0, 1)
   double gaussian(double mean, double sd) { return mean + sd * gaussian(); }
+  // Approximately N(0, 1) from one 64-bit draw: the Irwin-Hall sum of four
+  // 16-bit uniforms, centred and scaled to unit variance (tails end at
+  // +-3.46). For per-sample converter noise, where it is 5x cheaper.
+  double gaussian_fast();
   // A positive factor with mean 1 and coefficient of variation `cv`
   // (log-normal): the subject-to-subject spread of a parameter.
   double spread(double cv);

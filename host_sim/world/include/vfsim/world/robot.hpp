@@ -48,6 +48,8 @@ class Axis {
   std::int64_t encoder_count() const;
   const AxisParams& params() const { return p_; }
   void reset(double x0_m);
+  // An engaged holding brake keeps the axis where it is, whatever the forces.
+  void set_brake(bool engaged) { brake_ = engaged; }
 
  private:
   AxisParams p_;
@@ -57,6 +59,7 @@ class Axis {
   double v_ = 0;
   double motor_force_N_ = 0;
   bool saturated_ = false;
+  bool brake_ = false;
   double decay_dt_s_ = -1;
   double decay_ = 1;
 };
@@ -67,6 +70,11 @@ struct RobotParams {
   // for its micro-scale errors), m/N, and its first-order time constant.
   double compliance_m_per_N = 0.0;
   double flex_time_constant_s = 0.005;
+  // III-A: "only the first two translational joints of the robot base were
+  // used". The controller is then given a force calibration whose z-force and
+  // torque rows are zero, so it never commands z (the servo holds it), and
+  // the tool does not flex out of the plane.
+  bool planar = true;
 };
 
 class Robot {
@@ -81,6 +89,7 @@ class Robot {
   Vec3d velocity_m_per_s() const;
   std::array<std::int64_t, 3> encoder_counts() const;
   bool any_saturated() const;
+  void set_brake(bool engaged);
   const Axis& axis(std::size_t i) const { return axes_[i]; }
   const RobotParams& params() const { return p_; }
 

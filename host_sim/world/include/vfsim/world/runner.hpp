@@ -55,6 +55,7 @@ struct RunMetrics {
   std::uint32_t frames_dropped = 0;
   std::string failure;             // empty on success, else why the run stopped
   std::string trace_sha256;        // of the trace rows (when traced)
+  std::string telemetry_sha256;    // of the firmware's host-link byte stream (runtime loop)
   double metric(const std::string& name) const;  // by the names of known_metrics()
 };
 

@@ -1,0 +1,49 @@
+#pragma once
+// The firmware's own controller in the world: vf::runtime::Runtime (the
+// control tick of issue 4: host link, sensing, vision, fixture, scaling, the
+// eq. (16) servo, PWM, telemetry, the safety supervisor) driven through HAL
+// drivers whose devices are the simulated ones, as a board's drivers are
+// its hardware (docs/world-models.md, "Controllers").
+// - Encoders, ForceAdc and MotorPwm read and write the world's robot and
+//   force sensor each tick; the clock is simulated time.
+// - The host link is an in-process serial port: the world's tracker sends
+//   TrackerMeasurement frames and the Start command into it byte for byte,
+//   and every byte the firmware sends back (telemetry, acks, fault
+//   reports) is hashed into telemetry_sha256.
+#include "vfsim/world/controller.hpp"
+#include "vfsim/world/sha256.hpp"
+
+#include "vf/hal/hal.hpp"
+#include "vf/runtime/runtime.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace vfsim::world {
+
+class RuntimeController final : public Controller {
+ public:
+  // `tare_s`: the Start command's tare (the hands-off time of the scenario).
+  // Throws std::invalid_argument when the runtime rejects the configuration.
+  RuntimeController(const ControllerConfig& cfg, double tick_hz, double tare_s, bool hash_telemetry = true);
+  ~RuntimeController() override;
+  const ControllerState& step(const ControllerInput& in, double dt_s) override;
+  std::string telemetry_sha256() override;
+  bool brake() const override;
+  std::uint64_t telemetry_bytes() const;
+
+ private:
+  struct Devices;
+  void send_measurement(const TrackerMeasurement& m);
+
+  ControllerConfig cfg_;
+  std::unique_ptr<Devices> dev_;
+  std::unique_ptr<vf::PathBuffer<>> path_;
+  std::unique_ptr<vf::ClosestPointTrackerBuffer<>> tracker_;
+  std::unique_ptr<vf::runtime::Runtime> runtime_;
+  vf::protocol::MessageEncoder encoder_;
+  ControllerState st_;
+  bool started_ = false;
+};
+
+}  // namespace vfsim::world

@@ -1,0 +1,206 @@
+#include "vfsim/world/runtime_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace vfsim::world {
+
+namespace {
+vf::Real real(double x) { return static_cast<vf::Real>(x); }
+Vec3d from_core(const vf::Vec3& v) { return v.cast<double>(); }
+}  // namespace
+
+// The world-backed HAL drivers.
+struct RuntimeController::Devices {
+  struct WorldEncoders final : vf::hal::Encoders {
+    std::array<std::int64_t, 3> counts{};
+    std::uint8_t read(std::uint32_t (&out)[vf::hal::kAxisCount]) override {
+      // A 32-bit hardware counter: the low 32 bits of the count.
+      for (std::size_t i = 0; i < 3; ++i) out[i] = static_cast<std::uint32_t>(counts[i]);
+      return vf::hal::kEncoderOk;
+    }
+    std::uint8_t counter_bits() const override { return 32; }
+  };
+  struct WorldForceAdc final : vf::hal::ForceAdc {
+    AdcCodes codes{};
+    bool saturated = false;
+    std::uint8_t read(std::int32_t (&out)[vf::hal::kMaxForceChannels]) override {
+      for (std::size_t i = 0; i < vf::hal::kMaxForceChannels; ++i) out[i] = i < kForceChannels ? codes[i] : 0;
+      return saturated ? vf::hal::kForceSaturated : vf::hal::kForceOk;
+    }
+    std::uint8_t channel_count() const override { return static_cast<std::uint8_t>(kForceChannels); }
+  };
+  struct WorldMotors final : vf::hal::MotorPwm {
+    std::array<double, 3> duty{};
+    bool enabled = false;
+    bool brake = true;
+    void write(const float (&d)[vf::hal::kAxisCount]) override {
+      for (std::size_t i = 0; i < 3; ++i) duty[i] = std::clamp(static_cast<double>(d[i]), -1.0, 1.0);
+    }
+    void set_enabled(bool e) override { enabled = e; }
+    void set_brake(bool b) override { brake = b; }
+  };
+  // In-process link: bytes to the firmware queue up; bytes from it are hashed.
+  struct WorldLink final : vf::hal::SerialPort {
+    std::vector<std::uint8_t> rx;
+    std::size_t rx_head = 0;
+    Sha256 tx_hash;
+    bool hash = true;
+    std::uint64_t tx_bytes = 0;
+    std::size_t read(std::uint8_t* data, std::size_t capacity) override {
+      const std::size_t n = std::min(capacity, rx.size() - rx_head);
+      std::copy(rx.begin() + static_cast<std::ptrdiff_t>(rx_head),
+                rx.begin() + static_cast<std::ptrdiff_t>(rx_head + n), data);
+      rx_head += n;
+      if (rx_head == rx.size()) {
+        rx.clear();
+        rx_head = 0;
+      }
+      return n;
+    }
+    std::size_t write(const std::uint8_t* data, std::size_t size) override {
+      if (hash) tx_hash.update(data, size);
+      tx_bytes += size;
+      return size;
+    }
+    bool take_overrun() override { return false; }
+  };
+  struct WorldClock final : vf::hal::Clock {
+    std::uint64_t us = 0;
+    std::uint64_t now_us() const override { return us; }
+  };
+  struct WorldWatchdog final : vf::hal::Watchdog {
+    void kick() override {}
+    bool caused_last_reset() const override { return false; }
+  };
+  WorldEncoders encoders;
+  WorldForceAdc force;
+  WorldMotors motors;
+  WorldLink link;
+  WorldClock clock;
+  WorldWatchdog watchdog;
+  vf::hal::Devices devices() { return {encoders, force, motors, link, clock, watchdog}; }
+};
+
+RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz, double tare_s,
+                                     bool hash_telemetry)
+    : cfg_(cfg), dev_(std::make_unique<Devices>()) {
+  dev_->link.hash = hash_telemetry;
+  path_ = std::make_unique<vf::PathBuffer<>>();
+  tracker_ = std::make_unique<vf::ClosestPointTrackerBuffer<>>();
+  fill_path(*path_, cfg.path_m);
+  runtime_ = std::make_unique<vf::runtime::Runtime>(dev_->devices(), *path_, *tracker_);
+
+  vf::runtime::ControllerConfig c;
+  c.rate_hz = real(tick_hz);
+  for (std::size_t i = 0; i < 3; ++i) c.sensing.axis[i].counts_per_m = real(cfg.counts_per_m[i]);
+  c.sensing.force_channels = static_cast<std::uint8_t>(kForceChannels);
+  c.sensing.calibration.setZero();
+  c.sensing.calibration.leftCols<6>() = cfg.force_calibration.cast<vf::Real>();
+  c.sensing.sensor_to_base = cfg.force_sensor_to_base.cast<vf::Real>();
+  c.sensing.tare_samples = static_cast<std::uint16_t>(std::clamp(std::lround(tare_s * tick_hz), 1L, 60000L));
+  for (int i = 0; i < 3; ++i) {
+    c.servo.gains.k_p(i) = real(cfg.servo.k_p_N_per_m);
+    c.servo.gains.k_v(i) = real(cfg.servo.k_v_N_s_per_m);
+    c.servo.newtons_per_duty(i) = real(cfg.peak_force_N[static_cast<std::size_t>(i)]);
+  }
+  c.sensing.velocity_cutoff_hz = real(cfg.servo.velocity_filter_hz);
+  c.fixture = make_fixture_config(cfg);
+  if (cfg.fixture == FixtureChoice::CurveVision) {
+    c.fixture.kind = vf::FixtureKind::Curve;
+    c.vision_mode = vf::runtime::VisionMode::Paper;
+    c.vision_timeout_s = real(cfg.vision_timeout_s);
+  }
+  c.telemetry_decimation = static_cast<std::uint16_t>(std::max(1.0, tick_hz / 100.0));  // 100 Hz
+  // The world's 12-bit offset-binary converter.
+  c.safety.force_code_min = 0;
+  c.safety.force_code_max = 4095;
+  c.safety.force_rail_margin_codes = 1;
+  // Simulated time: no tick is ever late.
+  const vf::runtime::ConfigError err = runtime_->configure(c);
+  if (!err.ok())
+    throw std::invalid_argument(std::string("the runtime rejects its configuration: ") +
+                                (err.field != nullptr ? err.field : "?") + ": " +
+                                (err.problem != nullptr ? err.problem : "?"));
+}
+
+RuntimeController::~RuntimeController() = default;
+
+void RuntimeController::send_measurement(const TrackerMeasurement& m) {
+  // The tracker converts to the base frame with the robot's position now,
+  // which makes the measured offset act as e directly (the paper's way).
+  const double a = cfg_.camera_rotation_deg * 3.14159265358979323846 / 180.0;
+  const double ca = std::cos(a), sa = std::sin(a);
+  const Vec2d off = cfg_.camera_footprint_m * Vec2d(ca * m.point_px.x() - sa * m.point_px.y(),
+                                                    sa * m.point_px.x() + ca * m.point_px.y());
+  const Vec2d tan = Vec2d(ca * m.tangent.x() - sa * m.tangent.y(), sa * m.tangent.x() + ca * m.tangent.y()).normalized();
+  vf::protocol::TrackerMeasurement msg;
+  msg.sequence = m.sequence;
+  msg.capture_time_us = static_cast<std::uint64_t>(std::llround(m.capture_time_s * 1e6));
+  msg.frame = static_cast<std::uint8_t>(vf::protocol::MeasurementFrame::Base);
+  msg.point[0] = static_cast<float>(st_.x_a.x() + off.x());
+  msg.point[1] = static_cast<float>(st_.x_a.y() + off.y());
+  msg.point[2] = static_cast<float>(st_.x_a.z());
+  msg.tangent[0] = static_cast<float>(tan.x());
+  msg.tangent[1] = static_cast<float>(tan.y());
+  msg.tangent[2] = 0.0F;
+  if (m.has_width) {
+    msg.flags = vf::protocol::kHasHalfWidth;
+    msg.half_width = static_cast<float>(m.half_width_px * cfg_.camera_footprint_m);
+  }
+  std::uint8_t buf[256];
+  const std::size_t n = encoder_.encode(msg, buf, sizeof buf);
+  dev_->link.rx.insert(dev_->link.rx.end(), buf, buf + n);
+}
+
+const ControllerState& RuntimeController::step(const ControllerInput& in, double dt_s) {
+  (void)dt_s;
+  dev_->clock.us = static_cast<std::uint64_t>(std::llround(in.t_s * 1e6));
+  dev_->encoders.counts = in.counts;
+  dev_->force.codes = in.force_codes;
+  dev_->force.saturated = in.force_saturated;
+  if (!started_) {
+    // Start: the runtime tares (hands off) and then runs.
+    vf::protocol::Command start;
+    start.command = static_cast<std::uint8_t>(vf::protocol::CommandCode::Start);
+    std::uint8_t buf[64];
+    const std::size_t n = encoder_.encode(start, buf, sizeof buf);
+    dev_->link.rx.insert(dev_->link.rx.end(), buf, buf + n);
+    started_ = true;
+  }
+  if (in.new_measurement && in.measurement.path_visible) send_measurement(in.measurement);
+  runtime_->tick();
+
+  const vf::runtime::StateRecord& s = runtime_->controller().state();
+  st_.x_a = from_core(s.sensed.x_m);
+  st_.f = from_core(s.sensed.f_n);
+  st_.v_est = from_core(s.sensed.v_mps);
+  st_.v_cmd = from_core(s.fixture.v);
+  st_.x_d = from_core(s.servo.x_d_m);
+  for (std::size_t i = 0; i < 3; ++i) st_.duty[i] = dev_->motors.enabled ? dev_->motors.duty[i] : 0.0;
+  st_.error = from_core(s.fixture.error);
+  st_.c_tau_eff = static_cast<double>(s.fixture.c_tau_eff);
+  st_.mode = s.fixture.mode;
+  st_.have_vision = !s.vision_stale;
+  st_.target_reached = st_.target_reached || s.fixture.reached || s.fixture.mode == vf::Mode::Reached;
+  st_.fine_engaged = s.fixture.mode == vf::Mode::FineFree || s.fixture.mode == vf::Mode::FineHard ||
+                     s.fixture.mode == vf::Mode::SnapVelocity || s.fixture.mode == vf::Mode::SnapAcceleration ||
+                     s.fixture.mode == vf::Mode::Reached;
+  st_.task_segment = s.fixture.task_segment;
+  st_.faults = s.faults;
+  return st_;
+}
+
+std::string RuntimeController::telemetry_sha256() {
+  if (!dev_->link.hash) return "";
+  Sha256 copy = dev_->link.tx_hash;
+  return copy.hex();
+}
+
+bool RuntimeController::brake() const { return dev_->motors.brake; }
+
+std::uint64_t RuntimeController::telemetry_bytes() const { return dev_->link.tx_bytes; }
+
+}  // namespace vfsim::world

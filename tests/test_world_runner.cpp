@@ -100,3 +100,25 @@ TEST(WorldRunner, testThatTheStudyDoesNotDependOnTheThreadCount) {
     STRCMP_EQUAL(one.conditions[0].runs[i].metrics.trace_sha256.c_str(),
                  two.conditions[0].runs[i].metrics.trace_sha256.c_str());
 }
+
+TEST(WorldRunner, testThatTheRuntimeLoopStreamsTheSameTelemetryForTheSameSeed) {
+  // Fixture: the firmware's runtime tick through the world's HAL drivers.
+  Scenario s = shipped("baseline_macro_10mms");
+  s.duration_s = 2;
+  CHECK(s.controller.loop == ControlLoop::Runtime);
+  const RunResult a = run_once(s, 0, 0, fast());
+  const RunResult b = run_once(s, 0, 0, fast());
+  CHECK_EQUAL(64u, a.metrics.telemetry_sha256.size());
+  STRCMP_EQUAL(a.metrics.telemetry_sha256.c_str(), b.metrics.telemetry_sha256.c_str());
+  LONGS_EQUAL(0, a.metrics.faults);
+}
+
+TEST(WorldRunner, testThatTheRuntimeAndInterimLoopsTrackAlike) {
+  Scenario s = shipped("baseline_macro_10mms");
+  const RunResult runtime = run_once(s, 0, 0, fast());
+  s.controller.loop = ControlLoop::Interim;
+  const RunResult interim = run_once(s, 0, 0, fast());
+  CHECK(runtime.metrics.completed && interim.metrics.completed);
+  DOUBLES_EQUAL(interim.metrics.mean_error_px, runtime.metrics.mean_error_px, 0.1);
+  CHECK(interim.metrics.telemetry_sha256.empty());  // no host link in the stand-in
+}

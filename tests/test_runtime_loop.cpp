@@ -195,7 +195,7 @@ struct ChangeSteps {
 
 // Runs 20 ticks, changes c and c_tau, runs 100 more, and measures the
 // largest tick-to-tick steps from the tick before the change on.
-ChangeSteps run_parameter_change(float ramp_s) {
+ChangeSteps run_parameter_change(float ramp_s, std::initializer_list<ParamEntry> change = {}) {
   RuntimeRig rig;
   start_on_curve(rig, 50000, 500);
   rig.send(params({param(ParamId::ParamRampS, ramp_s)}));
@@ -204,7 +204,11 @@ ChangeSteps run_parameter_change(float ramp_s) {
   ChangeSteps r;
   double last_duty = static_cast<double>(rig.motors.duty(1));
   double last_v = static_cast<double>(rig.runtime.controller().state().fixture.v.y());
-  rig.send(params({param(ParamId::AdmittanceC, 0.01F), param(ParamId::CTau, 0.8F)}));
+  if (change.size() == 0) {
+    rig.send(params({param(ParamId::AdmittanceC, 0.01F), param(ParamId::CTau, 0.8F)}));
+  } else {
+    rig.send(params(change));
+  }
   for (int k = 0; k < 100; ++k) {
     rig.tick();
     const double d = static_cast<double>(rig.motors.duty(1));
@@ -242,6 +246,22 @@ TEST(RuntimeLoop, testThatMidRunParameterChangeIsBumpless) {
   CHECK_TRUE(step.max_duty_step > kKv * std::fabs(change) / kNewtonsPerDuty);
   CHECK_TRUE(ramped.max_duty_step < kKv * 2 * std::fabs(change) / kNewtonsPerDuty / 50 + lead_step * 1.01);
   CHECK_TRUE(ramped.max_duty_step < 0.1 * step.max_duty_step);
+}
+
+TEST(RuntimeLoop, testThatMidRunKdChangeIsBumplessOnACurve) {
+  const ChangeSteps ramped = run_parameter_change(0.05F, {param(ParamId::KD, 50)});
+  const ChangeSteps step = run_parameter_change(0, {param(ParamId::KD, 50)});
+  // e = -0.5 mm: k_d 300 -> 50 turns delta from (1, -0.15) to (1, -0.025).
+  const auto v_with = [](double k_d) {
+    const double dy = -k_d * 0.0005, n = std::sqrt(1 + dy * dy), ux = 1 / n, uy = dy / n;
+    const double uf = ux * 1.0 + uy * 0.8;
+    return kC * (kCTau * 0.8 + (1 - kCTau) * uy * uf);
+  };
+  DOUBLES_EQUAL(v_with(50), ramped.v_final, 1e-7);
+  DOUBLES_EQUAL(v_with(50), step.v_final, 1e-7);
+  const double change = std::fabs(v_with(50) - v_with(300));
+  DOUBLES_EQUAL(change, step.max_v_step, 1e-6);
+  CHECK_TRUE(ramped.max_v_step < 2 * change / 50);
 }
 
 TEST(RuntimeLoop, testThatServoGainChangeMidRunIsBumpless) {
@@ -360,12 +380,13 @@ TEST(RuntimeLoop, testThatChunkedSerialInputGivesTheSameRun) {
 TEST(RuntimeLoop, testThatBadRequestsAreRefusedWithAReason) {
   RuntimeRig rig;
   start_on_curve(rig, 50000, 0);
-  // While running: no upload, no k_d change; unknown parameter; all-or-nothing.
+  // While running: no upload, no vision-mode change; unknown parameter;
+  // all-or-nothing.
   TaskUpload begin;
   begin.part = static_cast<std::uint8_t>(TaskPart::Begin);
   begin.header.segment_count = 1;
   rig.send(begin);
-  rig.send(params({param(ParamId::KD, 10)}));
+  rig.send(params({param(ParamId::VisionMode, 1)}));
   rig.send(params({param(ParamId::AdmittanceC, 0.002F), {99, 1.0F}}));
   rig.send(params({param(ParamId::CTau, 1.5F)}));
   rig.tick();

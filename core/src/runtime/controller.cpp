@@ -82,6 +82,7 @@ void Controller::install_fixture(const FixtureConfig& config) {
   tracker_.reset();
   ramp_to_a_ = ramp_from_a_ = c.admittance;
   ramp_to_s_ = ramp_from_s_ = c.scaling;
+  ramp_to_k_d_ = ramp_from_k_d_ = c.k_d;
   ramp_ticks_ = ramp_done_ = 0;
 }
 
@@ -104,6 +105,17 @@ void Controller::advance_ramp() {
   s.s2 = ramp_value(ramp_from_s_.s2, ramp_to_s_.s2, w);
   s.kappa = ramp_value(ramp_from_s_.kappa, ramp_to_s_.kappa, w);
   s.v_max = ramp_value(ramp_from_s_.v_max, ramp_to_s_.v_max, w);
+  const Real k_d = ramp_value(ramp_from_k_d_, ramp_to_k_d_, w);
+  if (k_d != fixture_.config().k_d) {
+    // VirtualFixture has no k_d setter: rebuild it, keeping the tracker
+    // (k_d_live() said the fixture holds no other state).
+    FixtureConfig c = fixture_.config();
+    c.k_d = k_d;
+    c.admittance = a;
+    c.scaling = s;
+    fixture_ = VirtualFixture(c, &path_, &tracker_);
+    return;
+  }
   fixture_.set_admittance(a);
   fixture_.set_scaling(s);
 }
@@ -259,7 +271,7 @@ Reply Controller::check_param(const protocol::ParamEntry& e) const {
     case ParamId::AdmittanceC: return is_finite(v) && v > 0 ? Reply::ack() : bad;
     case ParamId::CTau: return v >= 0 && v <= 1 ? Reply::ack() : bad;
     case ParamId::KD:
-      if (running) return Reply::nack(NackReason::Busy);
+      if (running && !k_d_live()) return Reply::nack(NackReason::Busy);
       return is_finite(v) && v >= 0 ? Reply::ack() : bad;
     case ParamId::ScalingS1: return is_finite(v) && v > 0 ? Reply::ack() : bad;
     case ParamId::ScalingS2: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
@@ -340,22 +352,32 @@ Reply Controller::set_params(const protocol::ParamSet& m) {
   target.scaling = ramp_to_s_;
   const Real k_d_before = target.k_d;
   for (std::size_t i = 0; i < m.count; ++i) apply_param(m.entries[i], target);
-  if (target.k_d != k_d_before) {
-    install_fixture(target);  // not running (check_param), so no state is lost
+  const bool running = state_.run_state == RunState::Running;
+  if (target.k_d != k_d_before && !running) {
+    install_fixture(target);  // the robot does not move, so no state is lost
     return Reply::ack();
   }
-  // Admittance and scaling: ramp from where they are now (bumpless); at once
-  // when the robot does not move.
+  // Admittance, scaling and k_d: ramp from where they are now (bumpless); at
+  // once when the robot does not move.
   ramp_from_a_ = fixture_.config().admittance;
   ramp_from_s_ = fixture_.config().scaling;
+  ramp_from_k_d_ = fixture_.config().k_d;
   ramp_to_a_ = target.admittance;
   ramp_to_s_ = target.scaling;
-  const bool running = state_.run_state == RunState::Running;
+  ramp_to_k_d_ = target.k_d;
   const Real ticks = running ? config_.param_ramp_s / period_s_ : Real(0);
   ramp_ticks_ = ticks < 1 ? 1 : static_cast<std::uint32_t>(ticks + Real(0.5));
   ramp_done_ = 0;
   if (!running) advance_ramp();
   return Reply::ack();
+}
+
+bool Controller::k_d_live() const {
+  const FixtureConfig& c = fixture_.config();
+  const bool stateless_kind =
+      c.kind == FixtureKind::Curve || c.kind == FixtureKind::Tube || c.kind == FixtureKind::Plane;
+  // Paper mode reads k_d from the configuration and never steps the fixture.
+  return config_.vision_mode == VisionMode::Paper || (stateless_kind && !positioning_enabled(c.positioning));
 }
 
 Reply Controller::task(const protocol::TaskUpload& m) {

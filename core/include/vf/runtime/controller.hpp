@@ -49,7 +49,7 @@ struct ControllerConfig {
   VisionMode vision_mode = VisionMode::Off;
   Real vision_timeout_s = 0.1F;       // about 3 frames at 30 Hz
   Real accumulate_spacing_m = 1e-4F;  // accumulate mode: closer points are skipped
-  Real param_ramp_s = 0.05F;          // c, c_tau and scaling ramp over this time
+  Real param_ramp_s = 0.05F;          // c, c_tau, k_d and scaling ramp over this time
   // Every 20th tick: 50 Hz at 1 kHz, 7.1 kB/s of Telemetry, which leaves a
   // 115,200-baud UART (11.5 kB/s) room for answers and fault reports.
   std::uint16_t telemetry_decimation = 20;
@@ -109,6 +109,9 @@ class Controller {
  private:
   void install_fixture(const FixtureConfig& config);
   void advance_ramp();
+  // k_d can ramp while running only where rebuilding the fixture loses no
+  // state: curve, tube and plane without fine positioning.
+  bool k_d_live() const;
   FixtureOutput paper_step(const FixtureInput& in) const;
   void latch(std::uint32_t bits);
   Reply check_param(const protocol::ParamEntry& e) const;
@@ -130,6 +133,7 @@ class Controller {
   // ramp_from_ to ramp_to_ over ramp_ticks_.
   Admittance ramp_from_a_, ramp_to_a_;
   Scaling ramp_from_s_, ramp_to_s_;
+  Real ramp_from_k_d_ = 0, ramp_to_k_d_ = 0;
   std::uint32_t ramp_ticks_ = 0;
   std::uint32_t ramp_done_ = 0;
   StateRecord state_;

@@ -11,6 +11,8 @@ constexpr double kTwoPi = 6.283185307179586;
 constexpr double kVelocityBase_s = 0.04;
 // How often the person re-judges the turn ahead, s.
 constexpr double kPlanPeriod_s = 0.01;
+// Within this of a target the person stops probing walls and aims at it, m.
+constexpr double kProbeFade_m = 0.010;
 }  // namespace
 
 double LearnedGain::speed_for_force(double f_N) const {
@@ -124,15 +126,22 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   // the (predicted) error like a PD with a slow integral. People learn the
   // robot's force-to-speed law in practice, so they turn this velocity into
   // a push through its inverse (LearnedGain), whatever the scaling law.
-  const Vec2d along_dir = route_.tangent_at(s_pred);
+  Vec2d along_dir = route_.tangent_at(s_pred);
   double along_speed_wanted = v_star;
+  double probe_scale = 1.0;
   if (end_ == RouteEnd::Stop) {
+    const Vec2d to_target = route_.point_at(route_.length_m()) - tip_seen;
+    // Finishing, people stop leaning on walls, and when pushing through they
+    // push toward the mark (back again if they passed it).
+    probe_scale = std::min(1.0, to_target.norm() / kProbeFade_m);
+    if (p_.push_through && to_target.norm() < kProbeFade_m && to_target.norm() > 0) along_dir = to_target.normalized();
     const Vec2d end_point = route_.point_at(route_.length_m());
     const Vec2d end_tangent = route_.tangent_at(route_.length_m());
     const double remaining = cp.s_m >= route_.length_m() - 1e-9
                                  ? (end_point - tip_seen).dot(end_tangent) - lead * v_seen.dot(end_tangent)
                                  : route_.length_m() - s_pred;
-    along_speed_wanted = std::copysign(std::min(v_star, std::fabs(remaining) / p_.approach_time_s), remaining);
+    along_speed_wanted = p_.push_through ? v_star
+                                         : std::copysign(std::min(v_star, std::fabs(remaining) / p_.approach_time_s), remaining);
   }
   const double dt = tick_s_;
   const double rate = p_.correction_rate_per_s;
@@ -147,7 +156,7 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   const double speed_wanted = v_wanted.norm();
   Vec2d f = Vec2d::Zero();
   if (speed_wanted > 0) f = gain_.force_for_speed(speed_wanted) * (v_wanted / speed_wanted);
-  if (end_ == RouteEnd::Stop) {
+  if (end_ == RouteEnd::Stop && !p_.push_through) {
     const Vec2d to_end = route_.point_at(route_.length_m()) - tip_seen;
     if (to_end.norm() < p_.visual_resolution_m) {
       // On the mark as far as the eye can tell: short gentle pushes toward
@@ -194,7 +203,7 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   f += noise_scale * (tremor_x_ + drift_N_);
   if (p_.probe_force_N > 0) {
     const Vec2d normal(-along_dir.y(), along_dir.x());
-    f += p_.probe_force_N * std::sin(kTwoPi * t_s / p_.probe_period_s + probe_phase_) * normal;
+    f += probe_scale * p_.probe_force_N * std::sin(kTwoPi * t_s / p_.probe_period_s + probe_phase_) * normal;
   }
   if (f.norm() > p_.max_force_N) f *= p_.max_force_N / f.norm();
   return {f.x(), f.y(), 0.0};

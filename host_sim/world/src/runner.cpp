@@ -122,7 +122,11 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
                                 : Curve::line(s.task.start_m, s.task.target_m);
       end = RouteEnd::Stop;
     }
-    human = std::make_unique<HumanOperator>(s.op.human, learned_gain(s.controller), std::move(route), end,
+    OperatorParams person = s.op.human;
+    const bool stops_itself = s.controller.positioning.sphere_radius_m > 0 &&
+                              s.controller.positioning.scheme != vf::FineScheme::Free;
+    if (end == RouteEnd::Stop && stops_itself) person.push_through = true;
+    human = std::make_unique<HumanOperator>(person, learned_gain(s.controller), std::move(route), end,
                                             dt * static_cast<double>(operator_stride),
                                             derive_seed(s.seed, "subject", sub),
                                             derive_seed(s.seed, "trial", sub, tri));

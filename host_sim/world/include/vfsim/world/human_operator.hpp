@@ -62,6 +62,11 @@ struct OperatorParams {
   double min_push_N = 0.15;
   double search_pulse_s = 0.12;
   double search_period_s = 0.5;
+  // Told that the robot stops by itself on the target (a hard or autonomous
+  // fine-positioning scheme; the subjects were told each trial's scenario,
+  // III-C), the person keeps pushing along the approach until it stops,
+  // instead of aiming at the mark by eye.
+  bool push_through = false;
   double probe_force_N = 0.0;              // sideways probing (cone and tube demos)
   double probe_period_s = 4.0;
   double subject_cv = 0.2;                 // spread of the parameters between subjects

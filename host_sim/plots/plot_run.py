@@ -74,6 +74,23 @@ def main():
     first = next(iter(runs.values()))
     ax.plot(column(first, "path_x_m", 1e3), column(first, "path_y_m", 1e3), color="0.6", lw=3, alpha=0.5,
             label="printed path (nearest points)")
+    # A thick path: its edges, offset from the nearest points by the tracker's
+    # median half-width (pixels x footprint, the footprint from the summary).
+    widths = sorted(float(r["half_width_px"]) for r in first if float(r["half_width_px"]) > 0)
+    if widths and summary.get("mean_error_px"):
+        footprint = summary["mean_error_m"] / summary["mean_error_px"]
+        half = widths[len(widths) // 2] * footprint * 1e3
+        px, py = column(first, "path_x_m", 1e3), column(first, "path_y_m", 1e3)
+        for side in (1, -1):
+            ex, ey = [], []
+            for i in range(1, len(px)):
+                dx, dy = px[i] - px[i - 1], py[i] - py[i - 1]
+                n = math.hypot(dx, dy)
+                if n < 1e-6:
+                    continue
+                ex.append(px[i] - side * half * dy / n)
+                ey.append(py[i] + side * half * dx / n)
+            ax.plot(ex, ey, "k-", lw=0.5, label="tube edges" if side == 1 else None)
     for key, rows in runs.items():
         ax.plot(column(rows, "tip_x_m", 1e3), column(rows, "tip_y_m", 1e3), lw=0.8, label=f"tool tip, {label(key, sweep)}")
     ax.set_aspect("equal", adjustable="datalim")

@@ -488,6 +488,10 @@ TEST(RuntimeLoop, testThatAControlTickOfTheWholeLoopDoesNotAllocate) {
   }
   upload(rig, curve_segment(), sine);
   rig.send(command(CommandCode::Start));
+  rig.serial.set_max_read(64);
+  rig.tick(400);  // upload (about 13 kB at 64 bytes per tick), tare, start
+  CHECK_TRUE(rig.runtime.controller().state().run_state == RunState::Running);
+  set_force(rig, 1.0, 0.3, 0.1);
   // Queue measurements and parameter sets that arrive during the counted ticks.
   for (int i = 0; i < 50; ++i) {
     TrackerMeasurement m;
@@ -495,12 +499,10 @@ TEST(RuntimeLoop, testThatAControlTickOfTheWholeLoopDoesNotAllocate) {
     m.point[0] = 0.001F * static_cast<float>(i);
     m.tangent[0] = 1;
     rig.send(m);
-    rig.send(params({param(ParamId::CTau, 0.2F + 0.01F * static_cast<float>(i % 5))}));
+    rig.send(params({param(ParamId::CTau, 0.2F + 0.01F * static_cast<float>(i % 5)),
+                     param(ParamId::KD, 250.0F + static_cast<float>(i % 3))}));  // k_d ramps rebuild the fixture
   }
-  rig.serial.set_max_read(64);
-  rig.tick(400);  // upload (about 13 kB at 64 bytes per tick), tare, start
-  CHECK_TRUE(rig.runtime.controller().state().run_state == RunState::Running);
-  set_force(rig, 1.0, 0.3, 0.1);
+  const std::size_t queued = rig.serial.rx_pending();
   vf_test::AllocationCounter allocations;
   for (int k = 0; k < 2000; ++k) {
     rig.tick();
@@ -509,6 +511,10 @@ TEST(RuntimeLoop, testThatAControlTickOfTheWholeLoopDoesNotAllocate) {
   }
   CHECK_EQUAL(0U, allocations.count());
   CHECK_TRUE(rig.runtime.controller().state().run_state == RunState::Running);
+  // The queued frames were all handled inside the counted ticks.
+  CHECK_TRUE(queued > 3000);
+  CHECK_EQUAL(0U, rig.serial.rx_pending());
+  CHECK_EQUAL(251.0F, rig.runtime.controller().fixture_config().k_d);  // the last k_d, 250 + 49 % 3
 }
 
 TEST(RuntimeLoop, testThatA16BitEncoderWrapsWhileRunningWithoutAJump) {

@@ -24,8 +24,9 @@ target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_warnings)
 add_executable(vfbench src/bench_main.cpp)
 target_link_libraries(vfbench PRIVATE vfcore CLI11::CLI11 vf_warnings)
 
-# The simulated world and scenarios (issue 5).
+# The simulated world and scenarios (issue 5): `vfsim run` and `vfsim paper`.
 add_subdirectory(world)
+target_link_libraries(vfsim PRIVATE vfsim_world)
 
 # vflink: the link protocol host library and CLI (issue 4).
 add_subdirectory(vflink)

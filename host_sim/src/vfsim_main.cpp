@@ -1,8 +1,11 @@
 // vfsim: the host front end of vfcore. Each subcommand is one job:
 //   law    apply a fixture to a recorded stream of positions and forces
 //   field  draw what a fixture does on a slice through it
+//   run    one scenario in the simulated world (trace, summary, plots)
+//   paper  every experiment of the paper, side by side with its tables
 #include "field_command.hpp"
 #include "law_command.hpp"
+#include "vfsim/world/commands.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -38,7 +41,37 @@ int main(int argc, char** argv) {
   field->add_option("--push", field_push, "fx fy fz, N (default 1 N along +x, or toward the target)")->expected(3);
   field->add_option("--python", field_options.python, "Python with matplotlib (default /usr/bin/python3)");
 
+  std::string run_scenario;
+  std::string run_out;
+  vfsim::world::RunCommandOptions run_options;
+  bool run_no_plots = false;
+  CLI::App* run = app.add_subcommand(
+      "run", "Run SCENARIO.toml in the simulated world: DIR/trace.csv, DIR/summary.json, plots");
+  run->add_option("scenario", run_scenario, "Scenario file (TOML, docs/scenario-format.md)")->required();
+  run->add_option("--out", run_out, "Output directory")->required();
+  run->add_option("--threads", run_options.threads, "Worker threads for studies (default: one per core)");
+  run->add_flag("--no-plots", run_no_plots, "Skip the PNG plots");
+
+  std::string paper_out;
+  vfsim::world::PaperCommandOptions paper_options;
+  bool paper_no_plots = false;
+  CLI::App* paper = app.add_subcommand(
+      "paper", "Run every experiment of the paper; print the side-by-side tables, write DIR/report.md");
+  paper->add_option("--out", paper_out, "Output directory")->required();
+  paper->add_option("--scenarios", paper_options.scenario_dir, "Scenario directory (default: host_sim/scenarios)");
+  paper->add_option("--threads", paper_options.threads, "Worker threads (default: one per core)");
+  paper->add_flag("--no-plots", paper_no_plots, "Skip the PNG plots");
+
   CLI11_PARSE(app, argc, argv);
+
+  if (run->parsed()) {
+    run_options.plots = !run_no_plots;
+    return vfsim::world::run_command(run_scenario, run_out, run_options, std::cout, std::cerr);
+  }
+  if (paper->parsed()) {
+    paper_options.plots = !paper_no_plots;
+    return vfsim::world::paper_command(paper_out, paper_options, std::cout, std::cerr);
+  }
 
   if (field->parsed()) {
     if (field_box.size() == 4) {

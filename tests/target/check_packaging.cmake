@@ -16,11 +16,15 @@ if(MODE STREQUAL "install")
     message(FATAL_ERROR "no vfcoreConfig.cmake under the prefix")
   endif()
   set(how -DCMAKE_PREFIX_PATH=${WORK}/prefix)
+  set(build_type Release)
 else()
   set(how -DVFCORE_SOURCE_DIR=${SOURCE_DIR})
+  # The core is compiled again here: without optimisation, to keep CI short
+  # (what is checked is that the build works, not its speed).
+  set(build_type Debug)
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${consumer} -B ${WORK}/consumer
-    -DCMAKE_TOOLCHAIN_FILE=${TOOLCHAIN} -DCMAKE_BUILD_TYPE=Release ${how}
+    -DCMAKE_TOOLCHAIN_FILE=${TOOLCHAIN} -DCMAKE_BUILD_TYPE=${build_type} ${how}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer configure failed:\n${out}\n${err}")

@@ -221,7 +221,7 @@ std::size_t FaultySerialPort::read(std::uint8_t* data, std::size_t capacity) {
   faults_.process(chunk, n, pending_);
   std::size_t k = pending_.size() - pending_pos_;
   if (k > capacity) k = capacity;
-  std::memcpy(data, pending_.data() + pending_pos_, k);
+  if (k > 0) std::memcpy(data, pending_.data() + pending_pos_, k);
   pending_pos_ += k;
   return k;
 }

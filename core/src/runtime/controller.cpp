@@ -1,5 +1,7 @@
 #include "vf/runtime/controller.hpp"
 
+#include <cmath>
+
 namespace vf::runtime {
 namespace {
 
@@ -49,6 +51,13 @@ ConfigError check(const ControllerConfig& c) {
     return ConfigError::at("accumulate_spacing_m", "must be finite and >= 0");
   }
   if (!(c.param_ramp_s >= 0 && c.param_ramp_s <= 10)) return ConfigError::at("param_ramp_s", "must be in [0, 10] s");
+  const VisionPrediction& vp = c.vision_prediction;
+  if (!(is_finite(vp.max_shift_m) && vp.max_shift_m >= 0)) {
+    return ConfigError::at("vision_prediction.max_shift_m", "must be finite and >= 0");
+  }
+  if (!(is_finite(vp.lead_time_s) && vp.lead_time_s >= 0 && vp.lead_time_s <= 1)) {
+    return ConfigError::at("vision_prediction.lead_time_s", "must be in [0, 1] s");
+  }
   if (c.telemetry_decimation < 1) return ConfigError::at("telemetry_decimation", "must be >= 1");
   return safety::check(c.safety);
 }
@@ -70,6 +79,9 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   (void)servo_.configure(config.servo, period_s_);
   (void)supervisor_.configure(config.safety, period_s_);
   install_fixture(config.fixture);
+  history_.clear();
+  curvature_.reset();
+  local_path_valid_ = false;
   task_ready_ = true;
   if (watchdog_reset) latch(kFaultWatchdogReset);
   return e;
@@ -120,18 +132,47 @@ void Controller::advance_ramp() {
   fixture_.set_scaling(s);
 }
 
-FixtureOutput Controller::paper_step(const FixtureInput& in) const {
+FixtureOutput Controller::paper_step(const FixtureInput& in, const Vec3& v_mps) {
   FixtureOutput out;
   out.mode = Mode::Degenerate;
   if (state_.vision_stale) return out;  // hold still: no current reference
   const FixtureConfig& c = fixture_.config();
+  const VisionPrediction& vp = config_.vision_prediction;
   ClosestPoint cp;
   cp.point = state_.vision.point_m;
   cp.tangent = state_.vision.tangent;
+  if ((vp.latency_compensation || vp.curvature_feed_forward) && local_path_valid_) {
+    const Real max_shift_m = vp.latency_compensation ? vp.max_shift_m : Real(0);
+    const Real lead_m = vp.curvature_feed_forward ? std::sqrt(v_mps.squaredNorm()) * vp.lead_time_s : Real(0);
+    const PredictedReference r = predict_reference(local_path_, in.x_a, max_shift_m, lead_m);
+    cp.point = r.point;
+    cp.tangent = r.tangent;
+  }
   cp.distance_m = (cp.point - in.x_a).norm();
   cp.valid = true;
   const Guidance g = curve_guidance(cp, in.x_a, in.f, c.k_d, c.admittance.c_tau);  // eqs. (12)-(13)
   return apply_admittance(g, c.admittance, c.scaling, in.f);
+}
+
+void Controller::take_measurement_for_prediction() {
+  // A new measurement becomes the local path: its point where the path was
+  // at capture, its tangent, and the curvature from successive measurements.
+  const VisionMeasurement& m = vision_.latest();
+  Vec3 point = m.point_m;
+  if (config_.vision_prediction.latency_compensation && m.valid) {
+    Vec3 x_capture;
+    Vec3 x_receipt;
+    if (history_.at(m.capture_time_us, &x_capture) && history_.at(m.received_us, &x_receipt)) {
+      // The tracker added the position it knew at receipt to an offset it
+      // measured at capture: put the offset back on the tool at capture.
+      if (config_.vision_prediction.point_uses_position_at_receipt) point += x_capture - x_receipt;
+    }
+  }
+  curvature_.update(point, m.tangent);
+  local_path_.point = point;
+  local_path_.tangent = m.tangent;
+  local_path_.curvature = curvature_.curvature();
+  local_path_valid_ = m.valid;
 }
 
 void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorPwm& motors,
@@ -153,6 +194,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   s.sensed = sensed;
   supervisor_.check_devices(encoder_status, codes, config_.sensing.force_channels, force_status, s.motors_enabled);
   supervisor_.check_sensed(sensed);
+  if (config_.vision_mode == VisionMode::Paper) history_.push(now_us, sensed.x_m);
 
   // Vision.
   s.vision = vision_.latest();
@@ -180,7 +222,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   s.fixture = FixtureOutput();
   if (running) {
     const FixtureInput in{sensed.x_m, sensed.f_n};
-    s.fixture = config_.vision_mode == VisionMode::Paper ? paper_step(in) : fixture_.step(in);
+    s.fixture = config_.vision_mode == VisionMode::Paper ? paper_step(in, sensed.v_mps) : fixture_.step(in);
     // Stale (or no) vision: the fixture's safe mode, stop or isotropic-slow.
     if (vision_used && s.vision_stale) {
       s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c);
@@ -410,8 +452,12 @@ Reply Controller::measurement(const protocol::TrackerMeasurement& m, std::uint64
   if (a != Admission::Admitted) return Reply::nack(NackReason::OutOfSequence, static_cast<std::uint16_t>(a));
   const MeasurementResult r = vision_.accept(m, now_us);
   if (r == MeasurementResult::Accepted) {
-    if (supervisor_.check_path_point(vision_.latest().point_m)) return Reply::ack();
+    if (supervisor_.check_path_point(vision_.latest().point_m)) {
+      if (config_.vision_mode == VisionMode::Paper) take_measurement_for_prediction();
+      return Reply::ack();
+    }
     vision_.clear();  // outside the workspace: never used
+    local_path_valid_ = false;
     return Reply::nack(NackReason::OutOfRange);
   }
   return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(r));

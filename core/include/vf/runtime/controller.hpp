@@ -13,6 +13,7 @@
 #include "vf/runtime/task_loader.hpp"
 #include "vf/runtime/vision.hpp"
 #include "vf/safety/supervisor.hpp"
+#include "vf/vision_prediction.hpp"
 
 namespace vf::runtime {
 
@@ -39,6 +40,27 @@ const char* fault_name(std::size_t bit);
 constexpr Real kMinRateHz = 100;    // the paper's control rate
 constexpr Real kMaxRateHz = 10000;
 
+// Beyond the paper (issue 9), VisionMode::Paper only. Both false is the
+// paper's scheme: the latest measurement acts as p(s_hat), delta_p as if it
+// were current.
+struct VisionPrediction {
+  // Moves the measurement to the present: the tool's position at capture
+  // (PositionHistory) places it, and every tick the closest point of the
+  // measured local path (tangent + curvature) to the newest encoder position
+  // gives p(s_hat) of eq. (12), at most max_shift_m along the path.
+  bool latency_compensation = true;
+  // Turns delta_p of eq. (13) ahead by the path's turn over |v| lead_time_s.
+  bool curvature_feed_forward = true;
+  Real max_shift_m = 2e-3F;   // about 0.1 s of motion at 10 mm/s (latency + one frame + margin)
+  Real lead_time_s = 0.02F;   // about the servo's lag
+  // How the tracker formed its base-frame point: from the image offset plus
+  // the tool position when it sent the point (a tracker that knows only
+  // the robot's current position, as host_sim's does), or plus the position
+  // at capture. The tracker's capture clock is taken as this node's clock
+  // (one clock in the simulator; a real system must synchronise them).
+  bool point_uses_position_at_receipt = true;
+};
+
 struct ControllerConfig {
   Real rate_hz = 1000;
   SensingConfig sensing;
@@ -48,6 +70,7 @@ struct ControllerConfig {
   FixtureConfig fixture;
   VisionMode vision_mode = VisionMode::Off;
   Real vision_timeout_s = 0.1F;       // about 3 frames at 30 Hz
+  VisionPrediction vision_prediction;
   Real accumulate_spacing_m = 1e-4F;  // accumulate mode: closer points are skipped
   Real param_ramp_s = 0.05F;          // c, c_tau, k_d and scaling ramp over this time
   // Every 20th tick: 50 Hz at 1 kHz, 7.1 kB/s of Telemetry, which leaves a
@@ -112,7 +135,8 @@ class Controller {
   // k_d can ramp while running only where rebuilding the fixture loses no
   // state: curve, tube and plane without fine positioning.
   bool k_d_live() const;
-  FixtureOutput paper_step(const FixtureInput& in) const;
+  FixtureOutput paper_step(const FixtureInput& in, const Vec3& v_mps);
+  void take_measurement_for_prediction();
   void latch(std::uint32_t bits);
   Reply check_param(const protocol::ParamEntry& e) const;
   void apply_param(const protocol::ParamEntry& e, FixtureConfig& target);
@@ -137,6 +161,11 @@ class Controller {
   std::uint32_t ramp_ticks_ = 0;
   std::uint32_t ramp_done_ = 0;
   StateRecord state_;
+  // Vision prediction (issue 9).
+  PositionHistory history_;
+  CurvatureEstimator curvature_;
+  LocalPath local_path_;
+  bool local_path_valid_ = false;
 };
 
 }  // namespace vf::runtime

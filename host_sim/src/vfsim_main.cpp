@@ -62,7 +62,17 @@ int main(int argc, char** argv) {
   paper->add_option("--threads", paper_options.threads, "Worker threads (default: one per core)");
   paper->add_flag("--no-plots", paper_no_plots, "Skip the PNG plots");
 
+  std::string compare_out;
+  vfsim::world::CompareCommandOptions compare_options;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "The paper's vision scheme vs latency compensation + curvature feed-forward: ratios new/paper");
+  compare->add_option("--out", compare_out, "Output directory (DIR/compare.md)")->required();
+  compare->add_option("--scenarios", compare_options.scenario_dir, "Scenario directory (default: host_sim/scenarios)");
+  compare->add_option("--threads", compare_options.threads, "Worker threads (default: one per core)");
+
   CLI11_PARSE(app, argc, argv);
+
+  if (compare->parsed()) return vfsim::world::compare_command(compare_out, compare_options, std::cout, std::cerr);
 
   if (run->parsed()) {
     run_options.plots = !run_no_plots;

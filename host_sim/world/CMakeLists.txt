@@ -17,6 +17,7 @@ add_library(vfsim_world STATIC
   src/outputs.cpp
   src/run_command.cpp
   src/paper_command.cpp
+  src/compare_command.cpp
 )
 target_include_directories(vfsim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # vfsim_law brings the strict TOML reader (host_sim/src/toml_reader.hpp).

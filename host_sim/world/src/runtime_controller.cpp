@@ -112,6 +112,12 @@ RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz
     c.fixture.kind = vf::FixtureKind::Curve;
     c.vision_mode = vf::runtime::VisionMode::Paper;
     c.vision_timeout_s = real(cfg.vision_timeout_s);
+    // send_measurement adds the tool position at receipt to the image offset
+    // measured at capture; the capture time is on the world's clock, which
+    // is also the runtime's.
+    c.vision_prediction.latency_compensation = cfg.vision_compensated;
+    c.vision_prediction.curvature_feed_forward = cfg.vision_compensated;
+    c.vision_prediction.point_uses_position_at_receipt = true;
   }
   c.telemetry_decimation = static_cast<std::uint16_t>(std::max(1.0, tick_hz / 100.0));  // 100 Hz
   // The world's 12-bit offset-binary converter.

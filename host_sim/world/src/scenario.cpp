@@ -128,7 +128,8 @@ void read_controller(const TomlReader& r, Scenario& s) {
   ControllerConfig& c = s.controller;
   r.check_keys(*t, w, {"loop", "fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
                        "target_m", "reached_tolerance_m", "vision_timeout_s", "servo", "tube_radius_m", "epsilon_m",
-                       "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning"});
+                       "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning",
+                       "vision_prediction"});
   c.loop = choice(r, *t, w, "loop", {"runtime", "interim"}, "runtime") == "runtime" ? ControlLoop::Runtime
                                                                                  : ControlLoop::Interim;
   const std::string kind = choice(r, *t, w, "fixture",
@@ -194,6 +195,7 @@ void read_controller(const TomlReader& r, Scenario& s) {
     r.fail(t, w, "target_m", "the \"" + kind + "\" fixture needs target_m (or a \"position\" task)");
   opt_positive(r, *t, w, "reached_tolerance_m", c.reached_tolerance_m);
   opt_positive(r, *t, w, "vision_timeout_s", c.vision_timeout_s);
+  c.vision_compensated = choice(r, *t, w, "vision_prediction", {"paper", "compensated"}, "paper") == "compensated";
   if (const toml::table* sv = r.table(*t, "servo", "[controller.servo]", false)) {
     const char* ws = "[controller.servo]";
     r.check_keys(*sv, ws, {"k_p_N_per_m", "k_v_N_s_per_m", "velocity_filter_hz"});

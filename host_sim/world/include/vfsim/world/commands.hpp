@@ -32,3 +32,21 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
                   std::ostream& err);
 
 }  // namespace vfsim::world
+
+namespace vfsim::world {
+
+struct CompareCommandOptions {
+  std::string scenario_dir;  // empty: the shipped host_sim/scenarios
+  int threads = 0;
+};
+
+// vfsim compare --out DIR (issue 9): the paper's vision scheme and the
+// runtime's latency compensation + curvature feed-forward, side by side on
+// the macro baselines (1 and 10 mm/s), the micro baseline and the Table I
+// study. Prints, per scenario and condition, both schemes' mean and max
+// error and execution time and the ratios new/paper; writes DIR/compare.md.
+// Returns 0, or 2 on a bad scenario or an unwritable DIR.
+int compare_command(const std::string& out_dir, const CompareCommandOptions& opt, std::ostream& out,
+                    std::ostream& err);
+
+}  // namespace vfsim::world

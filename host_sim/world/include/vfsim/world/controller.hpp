@@ -84,6 +84,11 @@ struct ControllerConfig {
   double camera_footprint_m = 0.066e-3;
   double camera_rotation_deg = 0.0;
   double vision_timeout_s = 0.5;  // older measurements stop guidance (a fault)
+  // Runtime loop, vision fixture only (issue 9): false is the paper's scheme,
+  // true the runtime's latency compensation and curvature feed-forward
+  // (vf::runtime::VisionPrediction). Scenarios reproduce the paper, so false
+  // unless [controller] vision_prediction = "compensated".
+  bool vision_compensated = false;
 };
 
 struct ControllerInput {

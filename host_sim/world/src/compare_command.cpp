@@ -1,0 +1,105 @@
+#include "vfsim/world/commands.hpp"
+
+#include "vfsim/world/runner.hpp"
+#include "vfsim/world/scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace vfsim::world {
+
+namespace {
+
+const char* const kScenarios[] = {"baseline_macro_1mms.toml", "baseline_macro_10mms.toml",
+                                  "baseline_micro_0p1mms.toml", "table1_user_study.toml"};
+
+// What is compared: the paper's vision error (mean, max), the ground-truth
+// error of the tip to the printed path (mean, max), and the task time.
+const char* const kMetrics[] = {"mean_error_px", "max_error_px", "true_mean_error_px", "true_max_error_m", "time_s"};
+
+std::string fmt(double x, int precision) {
+  if (!std::isfinite(x)) return "-";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(precision) << x;
+  return o.str();
+}
+
+double metric_mean(const ConditionResult& c, const std::string& name) {
+  if (name == "true_max_error_m") {
+    // Not among the study means: average the runs here.
+    double sum = 0;
+    for (const RunResult& r : c.runs) sum += r.metrics.true_max_error_m;
+    return c.runs.empty() ? std::nan("") : sum / static_cast<double>(c.runs.size());
+  }
+  const auto it = c.mean.find(name);
+  return it == c.mean.end() ? std::nan("") : it->second;
+}
+
+}  // namespace
+
+int compare_command(const std::string& out_dir, const CompareCommandOptions& opt, std::ostream& out,
+                    std::ostream& err) {
+  const std::string dir = opt.scenario_dir.empty() ? std::string(VFSIM_SCENARIO_DIR) : opt.scenario_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  std::ofstream md(out_dir + "/compare.md");
+  if (ec || !md) {
+    err << "vfsim compare: cannot write " << out_dir << "/compare.md\n";
+    return 2;
+  }
+  const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  std::ostringstream table;
+  table << "| scenario | condition | scheme | mean error px | max error px | true mean error px | true max error um | time s |\n"
+        << "|---|---|---|---|---|---|---|---|\n";
+  RunOptions ro;
+  ro.record_trace = false;
+  ro.hash_trace = false;
+  for (const char* file : kScenarios) {
+    Scenario paper_s;
+    try {
+      paper_s = load_scenario(dir + "/" + file);
+    } catch (const std::exception& e) {
+      err << "vfsim compare: " << e.what() << "\n";
+      return 2;
+    }
+    Scenario new_s = paper_s;
+    paper_s.controller.vision_compensated = false;
+    new_s.controller.vision_compensated = true;
+    const StudyResult a = run_study(paper_s, ro, threads);
+    const StudyResult b = run_study(new_s, ro, threads);
+    for (std::size_t i = 0; i < a.conditions.size() && i < b.conditions.size(); ++i) {
+      const ConditionResult& ca = a.conditions[i];
+      const ConditionResult& cb = b.conditions[i];
+      const std::string cond = ca.label.empty() ? "-" : paper_s.study.sweep_key + "=" + ca.label;
+      const auto row = [&](const char* scheme, const ConditionResult* num, const ConditionResult* den) {
+        table << "| " << paper_s.name << " | " << cond << " | " << scheme;
+        for (const char* m : kMetrics) {
+          const double x = metric_mean(*num, m);
+          if (den != nullptr) {
+            table << " | " << fmt(x / metric_mean(*den, m), 3);
+          } else {
+            const bool um = std::string(m) == "true_max_error_m";
+            table << " | " << fmt(um ? x * 1e6 : x, um ? 1 : 3);
+          }
+        }
+        table << " |\n";
+      };
+      row("paper", &ca, nullptr);
+      row("compensated", &cb, nullptr);
+      row("ratio new/paper", &cb, &ca);
+    }
+  }
+  out << table.str();
+  md << "# vfsim compare: the paper's vision scheme vs latency compensation + curvature feed-forward\n\n"
+     << table.str();
+  return 0;
+}
+
+}  // namespace vfsim::world

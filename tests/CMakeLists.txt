@@ -58,6 +58,8 @@ if(TARGET vfsim_law)
 endif()
 vf_add_suite(test_runtime_loop test_runtime_loop.cpp)
 target_link_libraries(test_runtime_loop PRIVATE vfruntime)
+vf_add_suite(test_vision_compensation_loop test_vision_compensation_loop.cpp)
+target_link_libraries(test_vision_compensation_loop PRIVATE vfruntime)
 
 # The simulated world of host_sim (issue 5).
 if(TARGET vfsim_world)

@@ -31,5 +31,8 @@ target_link_libraries(vfsim PRIVATE vfsim_world)
 # vflink: the link protocol host library and CLI (issue 4).
 add_subdirectory(vflink)
 
+# vftrack: the tracker stub over a serial device (issue 5).
+add_subdirectory(vftrack)
+
 # Fault injection and the fault scenarios (issue 8).
 add_subdirectory(faults)

@@ -1,0 +1,22 @@
+# vftrack: the tracker stub (issue 5). Sends TrackerMeasurement frames over a
+# serial device (the host board's link drivers, through vflink's library),
+# computed by the world's camera model from a path and the tool position the
+# controller reports in its Telemetry, or replayed from a CSV log
+# (docs/vftrack.md).
+if(NOT TARGET vflink_lib)
+  message(STATUS "vftrack: not built (it needs vflink's library and the host board)")
+  return()
+endif()
+add_executable(vftrack main.cpp)
+target_link_libraries(vftrack PRIVATE vflink_lib vfsim_world CLI11::CLI11 vf_warnings)
+
+# End to end over a pty: tests/test_vftrack.cpp runs the vftrack executable.
+# Registered here, not in tests/, because it needs the executable's target.
+if(VF_BUILD_TESTS)
+  add_executable(test_vftrack ${PROJECT_SOURCE_DIR}/tests/test_vftrack.cpp)
+  target_link_libraries(test_vftrack PRIVATE vf_test_support vflink_lib vf_warnings)
+  target_compile_definitions(test_vftrack PRIVATE VFTRACK_EXE="$<TARGET_FILE:vftrack>")
+  add_dependencies(test_vftrack vftrack)
+  add_test(NAME test_vftrack COMMAND test_vftrack -c)
+  set_tests_properties(test_vftrack PROPERTIES TIMEOUT 20)
+endif()

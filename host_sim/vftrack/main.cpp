@@ -1,0 +1,354 @@
+// vftrack: the tracker stub. It plays the camera and visual tracker of the
+// paper (XVision, III-A) for a controller that has none: it reads the
+// controller's Telemetry, sees the path the world's camera model would see
+// from the reported tool position, and sends TrackerMeasurement frames back
+// over the same serial device. Or it replays a recorded measurement log.
+//   vftrack /dev/pts/3 --path line:0,0,0.05,0
+//   vftrack unix:/tmp/vf.sock --scenario host_sim/scenarios/macro_1mm_s.toml
+//   vftrack /dev/ttyACM0 --baud 921600 --replay measurements.csv
+// docs/vftrack.md documents the options, the replay CSV and the timing.
+#include "link.hpp"
+#include "toml_reader.hpp"
+#include "vfsim/world/camera.hpp"
+#include "vfsim/world/scenario.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using vfsim::world::Vec2d;
+using vfsim::world::Vec3d;
+namespace proto = vf::protocol;
+
+struct Options {
+  std::string device;
+  int baud = 115200;
+  std::string scenario;
+  std::string path;
+  std::string replay;
+  std::uint64_t seed = 1;
+  bool seed_given = false;
+  double frame_rate_hz = 0;  // 0: the camera model's (scenario or default)
+  double latency_s = -1;     // < 0: the camera model's
+  bool no_noise = false;
+  long frames = 0;           // stop after this many measurements (0: never)
+  int idle_timeout_ms = 0;   // give up when no telemetry comes for this long (0: never)
+  double speed = 1.0;        // replay: 1 real time, 0 as fast as the link takes it
+  bool quiet = false;
+};
+
+// "line:x0,y0,x1,y1" or "sine:amplitude,wavelength,x_start,x_end[,y_offset]", metres.
+vfsim::world::PathSpec parse_path_spec(const std::string& spec) {
+  const std::size_t colon = spec.find(':');
+  const std::string kind = spec.substr(0, colon);
+  std::vector<double> v;
+  if (colon != std::string::npos) {
+    std::stringstream in(spec.substr(colon + 1));
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      std::size_t used = 0;
+      double x = 0;
+      try {
+        x = std::stod(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != item.size() || item.empty() || !std::isfinite(x))
+        throw std::invalid_argument("--path " + spec + ": '" + item + "' is not a number");
+      v.push_back(x);
+    }
+  }
+  vfsim::world::PathSpec p;
+  if (kind == "line") {
+    if (v.size() != 4) throw std::invalid_argument("--path " + spec + ": line needs 4 numbers x0,y0,x1,y1 (m)");
+    p.kind = vfsim::world::PathSpec::Kind::Line;
+    p.points_m = {Vec2d(v[0], v[1]), Vec2d(v[2], v[3])};
+    if ((p.points_m[1] - p.points_m[0]).norm() <= 0)
+      throw std::invalid_argument("--path " + spec + ": the line's two points coincide");
+  } else if (kind == "sine") {
+    if (v.size() != 4 && v.size() != 5)
+      throw std::invalid_argument("--path " + spec +
+                                  ": sine needs amplitude,wavelength,x_start,x_end[,y_offset] (m)");
+    if (v[1] <= 0) throw std::invalid_argument("--path " + spec + ": the wavelength must be > 0");
+    if (v[2] == v[3]) throw std::invalid_argument("--path " + spec + ": x_start equals x_end");
+    p.kind = vfsim::world::PathSpec::Kind::Sine;
+    p.amplitude_m = v[0];
+    p.wavelength_m = v[1];
+    p.x_start_m = v[2];
+    p.x_end_m = v[3];
+    p.y_offset_m = v.size() == 5 ? v[4] : 0.0;
+  } else {
+    throw std::invalid_argument("--path " + spec + ": unknown kind '" + kind + "' (line:... or sine:...)");
+  }
+  return p;
+}
+
+// The tracker's answer in the base frame, with the tool position the
+// controller reported last: the measured offset then acts as e directly
+// (the paper's way, as the in-process world does).
+proto::TrackerMeasurement to_wire(const vfsim::world::TrackerMeasurement& m, const vfsim::world::Camera& camera,
+                                  const Vec3d& tool_m) {
+  const Vec2d point = tool_m.head<2>() + camera.offset_from_image(m.point_px);
+  const Vec2d tangent = camera.direction_from_image(m.tangent).normalized();
+  proto::TrackerMeasurement w;
+  w.sequence = m.sequence;
+  w.capture_time_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, m.capture_time_s) * 1e6));
+  w.frame = static_cast<std::uint8_t>(proto::MeasurementFrame::Base);
+  w.point[0] = static_cast<float>(point.x());
+  w.point[1] = static_cast<float>(point.y());
+  w.point[2] = static_cast<float>(tool_m.z());
+  w.tangent[0] = static_cast<float>(tangent.x());
+  w.tangent[1] = static_cast<float>(tangent.y());
+  w.tangent[2] = 0.0F;
+  if (m.has_width) {
+    w.flags = proto::kHasHalfWidth;
+    w.half_width = static_cast<float>(m.half_width_px * camera.params().pixel_footprint_m);
+  }
+  return w;
+}
+
+struct Model {
+  vfsim::world::PathSpec path_spec;
+  vfsim::world::Curve path;
+  vfsim::world::CameraParams camera;
+  std::uint64_t seed = 1;
+};
+
+// The path and camera, checked before the device is opened.
+Model make_model(const Options& o) {
+  Model model;
+  vfsim::world::PathSpec& path_spec = model.path_spec;
+  vfsim::world::CameraParams& cam = model.camera;
+  std::uint64_t seed = o.seed;
+  if (!o.scenario.empty()) {
+    const vfsim::world::Scenario s = vfsim::world::load_scenario(o.scenario);
+    path_spec = s.path;
+    cam = s.camera;
+    if (!o.seed_given) seed = s.seed;
+  } else {
+    path_spec = parse_path_spec(o.path);
+  }
+  if (o.frame_rate_hz > 0) cam.frame_rate_hz = o.frame_rate_hz;
+  if (o.latency_s >= 0) cam.latency_s = o.latency_s;
+  if (o.no_noise) {
+    cam.point_noise_px = 0;
+    cam.tangent_noise_rad = 0;
+    cam.edge_noise_px = 0;
+    cam.dropout_probability = 0;
+  }
+  model.path = path_spec.build();
+  if (model.path.empty()) throw std::invalid_argument("the path has fewer than two points");
+  model.seed = seed;
+  return model;
+}
+
+int track(vflink::Link& link, const Options& o, const Model& model) {
+  const vfsim::world::Curve& path = model.path;
+  const vfsim::world::PathSpec& path_spec = model.path_spec;
+  vfsim::world::Camera camera(model.camera, model.seed);
+
+  long sent = 0;
+  auto last_telemetry = std::chrono::steady_clock::now();
+  while (o.frames == 0 || sent < o.frames) {
+    const std::vector<vflink::Frame> frames = link.receive(100);
+    if (!link.up()) {
+      if (!o.quiet) std::fprintf(stderr, "vftrack: the link closed after %ld measurements\n", sent);
+      return 0;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    bool any = false;
+    for (const vflink::Frame& f : frames) {
+      proto::Telemetry t;
+      if (!f.as(t)) continue;
+      any = true;
+      const Vec3d tool(static_cast<double>(t.x_m[0]), static_cast<double>(t.x_m[1]), static_cast<double>(t.x_m[2]));
+      if (!tool.allFinite()) {
+        std::fprintf(stderr, "vftrack: telemetry tick %u reports a non-finite tool position; ignored\n",
+                     static_cast<unsigned>(t.tick));
+        continue;
+      }
+      // The camera's clock is the controller's: captures and latency follow
+      // the telemetry time stamps, so a run is deterministic for a seed.
+      vfsim::world::TrackerMeasurement m;
+      if (!camera.update(static_cast<double>(t.time_us) * 1e-6, tool, path, path_spec.width_m, &m)) continue;
+      if (!m.path_visible) continue;  // the path left the image: a real tracker reports nothing
+      if (!link.send(to_wire(m, camera, tool))) {
+        std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
+        return 1;
+      }
+      ++sent;
+      if (o.frames != 0 && sent >= o.frames) break;
+    }
+    if (any) last_telemetry = now;
+    if (o.idle_timeout_ms > 0 && now - last_telemetry > std::chrono::milliseconds(o.idle_timeout_ms)) {
+      std::fprintf(stderr, "vftrack: no Telemetry from %s for %d ms (is the controller running and sending?)\n",
+                   o.device.c_str(), o.idle_timeout_ms);
+      return 1;
+    }
+  }
+  if (!o.quiet) std::fprintf(stderr, "vftrack: sent %ld measurements\n", sent);
+  return 0;
+}
+
+// The replay log (docs/vftrack.md): this header, then one measurement a line.
+constexpr const char* kReplayHeader =
+    "capture_time_s,sequence,frame,point_x,point_y,point_z,tangent_x,tangent_y,tangent_z,half_width";
+
+struct ReplayRow {
+  double capture_time_s = 0;
+  proto::TrackerMeasurement m;
+};
+
+std::vector<ReplayRow> read_replay(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::invalid_argument(file + ": cannot open the replay log");
+  std::vector<ReplayRow> rows;
+  std::string line;
+  int number = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const std::string where = file + ":" + std::to_string(number);
+    if (!header) {
+      if (line != kReplayHeader)
+        throw std::invalid_argument(where + ": the header must be exactly '" + std::string(kReplayHeader) + "'");
+      header = true;
+      continue;
+    }
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (cells.size() != 10)
+      throw std::invalid_argument(where + ": " + std::to_string(cells.size()) + " columns, the header has 10");
+    static const char* names[] = {"capture_time_s", "sequence", "frame", "point_x", "point_y",
+                                  "point_z", "tangent_x", "tangent_y", "tangent_z", "half_width"};
+    auto number_at = [&](std::size_t i) {
+      std::size_t used = 0;
+      double x = 0;
+      try {
+        x = std::stod(cells[i], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != cells[i].size() || cells[i].empty() || !std::isfinite(x))
+        throw std::invalid_argument(where + ": " + names[i] + " '" + cells[i] + "' is not a finite number");
+      return x;
+    };
+    ReplayRow r;
+    r.capture_time_s = number_at(0);
+    if (r.capture_time_s < 0) throw std::invalid_argument(where + ": capture_time_s must be >= 0");
+    if (!rows.empty() && r.capture_time_s < rows.back().capture_time_s)
+      throw std::invalid_argument(where + ": capture_time_s goes backwards");
+    const double seq = number_at(1);
+    if (seq < 0 || seq > 4294967295.0 || seq != std::floor(seq))
+      throw std::invalid_argument(where + ": sequence must be an integer in [0, 2^32)");
+    r.m.sequence = static_cast<std::uint32_t>(seq);
+    r.m.capture_time_us = static_cast<std::uint64_t>(std::llround(r.capture_time_s * 1e6));
+    if (cells[2] == "base") r.m.frame = static_cast<std::uint8_t>(proto::MeasurementFrame::Base);
+    else if (cells[2] == "pixels") r.m.frame = static_cast<std::uint8_t>(proto::MeasurementFrame::Pixels);
+    else throw std::invalid_argument(where + ": frame '" + cells[2] + "' must be base or pixels");
+    for (std::size_t i = 0; i < 3; ++i) {
+      r.m.point[i] = static_cast<float>(number_at(3 + i));
+      r.m.tangent[i] = static_cast<float>(number_at(6 + i));
+    }
+    if (!cells[9].empty()) {
+      const double hw = number_at(9);
+      if (hw < 0) throw std::invalid_argument(where + ": half_width must be >= 0 (or empty for none)");
+      r.m.flags = proto::kHasHalfWidth;
+      r.m.half_width = static_cast<float>(hw);
+    }
+    rows.push_back(r);
+  }
+  if (!header) throw std::invalid_argument(file + ": empty; the header '" + std::string(kReplayHeader) + "' is missing");
+  return rows;
+}
+
+int replay(vflink::Link& link, const Options& o, const std::vector<ReplayRow>& rows) {
+  const auto t0 = std::chrono::steady_clock::now();
+  long sent = 0;
+  for (const ReplayRow& r : rows) {
+    if (o.frames != 0 && sent >= o.frames) break;
+    if (o.speed > 0) {
+      // Paced by the log's own capture times (relative to its first row).
+      const double due_s = (r.capture_time_s - rows.front().capture_time_s) / o.speed;
+      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(due_s)));
+    }
+    if (!link.send(r.m)) {
+      std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
+      return 1;
+    }
+    ++sent;
+    (void)link.receive(0);  // drain the controller's telemetry so its writes never block
+  }
+  if (!o.quiet) std::fprintf(stderr, "vftrack: replayed %ld measurements from %s\n", sent, o.replay.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vftrack: the tracker stub; sends TrackerMeasurement frames computed from the controller's Telemetry"};
+  Options o;
+  app.add_option("device", o.device, "/dev/tty..., /dev/pts/N, unix:PATH, unix-listen:PATH, tcp:HOST:PORT, tcp-listen:PORT, pty")
+      ->required();
+  app.add_option("--baud", o.baud, "baud rate of a tty")->capture_default_str();
+  auto* scenario = app.add_option("--scenario", o.scenario, "a scenario file: its [path] and [camera]")
+                       ->check(CLI::ExistingFile);
+  auto* path = app.add_option("--path", o.path, "line:x0,y0,x1,y1 or sine:amplitude,wavelength,x_start,x_end[,y_offset] (m)");
+  auto* rep = app.add_option("--replay", o.replay, "replay a measurement log (CSV, docs/vftrack.md)")
+                  ->check(CLI::ExistingFile);
+  scenario->excludes(path)->excludes(rep);
+  path->excludes(rep);
+  auto* seed = app.add_option("--seed", o.seed, "camera noise seed (default: the scenario's, else 1)");
+  app.add_option("--frame-rate-hz", o.frame_rate_hz, "override the camera's frame rate")->check(CLI::PositiveNumber);
+  app.add_option("--latency-s", o.latency_s, "override the camera's latency")->check(CLI::NonNegativeNumber);
+  app.add_flag("--no-noise", o.no_noise, "no sub-pixel, tangent or edge noise and no dropouts");
+  app.add_option("--frames", o.frames, "stop after this many measurements (0: never)")->check(CLI::NonNegativeNumber);
+  app.add_option("--idle-timeout-ms", o.idle_timeout_ms, "fail when no Telemetry arrives for this long (0: wait forever)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--speed", o.speed, "replay pace: 1 real time, 2 twice as fast, 0 as fast as possible")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--quiet", o.quiet, "no summary on stderr");
+  CLI11_PARSE(app, argc, argv);
+  o.seed_given = seed->count() > 0;
+  if (o.scenario.empty() && o.path.empty() && o.replay.empty()) {
+    std::fprintf(stderr, "vftrack: give one of --scenario FILE, --path SPEC or --replay FILE.csv\n");
+    return 2;
+  }
+
+  try {
+    Model model;
+    std::vector<ReplayRow> rows;
+    if (o.replay.empty()) model = make_model(o);
+    else rows = read_replay(o.replay);
+    vflink::Link link;
+    if (!link.open(o.device, o.baud)) {
+      std::fprintf(stderr, "vftrack: %s\n", link.error().c_str());
+      return 2;
+    }
+    if (!link.peer().empty()) std::printf("link: %s\n", link.peer().c_str());
+    std::fflush(stdout);
+    return o.replay.empty() ? track(link, o, model) : replay(link, o, rows);
+  } catch (const vfsim::ConfigError& e) {
+    std::fprintf(stderr, "vftrack: %s\n", e.what());
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "vftrack: %s\n", e.what());
+  }
+  return 2;
+}

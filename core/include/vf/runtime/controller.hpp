@@ -52,7 +52,10 @@ struct VisionPrediction {
   // Turns delta_p of eq. (13) ahead by the path's turn over |v| lead_time_s.
   bool curvature_feed_forward = true;
   Real max_shift_m = 2e-3F;   // about 0.1 s of motion at 10 mm/s (latency + one frame + margin)
-  Real lead_time_s = 0.02F;   // about the servo's lag
+  // vfsim compare (docs/benchmarks.md): 0.005 s is the best of 0.005 to
+  // 0.04 s at 10 mm/s; longer leads turn the tracker's tangent noise into
+  // error.
+  Real lead_time_s = 0.005F;
   // How the tracker formed its base-frame point: from the image offset plus
   // the tool position when it sent the point (a tracker that knows only
   // the robot's current position, as host_sim's does), or plus the position

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <string>
 #include <cstdlib>
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
@@ -26,13 +27,21 @@ class Child {
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
+    int out[2] = {-1, -1};
+    if (::pipe(out) != 0) return;
     pid_ = ::fork();
     if (pid_ == 0) {
+      ::dup2(out[1], STDOUT_FILENO);
+      ::close(out[0]);
+      ::close(out[1]);
       ::execv(VFTRACK_EXE, argv.data());
       ::_exit(127);
     }
+    ::close(out[1]);
+    stdout_ = out[0];
   }
   ~Child() {
+    if (stdout_ >= 0) ::close(stdout_);
     if (pid_ > 0 && !reaped_) {
       ::kill(pid_, SIGKILL);
       ::waitpid(pid_, nullptr, 0);
@@ -41,6 +50,20 @@ class Child {
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
   bool started() const { return pid_ > 0; }
+  // The first line the child prints, waiting at most timeout_ms ("" if none).
+  std::string first_line(int timeout_ms) {
+    std::string line;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (std::chrono::steady_clock::now() < deadline) {
+      pollfd p{stdout_, POLLIN, 0};
+      if (::poll(&p, 1, 50) <= 0) continue;
+      char c = 0;
+      if (::read(stdout_, &c, 1) != 1) break;
+      if (c == '\n') return line;
+      line += c;
+    }
+    return "";
+  }
   // The exit status, waiting at most timeout_ms; -1 if still running.
   int wait_exit(int timeout_ms) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
@@ -57,6 +80,7 @@ class Child {
 
  private:
   pid_t pid_ = -1;
+  int stdout_ = -1;
   bool reaped_ = false;
 };
 
@@ -143,4 +167,44 @@ TEST(Vftrack, testThatVftrackReplaysAMeasurementLogFrameForFrame) {
   DOUBLES_EQUAL(12.5, static_cast<double>(got[1].point[0]), 1e-6);
   DOUBLES_EQUAL(4.0, static_cast<double>(got[1].half_width), 1e-6);
   LONGS_EQUAL(0, child.wait_exit(3000));
+}
+
+TEST(Vftrack, testThatVftrackInLockStepAnswersEveryTelemetryWithExactlyOneFrame) {
+  // vftrack makes the pty and prints its slave; the test opens that, so
+  // nothing it sends can be lost to vftrack opening (and flushing) its end.
+  Child child({"vftrack", "pty", "--path", "line:0,0,0.01,0", "--no-noise", "--latency-s", "0", "--lock-step",
+               "--idle-timeout-ms", "4000", "--quiet"});
+  const std::string announced = child.first_line(3000);
+  CHECK_TEXT(announced.rfind("link: ", 0) == 0, ("vftrack printed '" + announced + "'").c_str());
+  vflink::Link link;
+  CHECK_TEXT(link.open(announced.substr(6), 115200), link.error().c_str());
+  // 10 ms telemetry over 0.1 s of a 30 Hz camera: 3 captures (4 only if the
+  // seeded first capture phase is exactly 0), each answered once.
+  int measurements = 0, nothing = 0;
+  for (std::uint32_t k = 0; k <= 10; ++k) {
+    Telemetry t;
+    t.tick = k;
+    t.time_us = 10000ULL * k;
+    t.x_m[0] = 0.002F;
+    t.x_m[1] = 0.001F;
+    CHECK(link.send(t));
+    std::vector<vflink::Frame> answer;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (answer.empty() && std::chrono::steady_clock::now() < deadline) answer = link.receive(100);
+    LONGS_EQUAL_TEXT(1, answer.size(), "lock-step: not exactly one answer to a Telemetry");
+    TrackerMeasurement m;
+    Ack a;
+    if (answer[0].as(m)) {
+      ++measurements;
+      DOUBLES_EQUAL(0.002, static_cast<double>(m.point[0]), 1e-6);
+      DOUBLES_EQUAL(0.0, static_cast<double>(m.point[1]), 1e-6);
+      DOUBLES_EQUAL(1.0, static_cast<double>(m.tangent[0]), 1e-6);
+    } else {
+      CHECK_TEXT(answer[0].as(a), "lock-step: the answer is neither a measurement nor an Ack");
+      LONGS_EQUAL(static_cast<int>(MessageId::Telemetry), a.acked_id);
+      ++nothing;
+    }
+  }
+  CHECK(measurements >= 3 && measurements <= 4);
+  LONGS_EQUAL(11, measurements + nothing);
 }

@@ -45,6 +45,7 @@ struct Options {
   int idle_timeout_ms = 0;   // give up when no telemetry comes for this long (0: never)
   double speed = 1.0;        // replay: 1 real time, 0 as fast as the link takes it
   bool quiet = false;
+  bool lock_step = false;    // answer every Telemetry with exactly one frame
 };
 
 // "line:x0,y0,x1,y1" or "sine:amplitude,wavelength,x_start,x_end[,y_offset]", metres.
@@ -180,8 +181,21 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
       // The camera's clock is the controller's: captures and latency follow
       // the telemetry time stamps, so a run is deterministic for a seed.
       vfsim::world::TrackerMeasurement m;
-      if (!camera.update(static_cast<double>(t.time_us) * 1e-6, tool, path, path_spec.width_m, &m)) continue;
-      if (!m.path_visible) continue;  // the path left the image: a real tracker reports nothing
+      const bool arrived = camera.update(static_cast<double>(t.time_us) * 1e-6, tool, path, path_spec.width_m, &m);
+      // A dropped frame, or the path out of the image: a real tracker reports nothing.
+      if (!arrived || !m.path_visible) {
+        if (o.lock_step) {
+          // Lock-step (docs/vftrack.md): "nothing this time" is an Ack of the Telemetry.
+          proto::Ack nothing;
+          nothing.acked_id = static_cast<std::uint8_t>(proto::MessageId::Telemetry);
+          nothing.acked_sequence = f.sequence;
+          if (!link.send(nothing)) {
+            std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
+            return 1;
+          }
+        }
+        continue;
+      }
       if (!link.send(to_wire(m, camera, tool))) {
         std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
         return 1;
@@ -325,6 +339,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no summary on stderr");
+  app.add_flag("--lock-step", o.lock_step,
+               "answer every Telemetry with exactly one frame: the measurement, or an Ack of the Telemetry when none arrived")
+      ->excludes(rep);
   CLI11_PARSE(app, argc, argv);
   o.seed_given = seed->count() > 0;
   if (o.scenario.empty() && o.path.empty() && o.replay.empty()) {

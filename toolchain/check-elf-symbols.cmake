@@ -10,7 +10,8 @@ endif()
 
 set(forbidden
   "malloc|_malloc_r|calloc|_calloc_r|realloc|_realloc_r|_sbrk|_sbrk_r|sbrk"
-  "|_Znwj|_Znaj|_Znwj[A-Za-z0-9_]+|_Znaj[A-Za-z0-9_]+"          # operator new, new[] (all forms)
+  "|_Znwj|_Znaj|_ZnwjRKSt9nothrow_t|_ZnajRKSt9nothrow_t"       # operator new, new[]
+  "|_ZnwjSt11align_val_t[A-Za-z0-9_]*|_ZnajSt11align_val_t[A-Za-z0-9_]*"  # (placement new, _ZnwjPv, allocates nothing)
   "|__cxa_allocate_exception|__cxa_throw|__cxa_rethrow|__cxa_begin_catch"
   "|__cxa_end_catch|__gxx_personality_v0|_Unwind_[A-Za-z_]+"
   "|__aeabi_unwind_cpp_pr[0-2]")
@@ -25,8 +26,9 @@ foreach(elf IN LISTS elfs)
   if(name MATCHES "-tests\\.elf$")
     continue()
   endif()
-  # The probes are built only by the trap tests, which expect them to fail.
-  if(name MATCHES "^vf_probe_")
+  # The probes are built only by the trap tests, which expect them to fail;
+  # the packaging checks build docs/examples/consumer, which is not ours.
+  if(name MATCHES "^vf_probe_" OR elf MATCHES "/packaging_[a-z]+/")
     continue()
   endif()
   math(EXPR firmware_count "${firmware_count} + 1")

@@ -73,6 +73,8 @@ int main() {
   const vf::runtime::ConfigError e = runtime.configure(config);
   if (!e.ok()) {
     vf::semihost::write("selftest FAIL: configuration rejected: ");
+    vf::semihost::write(e.field);
+    vf::semihost::write(" ");
     vf::semihost::write(e.problem);
     vf::semihost::write("\n");
     vf::semihost::exit(2);

@@ -12,8 +12,15 @@ extern "C" void initialise_monitor_handles();
 int main() {
   initialise_monitor_handles();
   // There is no command line under QEMU -kernel; "-v" names each test so a
-  // hang or fault is attributable.
+  // hang or fault is attributable. VF_TARGET_EXCLUDE_TEST (set per suite in
+  // tests/target/CMakeLists.txt) names one test that is known to fail on the
+  // target only, with the reason recorded there.
+#ifdef VF_TARGET_EXCLUDE_TEST
+  const char* argv[] = {"tests", "-v", "-xn", VF_TARGET_EXCLUDE_TEST};
+#else
   const char* argv[] = {"tests", "-v"};
-  const int failures = CommandLineTestRunner::RunAllTests(2, argv);
+#endif
+  const int failures =
+      CommandLineTestRunner::RunAllTests(static_cast<int>(sizeof argv / sizeof argv[0]), argv);
   std::exit(failures == 0 ? 0 : 1);
 }

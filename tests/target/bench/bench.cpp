@@ -168,11 +168,15 @@ vf::board::host::StageConfig plant_config() {
   return p;
 }
 
-bool fail(const char* name, const char* what, std::uint32_t faults = 0) {
+bool fail(const char* name, const char* what, std::uint32_t faults = 0, const char* detail = nullptr) {
   vf::semihost::write("bench ");
   vf::semihost::write(name);
   vf::semihost::write(" FAILED: ");
   vf::semihost::write(what);
+  if (detail != nullptr) {
+    vf::semihost::write(" ");
+    vf::semihost::write(detail);
+  }
   for (std::size_t bit = 0; bit < 32; ++bit) {
     if ((faults & (1UL << bit)) == 0) continue;
     vf::semihost::write(" [");
@@ -190,7 +194,7 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
   auto* controller = new (g_controller_storage) vf::runtime::Controller(path, tracker);
   bool ok = true;
   const vf::runtime::ConfigError e = controller->configure(controller_config(fixture));
-  if (!e.ok()) ok = fail(name, e.problem);
+  if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
   if (ok) (void)controller->command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
   Tally tally;
   std::uint64_t now_us = 0;
@@ -229,7 +233,7 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   auto* runtime = new (g_runtime_storage) vf::runtime::Runtime(devices, path, tracker);
   bool ok = true;
   const vf::runtime::ConfigError e = runtime->configure(controller_config(fixture));
-  if (!e.ok()) ok = fail(name, e.problem);
+  if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
   if (ok) (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
   Tally tally;
   const std::size_t stack_base = vf::cortex_m::repaint_stack();

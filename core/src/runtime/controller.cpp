@@ -58,6 +58,15 @@ ConfigError check(const ControllerConfig& c) {
   if (!(is_finite(vp.lead_time_s) && vp.lead_time_s >= 0 && vp.lead_time_s <= 1)) {
     return ConfigError::at("vision_prediction.lead_time_s", "must be in [0, 1] s");
   }
+  if (!(is_finite(vp.curvature_min_baseline_m) && vp.curvature_min_baseline_m >= 0)) {
+    return ConfigError::at("vision_prediction.curvature_min_baseline_m", "must be finite and >= 0");
+  }
+  if (!(is_finite(vp.max_curvature_per_m) && vp.max_curvature_per_m >= 0)) {
+    return ConfigError::at("vision_prediction.max_curvature_per_m", "must be finite and >= 0");
+  }
+  if (!(vp.curvature_smoothing > 0 && vp.curvature_smoothing <= 1)) {
+    return ConfigError::at("vision_prediction.curvature_smoothing", "must be in (0, 1]");
+  }
   if (c.telemetry_decimation < 1) return ConfigError::at("telemetry_decimation", "must be >= 1");
   return safety::check(c.safety);
 }
@@ -80,7 +89,8 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   (void)supervisor_.configure(config.safety, period_s_);
   install_fixture(config.fixture);
   history_.clear();
-  curvature_.reset();
+  curvature_ = CurvatureEstimator(config.vision_prediction.curvature_min_baseline_m, config.vision_prediction.max_curvature_per_m,
+                                  config.vision_prediction.curvature_smoothing);
   local_path_valid_ = false;
   task_ready_ = true;
   if (watchdog_reset) latch(kFaultWatchdogReset);

@@ -56,6 +56,13 @@ struct VisionPrediction {
   // 0.04 s at 10 mm/s; longer leads turn the tracker's tangent noise into
   // error.
   Real lead_time_s = 0.005F;
+  // vf::CurvatureEstimator: the shortest baseline between the measurements
+  // differenced, and the weight of each new estimate. vfsim compare at
+  // 10 mm/s (frames 0.33 mm apart): 0.3 mm and 0.8 give a mean-error ratio
+  // of 0.627, against 0.675 with 0.5 mm and 0.5 and 0.771 with 1 mm and 0.5.
+  Real curvature_min_baseline_m = 0.3e-3F;
+  Real curvature_smoothing = 0.8F;
+  Real max_curvature_per_m = 500.0F;  // a 2 mm radius: tighter is taken as noise
   // How the tracker formed its base-frame point: from the image offset plus
   // the tool position when it sent the point (a tracker that knows only
   // the robot's current position, as host_sim's does), or plus the position

@@ -130,3 +130,22 @@ TEST(VisionCompensationLoop, testThatBothSchemesTickWithoutAllocating) {
     LONGS_EQUAL(0, counter.count());
   }
 }
+
+TEST(VisionCompensationLoop, testThatBadPredictionSettingsAreRefusedByName) {
+  vf::PathBuffer<16> path;
+  vf::ClosestPointTrackerBuffer<16> tracker;
+  vf::runtime::Controller controller{path, tracker};
+  vf::runtime::ControllerConfig c;
+  c.vision_prediction.curvature_smoothing = 0;
+  vf::runtime::ConfigError e = controller.configure(c);
+  CHECK_FALSE(e.ok());
+  STRCMP_EQUAL("vision_prediction.curvature_smoothing", e.field);
+  c = vf::runtime::ControllerConfig();
+  c.vision_prediction.max_shift_m = -1e-3F;
+  e = controller.configure(c);
+  STRCMP_EQUAL("vision_prediction.max_shift_m", e.field);
+  c = vf::runtime::ControllerConfig();
+  c.vision_prediction.lead_time_s = 2.0F;
+  e = controller.configure(c);
+  STRCMP_EQUAL("vision_prediction.lead_time_s", e.field);
+}

@@ -93,5 +93,7 @@ endif()
 add_test(NAME runtime_no_transcendentals
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:vfruntime>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_transcendentals.cmake)
+vf_add_suite(test_vision test_vision.cpp)
+target_link_libraries(test_vision PRIVATE vfruntime)
 vf_add_suite(test_task_upload test_task_upload.cpp)
 target_link_libraries(test_task_upload PRIVATE vfruntime)

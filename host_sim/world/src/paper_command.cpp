@@ -189,8 +189,11 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
         "the user studies depend on a simulated operator, which cannot reproduce human numbers exactly. What "
         "the simulation must reproduce is the paper's ordering: lower c_tau gives lower error; the hard fixture "
         "is fastest to a target; only a soft fixture lets the user leave the path around the obstacle.\n\n"
-     << "Controller: the interim in-process controller (vfcore fixture step plus the world's servo) until the "
-        "runtime tick of issue 4 drives the world through the host HAL.\n\n";
+     << "Controller: the firmware's own control tick (vf::runtime::Runtime) through the world's HAL drivers, "
+        "with measurements and commands as protocol frames on an in-process serial link (a scenario can pick "
+        "`loop = \"interim\"` for the stand-in loop). Known deviation: in Table VI the autonomous schemes beat "
+        "the hard fixture, because the III-A speed reduction stays on inside S for the assistive schemes; the "
+        "paper's 0.72 s for the last 1 mm is not reachable under that reduction.\n\n";
   std::ofstream js(out_dir + "/results.json");
   js << "{\n";
   for (std::size_t i = 0; i < exps.size(); ++i) {

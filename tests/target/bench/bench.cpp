@@ -3,6 +3,9 @@
 // scaling, servo, PWM (vf::runtime::Controller::tick) -- and the bare eq. (6)
 // against the built-in simulated plant, and prints
 //   bench <case> insns_per_tick=<N> max_insns=<M> stack_bytes=<S>
+// The vision cases (issue 9) tick the whole runtime in VisionMode::Paper,
+// fed with tracker frames over the host link, once with the paper's scheme
+// and once with latency compensation and curvature feed-forward.
 // Run it under `qemu-system-arm -M mps2-an386 -icount shift=0`: one
 // instruction per virtual nanosecond, so SysTick (25 MHz) counts one per 40
 // instructions. Each tick is timed on its own and the counts are summed over
@@ -40,7 +43,6 @@ inline std::uint32_t meter_elapsed(std::uint32_t start, std::uint32_t end) {
   return (start - end) & vf::cortex_m::kSysTickMaxReload;
 }
 
-std::uint32_t g_last_mean_insns = 0;
 
 // Cost of an empty timed region (two reads), in SysTick counts x kMeasuredTicks.
 std::uint32_t g_empty_counts = 0;
@@ -61,6 +63,9 @@ struct Tally {
   }
 };
 
+// The last controller or runtime case, for the ratio and difference lines.
+Tally g_last_tally;
+
 void print_case(const char* name, const Tally& t, std::size_t stack_bytes) {
   vf::semihost::write("bench ");
   vf::semihost::write(name);
@@ -71,6 +76,11 @@ void print_case(const char* name, const Tally& t, std::size_t stack_bytes) {
   vf::semihost::write(" tick_stack_bytes=");
   vf::semihost::write_unsigned(stack_bytes);
   vf::semihost::write("\n");
+}
+
+void write_signed(std::int64_t n) {
+  vf::semihost::write(n < 0 ? "-" : "+");
+  vf::semihost::write_unsigned(static_cast<unsigned long>(n < 0 ? -n : n));
 }
 
 // A loop of exactly 2 instructions per iteration (subs + bne) validates the
@@ -127,6 +137,16 @@ class NullWatchdog final : public vf::hal::Watchdog {
 
 // --- the paths ---------------------------------------------------------------
 constexpr Real kPathLength_m = 0.1F;
+constexpr Real kSineAmplitude_m = 0.01F;
+constexpr Real kSinePeriod_m = 0.05F;
+constexpr Real kTwoPi = 6.2831853F;
+
+// The sine path's point at x, and its (not unit) tangent there. Computed at
+// set-up or between timed ticks, never inside one.
+Vec3 sine_point(Real x_m) { return Vec3(x_m, kSineAmplitude_m * std::sin(kTwoPi * x_m / kSinePeriod_m), 0); }
+Vec3 sine_tangent(Real x_m) {
+  return Vec3(1, kSineAmplitude_m * kTwoPi / kSinePeriod_m * std::cos(kTwoPi * x_m / kSinePeriod_m), 0);
+}
 
 // `vertices` vertices spaced `spacing_m` apart in x (the default spreads them
 // over kPathLength_m).
@@ -135,11 +155,85 @@ void fill_sine_path(vf::PathBuffer<N>& path, std::size_t vertices, Real spacing_
   path.clear();
   const Real dx = spacing_m > 0 ? spacing_m : kPathLength_m / static_cast<Real>(vertices - 1);
   for (std::size_t i = 0; i < vertices; ++i) {
-    const Real x = dx * static_cast<Real>(i);
-    // Computed at set-up, not per tick.
-    (void)path.append(Vec3(x, 0.01F * std::sin(6.2831853F * x / 0.05F), 0));
+    (void)path.append(sine_point(dx * static_cast<Real>(i)));
   }
 }
+
+// A tracker like host_sim's camera (issue 9): a frame every 1/30 s, reaching
+// the host link 60 ms (two frames) after capture, in the base frame, formed
+// the way the world's RuntimeController::send_measurement forms it: the path
+// point's offset from the tool, measured at capture, plus the tool position
+// when the frame is sent (so the runtime's point_uses_position_at_receipt
+// correction runs). The sine's point at the tool's x stands in for the
+// closest point, and there is no camera noise: the controller's work per
+// frame does not depend on either. Frames are encoded between ticks; the
+// runtime's tick decodes and handles them, as it would on the board.
+class TrackerFeed final : public vf::hal::SerialPort {
+ public:
+  static constexpr std::uint64_t kLatencyUs = 60000;
+  static constexpr std::uint64_t kFramesPerSecond = 30;
+
+  // Between ticks: captures a frame when one is due, and queues every frame
+  // whose latency has passed.
+  void before_tick(std::uint64_t now_us, const Vec3& tool_m) {
+    if (rx_read_ == rx_size_) rx_read_ = rx_size_ = 0;
+    if (now_us >= capture_time_us(captured_) && in_flight_count_ < kInFlight) {
+      Capture& c = in_flight_[(in_flight_first_ + in_flight_count_) % kInFlight];
+      c.time_us = capture_time_us(captured_);
+      c.offset_m = sine_point(tool_m.x()) - tool_m;
+      c.tangent = sine_tangent(tool_m.x()).normalized();
+      ++in_flight_count_;
+      ++captured_;
+    }
+    while (in_flight_count_ > 0 && now_us >= in_flight_[in_flight_first_].time_us + kLatencyUs) {
+      const Capture& c = in_flight_[in_flight_first_];
+      vf::protocol::TrackerMeasurement m;
+      m.sequence = sent_;
+      m.capture_time_us = c.time_us;
+      m.frame = static_cast<std::uint8_t>(vf::protocol::MeasurementFrame::Base);
+      const Vec3 point = tool_m + c.offset_m;
+      for (int i = 0; i < 3; ++i) {
+        m.point[i] = point[i];
+        m.tangent[i] = c.tangent[i];
+      }
+      const std::size_t n = encoder_.encode(m, rx_ + rx_size_, sizeof rx_ - rx_size_);
+      if (n == 0) break;  // the link has not read the last ones: keep this one
+      rx_size_ += n;
+      ++sent_;
+      in_flight_first_ = (in_flight_first_ + 1) % kInFlight;
+      --in_flight_count_;
+    }
+  }
+  std::uint32_t sent() const { return sent_; }
+
+  std::size_t read(std::uint8_t* data, std::size_t capacity) override {
+    std::size_t n = 0;
+    while (n < capacity && rx_read_ < rx_size_) data[n++] = rx_[rx_read_++];
+    return n;
+  }
+  std::size_t write(const std::uint8_t*, std::size_t size) override { return size; }
+  bool take_overrun() override { return false; }
+
+ private:
+  struct Capture {
+    std::uint64_t time_us = 0;
+    Vec3 offset_m = Vec3::Zero();
+    Vec3 tangent = Vec3::Zero();
+  };
+  // Frame k is captured at k / 30 s (whole microseconds).
+  static std::uint64_t capture_time_us(std::uint32_t k) { return k * 1'000'000ULL / kFramesPerSecond; }
+  // More than the frames in flight (latency / frame interval = 1.8).
+  static constexpr std::size_t kInFlight = 4;
+  Capture in_flight_[kInFlight];
+  std::size_t in_flight_first_ = 0;
+  std::size_t in_flight_count_ = 0;
+  std::uint32_t captured_ = 0;
+  std::uint32_t sent_ = 0;
+  vf::protocol::MessageEncoder encoder_;
+  std::uint8_t rx_[2 * vf::protocol::kMaxWireFrame] = {};
+  std::size_t rx_size_ = 0;
+  std::size_t rx_read_ = 0;
+};
 
 vf::PathBuffer<64> g_path_64;
 vf::ClosestPointTrackerBuffer<64> g_tracker_64;
@@ -217,28 +311,31 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     ok = fail(name, "the task never switched to its second segment");
   }
   if (ok) print_case(name, tally, stack);
-  g_last_mean_insns = tally.mean_insns();
+  g_last_tally = tally;
   controller->~Controller();
   return ok;
 }
 
 // The whole runtime tick: host link in, controller, telemetry out, watchdog.
+// With a tracker feed, its frames arrive on the host link.
 __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
-                      const vf::FixtureConfig& fixture) {
+                      const vf::runtime::ControllerConfig& config, TrackerFeed* tracker_feed = nullptr) {
   vf::board::host::MassDamperStage plant(plant_config());
-  NullSerial serial;
+  NullSerial null_serial;
+  vf::hal::SerialPort& serial = tracker_feed != nullptr ? static_cast<vf::hal::SerialPort&>(*tracker_feed) : null_serial;
   TickClock clock;
   NullWatchdog watchdog;
   const vf::hal::Devices devices{plant, plant, plant, serial, clock, watchdog};
   auto* runtime = new (g_runtime_storage) vf::runtime::Runtime(devices, path, tracker);
   bool ok = true;
-  const vf::runtime::ConfigError e = runtime->configure(controller_config(fixture));
+  const vf::runtime::ConfigError e = runtime->configure(config);
   if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
   if (ok) (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
   Tally tally;
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
     plant.set_hand_force(t < kWarmupTicks / 2 ? Vec3::Zero() : kHandForce_n);
+    if (tracker_feed != nullptr) tracker_feed->before_tick(clock.now_us(), plant.position_m());
     const std::uint32_t start = meter_now();
     runtime->tick();
     const std::uint32_t end = meter_now();
@@ -247,10 +344,19 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
     clock.advance(1000);
   }
   const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
-  if (ok && runtime->controller().state().run_state != vf::runtime::RunState::Running) {
-    ok = fail(name, "the runtime is not running", runtime->controller().state().faults);
+  const vf::runtime::StateRecord& s = runtime->controller().state();
+  if (ok && s.run_state != vf::runtime::RunState::Running) ok = fail(name, "the runtime is not running", s.faults);
+  if (ok && plant.position_m().x() <= 0.001F) ok = fail(name, "the tool did not move along the path");
+  // Every frame reached the controller and was taken (a refused one is
+  // answered with a Nack), and the last is current.
+  if (ok && tracker_feed != nullptr) {
+    if (runtime->link().counters().nacks_sent != 0) ok = fail(name, "a tracker frame was refused");
+    if (ok && (s.vision_stale || s.vision.sequence + 1 != tracker_feed->sent())) {
+      ok = fail(name, "the controller does not hold the newest tracker frame");
+    }
   }
   if (ok) print_case(name, tally, stack);
+  g_last_tally = tally;
   runtime->~Runtime();
   return ok;
 }
@@ -399,14 +505,14 @@ int main() {
   const Real spacing_m = kPathLength_m / 63.0F;
   fill_sine_path(g_path_64, 64);
   ok = run_controller_case("tube_64", g_path_64, g_tracker_64, tube) && ok;
-  const std::uint32_t tube_64 = g_last_mean_insns;
+  const std::uint32_t tube_64 = g_last_tally.mean_insns();
   fill_sine_path(g_path_1024, 1024, spacing_m);
   ok = run_controller_case("tube_1024", g_path_1024, g_tracker_1024, tube) && ok;
   fill_sine_path(g_path_4096, 4096, spacing_m);
   ok = run_controller_case("tube_4096", g_path_4096, g_tracker_4096, tube) && ok;
   // The tracker's cost must not grow with the path (goal: <= 1.1).
   vf::semihost::write("bench tube_4096_over_64 ratio_x1000=");
-  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_mean_insns / tube_64);
+  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_tally.mean_insns() / tube_64);
   vf::semihost::write("\n");
   // The same 0.1 m path sampled 16x and 64x more densely (24 um spacing at
   // 4096): the tool crosses several segments per tick.
@@ -415,7 +521,7 @@ int main() {
   fill_sine_path(g_path_4096, 4096);
   ok = run_controller_case("tube_4096_dense", g_path_4096, g_tracker_4096, tube) && ok;
   vf::semihost::write("bench tube_4096_dense_over_64 ratio_x1000=");
-  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_mean_insns / tube_64);
+  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_tally.mean_insns() / tube_64);
   vf::semihost::write("\n");
 
   vf::FixtureConfig cone = base_fixture(vf::FixtureKind::Cone);
@@ -442,7 +548,29 @@ int main() {
   into.cone.from_tube = true;
   ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task) && ok;
 
-  ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, tube) && ok;
+  ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, controller_config(tube)) && ok;
+
+  // Vision (issue 9): the curve fixture on the tracker's measured point and
+  // tangent (VisionMode::Paper; the path buffer is not used), first with the
+  // paper's scheme, then with the default latency compensation and
+  // curvature feed-forward.
+  fill_sine_path(g_path_1024, 1024);
+  vf::runtime::ControllerConfig vision = controller_config(base_fixture(vf::FixtureKind::Curve));
+  vision.vision_mode = vf::runtime::VisionMode::Paper;
+  vision.vision_prediction.latency_compensation = false;
+  vision.vision_prediction.curvature_feed_forward = false;
+  TrackerFeed paper_feed;
+  ok = run_runtime_case("runtime_vision_paper", g_path_1024, g_tracker_1024, vision, &paper_feed) && ok;
+  const Tally paper = g_last_tally;
+  vision.vision_prediction = vf::runtime::VisionPrediction();
+  TrackerFeed compensated_feed;
+  ok = run_runtime_case("runtime_vision_compensated", g_path_1024, g_tracker_1024, vision, &compensated_feed) && ok;
+  vf::semihost::write("bench runtime_vision_compensated_minus_paper insns_per_tick=");
+  write_signed(static_cast<std::int64_t>(g_last_tally.mean_insns()) - static_cast<std::int64_t>(paper.mean_insns()));
+  vf::semihost::write(" max_insns=");
+  write_signed((static_cast<std::int64_t>(g_last_tally.max_counts) - static_cast<std::int64_t>(paper.max_counts)) *
+               kInsnsPerSysTick);
+  vf::semihost::write("\n");
 
   fill_sine_path(g_path_1024, 1024);
   run_parts(base_fixture(vf::FixtureKind::Curve), tube);

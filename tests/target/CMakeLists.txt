@@ -42,6 +42,7 @@ set(VF_TARGET_SUITES
   test_closest_point
   test_fixture
   test_vision_prediction
+  test_vision_compensation_loop
   test_plane
   test_tube
   test_cone

@@ -56,15 +56,19 @@ struct Tally {
     if (c > max_counts) max_counts = c;
     ++ticks;
   }
-  // Mean instructions per tick, less the meter's own cost.
+  // Mean instructions per tick, less the meter's own cost (measured over
+  // kMeasuredTicks; a tally of fewer ticks takes its share).
   std::uint32_t mean_insns() const {
-    const std::uint64_t net = counts > g_empty_counts ? counts - g_empty_counts : 0;
+    if (ticks == 0) return 0;
+    const std::uint64_t empty = std::uint64_t{g_empty_counts} * ticks / kMeasuredTicks;
+    const std::uint64_t net = counts > empty ? counts - empty : 0;
     return static_cast<std::uint32_t>(net * kInsnsPerSysTick / ticks);
   }
 };
 
 // The last controller or runtime case, for the ratio and difference lines.
 Tally g_last_tally;
+Tally g_last_frame_ticks;  // of the last runtime case with a tracker feed
 
 void print_case(const char* name, const Tally& t, std::size_t stack_bytes) {
   vf::semihost::write("bench ");
@@ -174,8 +178,9 @@ class TrackerFeed final : public vf::hal::SerialPort {
   static constexpr std::uint64_t kFramesPerSecond = 30;
 
   // Between ticks: captures a frame when one is due, and queues every frame
-  // whose latency has passed.
-  void before_tick(std::uint64_t now_us, const Vec3& tool_m) {
+  // whose latency has passed. True when a frame arrives at this tick.
+  bool before_tick(std::uint64_t now_us, const Vec3& tool_m) {
+    const std::uint32_t sent_before = sent_;
     if (rx_read_ == rx_size_) rx_read_ = rx_size_ = 0;
     if (now_us >= capture_time_us(captured_) && in_flight_count_ < kInFlight) {
       Capture& c = in_flight_[(in_flight_first_ + in_flight_count_) % kInFlight];
@@ -203,6 +208,7 @@ class TrackerFeed final : public vf::hal::SerialPort {
       in_flight_first_ = (in_flight_first_ + 1) % kInFlight;
       --in_flight_count_;
     }
+    return sent_ != sent_before;
   }
   std::uint32_t sent() const { return sent_; }
 
@@ -332,14 +338,16 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
   if (ok) (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
   Tally tally;
+  Tally frame_ticks;  // the ticks at which a tracker frame arrives
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
     plant.set_hand_force(t < kWarmupTicks / 2 ? Vec3::Zero() : kHandForce_n);
-    if (tracker_feed != nullptr) tracker_feed->before_tick(clock.now_us(), plant.position_m());
+    const bool frame = tracker_feed != nullptr && tracker_feed->before_tick(clock.now_us(), plant.position_m());
     const std::uint32_t start = meter_now();
     runtime->tick();
     const std::uint32_t end = meter_now();
     if (t >= kWarmupTicks) tally.add(meter_elapsed(start, end));
+    if (t >= kWarmupTicks && frame) frame_ticks.add(meter_elapsed(start, end));
     plant.advance();
     clock.advance(1000);
   }
@@ -356,7 +364,17 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
     }
   }
   if (ok) print_case(name, tally, stack);
+  if (ok && tracker_feed != nullptr) {
+    vf::semihost::write("bench ");
+    vf::semihost::write(name);
+    vf::semihost::write(" frame_ticks=");
+    vf::semihost::write_unsigned(frame_ticks.ticks);
+    vf::semihost::write(" insns_per_frame_tick=");
+    vf::semihost::write_unsigned(frame_ticks.mean_insns());
+    vf::semihost::write("\n");
+  }
   g_last_tally = tally;
+  g_last_frame_ticks = frame_ticks;
   runtime->~Runtime();
   return ok;
 }
@@ -562,6 +580,7 @@ int main() {
   TrackerFeed paper_feed;
   ok = run_runtime_case("runtime_vision_paper", g_path_1024, g_tracker_1024, vision, &paper_feed) && ok;
   const Tally paper = g_last_tally;
+  const Tally paper_frame_ticks = g_last_frame_ticks;
   vision.vision_prediction = vf::runtime::VisionPrediction();
   TrackerFeed compensated_feed;
   ok = run_runtime_case("runtime_vision_compensated", g_path_1024, g_tracker_1024, vision, &compensated_feed) && ok;
@@ -570,6 +589,9 @@ int main() {
   vf::semihost::write(" max_insns=");
   write_signed((static_cast<std::int64_t>(g_last_tally.max_counts) - static_cast<std::int64_t>(paper.max_counts)) *
                kInsnsPerSysTick);
+  vf::semihost::write(" insns_per_frame_tick=");
+  write_signed(static_cast<std::int64_t>(g_last_frame_ticks.mean_insns()) -
+               static_cast<std::int64_t>(paper_frame_ticks.mean_insns()));
   vf::semihost::write("\n");
 
   fill_sine_path(g_path_1024, 1024);

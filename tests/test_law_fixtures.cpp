@@ -272,6 +272,8 @@ TEST(LawFixtures, testThatBadFixtureFilesNameFileLineAndKey) {
        "tube.toml:9: [fixture].n: expected an integer"},
       {"[fixture]\nkind = \"target\"\ntarget = [0, 0]\n[fixture.positioning]\nscheme = \"snap\"\n",
        "tube.toml:8: [fixture].positioning.scheme: unknown scheme \"snap\""},
+      {"[fixture]\nkind = \"target\"\ntarget = [0, 0]\n[fixture.positioning]\nslow_inside_sphere = \"no\"\n",
+       "tube.toml:8: [fixture].positioning.slow_inside_sphere: expected true or false, got a string"},
       {"[fixture]\nkind = \"task\"\npoints = [[0, 0], [1, 0]]\n[[task.segment]]\nkind = \"curve\"\nk_d = 1\n"
        "[[task.segment]]\nkind = \"target\"\ntarget = [1, 0]\n",
        "tube.toml:7: [[task.segment]] #0.switch: only the last segment may never switch"},

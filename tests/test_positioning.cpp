@@ -169,6 +169,48 @@ TEST(Positioning, testThatVelocityReductionIsOffInsideSphereForAutonomousSchemes
   CHECK_TRUE(out.v.norm() <= vf::reduced_speed_limit(p, 0.01F, 0.0009F) * 1.00001F);
 }
 
+// docs/fixture-format.md, "The velocity reduction inside S": with the
+// reduction on inside S, no push gets the hard fixture over the last 1 mm in
+// under ln(10.9)/0.99 = 2.41 s, so Table VI's 0.72 s means it was off there.
+TEST(Positioning, testThatHardSchemeNeedsOverTwoSecondsForLastMillimetreWithReductionOn) {
+  vf::FixtureConfig cfg = table6_config(vf::FineScheme::Hard, 1.0F);
+  cfg.positioning.smoothing_samples = 0;
+  vf::VirtualFixture fixture(cfg, nullptr, nullptr);
+  Vec3 x = kTarget + Vec3(0.001F, 0, 0);
+  int ticks = 0;
+  for (; ticks < 100000; ++ticks) {
+    const vf::FixtureOutput out = fixture.step({x, Vec3(-10, 0, 0)});  // 10 N: far past any limit
+    if (out.reached) break;
+    x += out.v * kDt;
+  }
+  const double seconds = ticks * static_cast<double>(kDt);
+  CHECK_TRUE(seconds >= 2.3);  // the integral, less the 5 um tolerance and the Euler step
+  CHECK_TRUE(seconds < 2.6);
+}
+
+TEST(Positioning, testThatSlowInsideSphereFalseLeavesOnlyTheClampInsideSphere) {
+  const Vec3 x = kTarget + Vec3(0.0009F, 0, 0);
+  vf::PositioningConfig p = table6_config(vf::FineScheme::Hard, 1.0F).positioning;
+  for (vf::FineScheme scheme : {vf::FineScheme::Hard, vf::FineScheme::Free}) {
+    vf::FixtureConfig cfg = table6_config(scheme, 1.0F);
+    cfg.positioning.slow_inside_sphere = false;
+    vf::VirtualFixture fixture(cfg, nullptr, nullptr);
+    vf::FixtureOutput out;
+    for (int k = 0; k < 10; ++k) out = fixture.step({x, Vec3(-10, 0, 0)});  // past the smoothing
+    CHECK_TRUE(out.mode == (scheme == vf::FineScheme::Hard ? vf::Mode::FineHard : vf::Mode::FineFree));
+    // 10 N at c = 0.005 asks for 50 mm/s: v_max (10 mm/s) clamps, not the 1 mm/s reduction.
+    DOUBLES_EQUAL(0.01, static_cast<double>(out.v.norm()), 1e-7);
+    CHECK_TRUE(out.v.norm() > 5 * vf::reduced_speed_limit(p, 0.01F, 0.0009F));
+  }
+  // Outside S the reduction still applies.
+  vf::FixtureConfig cfg = table6_config(vf::FineScheme::Hard, 1.0F);
+  cfg.positioning.slow_inside_sphere = false;
+  vf::VirtualFixture fixture(cfg, nullptr, nullptr);
+  const vf::FixtureOutput out = fixture.step({kTarget + Vec3(0.005F, 0, 0), Vec3(-10, 0, 0)});
+  DOUBLES_EQUAL(static_cast<double>(vf::reduced_speed_limit(p, 0.01F, 0.005F)), static_cast<double>(out.v.norm()),
+                1e-7);
+}
+
 TEST(Positioning, testThatHardSchemeMovesOnlyAlongDirectionFrozenAtEntry) {
   vf::FixtureConfig cfg = table6_config(vf::FineScheme::Hard, 0.6F);
   cfg.positioning.smoothing_samples = 0;

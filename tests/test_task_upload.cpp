@@ -144,3 +144,13 @@ TEST(TaskUpload, testThatACurveNeedsAPathAndBeginChecksSizes) {
   CHECK_TRUE(r.reason == NackReason::OutOfRange);
   CHECK_EQUAL(65U, r.detail);
 }
+
+TEST(TaskUpload, testThatFlagBitOneTurnsOffTheReductionInsideSphere) {
+  WireSegment w = target_at(-0.035F);
+  vf::TaskSegment s;
+  CHECK_TRUE(vf::runtime::segment_from_wire(w, s));
+  CHECK_TRUE(s.positioning.slow_inside_sphere);  // flags 0: the default
+  w.flags = kNoSlowInsideSphere;
+  CHECK_TRUE(vf::runtime::segment_from_wire(w, s));
+  CHECK_FALSE(s.positioning.slow_inside_sphere);
+}

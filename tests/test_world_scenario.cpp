@@ -89,6 +89,18 @@ TEST(WorldScenario, testThatAWrongTypeIsAnError) {
   CHECK(contains(err, "expected a number, got a string"));
 }
 
+TEST(WorldScenario, testThatSlowInsideSphereReadsABooleanAndTableSixTurnsItOff) {
+  const std::string err =
+      load_error(std::string(kMinimal) + "[controller.positioning]\nslow_inside_sphere = 1\n");
+  CHECK(contains(err, "[controller.positioning].slow_inside_sphere"));
+  CHECK(contains(err, "expected true or false"));
+  CHECK_TRUE(load_scenario(write_temp("world_scenario_min.toml", kMinimal)).controller.positioning.slow_inside_sphere);
+  // docs/fixture-format.md, "The velocity reduction inside S".
+  const Scenario t6 =
+      load_scenario(std::string(VF_SOURCE_DIR) + "/host_sim/scenarios/table6_fine_positioning.toml");
+  CHECK_FALSE(t6.controller.positioning.slow_inside_sphere);
+}
+
 TEST(WorldScenario, testThatAnOutOfRangeValueIsAnError) {
   std::string text = kMinimal;
   text.replace(text.find("fixture = \"curve\""), 17, "c_tau = 1.5");

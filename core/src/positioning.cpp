@@ -120,7 +120,7 @@ FixtureOutput FinePositioner::step(const PositioningTick& tick, const Guidance& 
     g.error = delta_t;
     g.c_tau = p.scheme == FineScheme::Free ? Real(1) : Real(0);
     g.mode = p.scheme == FineScheme::Free ? Mode::FineFree : Mode::FineHard;
-    out = apply_admittance(g, tick.admittance, slowed, in.f);
+    out = apply_admittance(g, tick.admittance, p.slow_inside_sphere ? slowed : tick.scaling, in.f);
   } else {
     out = autonomous(tick, in);
   }

@@ -116,7 +116,7 @@ void read_positioning(const TomlReader& r, const toml::table& parent, const std:
   const toml::table* t = r.table(parent, "positioning", where, false);
   if (t == nullptr) return;
   r.check_keys(*t, where, {"sphere_radius", "scheme", "k_c", "k_v", "k_p", "reference_speed", "slow_radius",
-                           "slow_floor", "tolerance", "smoothing_samples", "control_period"});
+                           "slow_floor", "slow_inside_sphere", "tolerance", "smoothing_samples", "control_period"});
   p.sphere_radius_m = real_or(r, *t, where, "sphere_radius", 0, 1, 0);
   p.scheme = fine_scheme(r, *t, where);
   p.k_c = real_or(r, *t, where, "k_c", 0, 1e6, p.k_c, true);
@@ -129,6 +129,7 @@ void read_positioning(const TomlReader& r, const toml::table& parent, const std:
   p.reference_speed_mps = real_or(r, *t, where, "reference_speed", 0, 10, 0);
   p.slow_radius_m = real_or(r, *t, where, "slow_radius", 0, 10, 0);
   p.slow_floor_mps = real_or(r, *t, where, "slow_floor", 0, 10, p.slow_floor_mps, true);
+  p.slow_inside_sphere = r.boolean_or(*t, where, "slow_inside_sphere", p.slow_inside_sphere);
   if (p.slow_radius_m > 0 && !(cfg.scaling.v_max < vf::kInfinity))
     r.fail(t->get("slow_radius"), where, "slow_radius", "needs [scaling].v_max: the speed it reduces from");
   p.tolerance_m = real_or(r, *t, where, "tolerance", 0, 1, 0);

@@ -118,6 +118,15 @@ std::string TomlReader::string(const toml::table& t, std::string_view where,
   return s->get();
 }
 
+bool TomlReader::boolean_or(const toml::table& t, std::string_view where, std::string_view key,
+                            bool fallback) const {
+  const toml::node* n = t.get(key);
+  if (n == nullptr) return fallback;
+  const auto* b = n->as_boolean();
+  if (b == nullptr) fail(n, where, key, "expected true or false, got " + type_name(*n));
+  return b->get();
+}
+
 namespace {
 
 vf::Vec3 read_vector(const TomlReader& r, const toml::node& n, std::string_view where,

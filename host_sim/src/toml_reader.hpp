@@ -42,6 +42,7 @@ class TomlReader {
                    double hi, bool lo_open = false, bool hi_open = false) const;
   std::int64_t integer(const toml::table& t, std::string_view where, std::string_view key) const;
   std::string string(const toml::table& t, std::string_view where, std::string_view key) const;
+  bool boolean_or(const toml::table& t, std::string_view where, std::string_view key, bool fallback) const;
   bool has(const toml::table& t, std::string_view key) const { return t.contains(key); }
   vf::Vec3 vec3(const toml::table& t, std::string_view where, std::string_view key) const;
   // A list of 3-vectors (2-vectors get z = 0), at most `max_count` of them.

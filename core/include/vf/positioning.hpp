@@ -23,8 +23,12 @@
 //                 reference speed falls linearly from v_ref at the sphere to
 //                 0 at the target, so the loop comes to rest on x_t (a
 //                 constant v_r would settle past it).
-//   The velocity reduction stays on for free and hard and is off for the two
-//   autonomous schemes (III-E); v_max still clamps them.
+//   The velocity reduction is off inside S for the two autonomous schemes
+//   (III-E); v_max still clamps them. For free and hard it stays on inside S
+//   unless slow_inside_sphere is false: then only v_max clamps them there
+//   too. Table VI's hard time (0.72 s for the last 1 mm) cannot be had with
+//   the reduction on (>= 2.4 s), so that experiment ran with it off
+//   (docs/fixture-format.md, "The velocity reduction inside S").
 // - For free, hard and velocity, the command at the switch is blended from the
 //   last velocity before it over `smoothing_samples` ticks (II-B2): the k-th
 //   tick after the switch uses v + (1 - k/(N+1)) (v_before - v).
@@ -51,6 +55,7 @@ struct PositioningConfig {
   Real reference_speed_mps = 0;      // v_ref of eq. (18) at the sphere
   Real slow_radius_m = 0;            // R of the velocity reduction; 0: off
   Real slow_floor_mps = 0.0001F;     // the speed limit at the target
+  bool slow_inside_sphere = true;    // free, hard: keep the reduction inside S
   Real tolerance_m = 0;              // reached-target tolerance; 0: never reached
   std::uint16_t smoothing_samples = 5;  // N of the switch blend; 0: off
 };

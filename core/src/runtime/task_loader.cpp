@@ -82,6 +82,7 @@ bool segment_from_wire(const protocol::WireSegment& w, TaskSegment& out) {
   p.reference_speed_mps = w.reference_speed_mps;
   p.slow_radius_m = w.slow_radius_m;
   p.slow_floor_mps = w.slow_floor_mps;
+  p.slow_inside_sphere = (w.flags & protocol::kNoSlowInsideSphere) == 0;
   p.tolerance_m = w.tolerance_m;
   p.smoothing_samples = w.smoothing_samples;
   out = s;

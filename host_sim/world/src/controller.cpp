@@ -22,6 +22,7 @@ vf::PositioningConfig positioning_config(const ControllerConfig& c) {
   p.reference_speed_mps = real(c.positioning.reference_speed_m_per_s);
   p.slow_radius_m = real(c.positioning.slow_radius_m);
   p.slow_floor_mps = real(c.positioning.slow_floor_m_per_s);
+  p.slow_inside_sphere = c.positioning.slow_inside_sphere;
   p.tolerance_m = real(c.reached_tolerance_m);
   p.smoothing_samples = static_cast<std::uint16_t>(c.positioning.smoothing_samples);
   return p;

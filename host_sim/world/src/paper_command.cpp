@@ -97,6 +97,43 @@ void table(std::ostream& out, const Experiment& e, bool markdown) {
   }
 }
 
+// Whether the simulation orders the conditions as the paper does, metric by
+// metric: the simulated operator cannot reproduce the human numbers, so the
+// order is what the report must state, and state as it came out.
+void ordering(std::ostream& out, const Experiment& e, const char* bullet) {
+  for (const auto& m : compared_metrics(e.scenario)) {
+    struct Cell {
+      std::string label;
+      double paper, sim;
+    };
+    std::vector<Cell> cells;
+    for (const PaperRow& pr : e.scenario.paper) {
+      const ConditionResult* c = find_condition(e.study, pr.condition);
+      if (pr.metrics.count(m) == 0 || c == nullptr || c->mean.count(m) == 0) continue;
+      cells.push_back({pr.condition.empty() ? "-" : pr.condition, pr.metrics.at(m), c->mean.at(m)});
+    }
+    if (cells.size() < 2) continue;
+    auto order = [&](double Cell::*key) {
+      std::vector<std::size_t> idx(cells.size());
+      for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+      std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return cells[a].*key < cells[b].*key; });
+      return idx;
+    };
+    const std::vector<std::size_t> by_paper = order(&Cell::paper);
+    const std::vector<std::size_t> by_sim = order(&Cell::sim);
+    auto text = [&](const std::vector<std::size_t>& idx) {
+      std::string t;
+      for (std::size_t i = 0; i < idx.size(); ++i) t += (i ? " < " : "") + cells[idx[i]].label;
+      return t;
+    };
+    const bool lowest = by_paper.front() == by_sim.front();
+    out << bullet << "ordering of " << m << " (" << e.scenario.study.sweep_key << "): paper " << text(by_paper) << "; sim "
+        << text(by_sim) << ": " << (by_paper == by_sim ? "same order" : lowest ? "same lowest, other order differs"
+                                                                                : "DIFFERENT lowest")
+        << "\n";
+  }
+}
+
 }  // namespace
 
 int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, std::ostream& out, std::ostream& err) {
@@ -191,18 +228,27 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
         "is fastest to a target; only a soft fixture lets the user leave the path around the obstacle.\n\n"
      << "Controller: the firmware's own control tick (vf::runtime::Runtime) through the world's HAL drivers, "
         "with measurements and commands as protocol frames on an in-process serial link (a scenario can pick "
-        "`loop = \"interim\"` for the stand-in loop). Known deviation: in Table VI the autonomous schemes beat "
-        "the hard fixture, because the III-A speed reduction stays on inside S for the assistive schemes; the "
-        "paper's 0.72 s for the last 1 mm is not reachable under that reduction.\n\n";
+        "`loop = \"interim\"` for the stand-in loop). Under each table, \"ordering\" compares the order of the "
+        "conditions in the paper and in the simulation, metric by metric, as they came out. Table VI runs with "
+        "the III-A speed reduction off inside S for the hard and free schemes too: the paper's 0.72 s for the "
+        "last 1 mm is not reachable with it on (docs/fixture-format.md, \"The velocity reduction inside "
+        "S\").\n\n";
   std::ofstream js(out_dir + "/results.json");
   js << "{\n";
   for (std::size_t i = 0; i < exps.size(); ++i) {
     const Experiment& e = exps[i];
     out << "\n== " << e.scenario.name << " (" << e.scenario.paper_section << ") ==\n";
     if (!e.scenario.description.empty()) out << e.scenario.description << "\n";
-    if (!e.scenario.paper.empty()) table(out, e, false);
+    if (!e.scenario.paper.empty()) {
+      table(out, e, false);
+      ordering(out, e, "");
+    }
     md << "## " << e.scenario.name << " (" << e.scenario.paper_section << ")\n\n" << e.scenario.description << "\n\n";
-    if (!e.scenario.paper.empty()) table(md, e, true);
+    if (!e.scenario.paper.empty()) {
+      table(md, e, true);
+      md << "\n";
+      ordering(md, e, "- ");
+    }
     for (const auto& t : e.study.ttests) {
       if (t.metric == "mean_error_px" || t.metric == "time_s" || t.metric == "avoidance_time_s") {
         md << (&t == &e.study.ttests.front() ? "\nt-tests (subjects' averages, pooled variance, one-sided):\n\n| "

@@ -158,7 +158,7 @@ void read_controller(const TomlReader& r, Scenario& s) {
   if (const toml::table* pt = r.table(*t, "positioning", "[controller.positioning]", false)) {
     const char* wp = "[controller.positioning]";
     r.check_keys(*pt, wp, {"sphere_radius_m", "scheme", "k_c", "reference_speed_m_per_s", "slow_radius_m",
-                           "slow_floor_m_per_s", "smoothing_samples"});
+                           "slow_floor_m_per_s", "slow_inside_sphere", "smoothing_samples"});
     PositioningChoice& p = c.positioning;
     opt_nonnegative(r, *pt, wp, "sphere_radius_m", p.sphere_radius_m);
     const std::string scheme = choice(r, *pt, wp, "scheme", {"free", "hard", "velocity", "acceleration"}, "hard");
@@ -170,6 +170,7 @@ void read_controller(const TomlReader& r, Scenario& s) {
     opt_nonnegative(r, *pt, wp, "reference_speed_m_per_s", p.reference_speed_m_per_s);
     opt_nonnegative(r, *pt, wp, "slow_radius_m", p.slow_radius_m);
     opt_positive(r, *pt, wp, "slow_floor_m_per_s", p.slow_floor_m_per_s);
+    p.slow_inside_sphere = r.boolean_or(*pt, wp, "slow_inside_sphere", p.slow_inside_sphere);
     if (r.has(*pt, "smoothing_samples")) {
       const std::int64_t n = r.integer(*pt, wp, "smoothing_samples");
       if (n < 0 || n > 1000) r.fail(pt->get("smoothing_samples"), wp, "smoothing_samples", "must be in [0, 1000]");

@@ -118,7 +118,10 @@ enum class WireFixtureKind : std::uint8_t {
 // vf::AdvanceKind and vf::FineScheme on the wire.
 enum class WireAdvance : std::uint8_t { Never = 0, Sphere = 1, ArcLength = 2, Reached = 3 };
 enum class WireFineScheme : std::uint8_t { Free = 0, Hard = 1, Velocity = 2, Acceleration = 3 };
-enum WireSegmentFlags : std::uint8_t { kConeFromTube = 1U << 0 };
+// kNoSlowInsideSphere is PositioningConfig::slow_inside_sphere = false: a
+// set bit turns the reduction off, so a segment with flags 0 keeps the
+// default (reduction on inside S for free and hard).
+enum WireSegmentFlags : std::uint8_t { kConeFromTube = 1U << 0, kNoSlowInsideSphere = 1U << 1 };
 
 constexpr std::size_t kMaxTaskSegments = 8;
 constexpr std::size_t kGeometryParams = 6;

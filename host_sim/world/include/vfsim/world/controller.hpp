@@ -39,6 +39,7 @@ struct PositioningChoice {
   double reference_speed_m_per_s = 0;  // eq. (18)
   double slow_radius_m = 0;        // III-A velocity reduction: 10 mm ...
   double slow_floor_m_per_s = 1e-4;    // ... down to 0.1 mm/s
+  bool slow_inside_sphere = true;      // free, hard: the reduction also inside S
   int smoothing_samples = 5;
 };
 

@@ -6,6 +6,7 @@
 #include "field_command.hpp"
 #include "law_command.hpp"
 #include "vfsim/world/commands.hpp"
+#include "vfsim/world/tracker_process.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -51,6 +52,13 @@ int main(int argc, char** argv) {
   run->add_option("--out", run_out, "Output directory")->required();
   run->add_option("--threads", run_options.threads, "Worker threads for studies (default: one per core)");
   run->add_flag("--no-plots", run_no_plots, "Skip the PNG plots");
+  std::string run_tracker = "inline";
+  std::string run_vftrack;
+  run->add_option("--tracker", run_tracker,
+                  "inline (in-process) or process (vftrack as a separate process over a pty, docs/vftrack.md)")
+      ->check(CLI::IsMember({"inline", "process"}))
+      ->capture_default_str();
+  run->add_option("--vftrack", run_vftrack, "--tracker process: the vftrack executable (default: the one next to vfsim)");
 
   std::string paper_out;
   vfsim::world::PaperCommandOptions paper_options;
@@ -76,6 +84,13 @@ int main(int argc, char** argv) {
 
   if (run->parsed()) {
     run_options.plots = !run_no_plots;
+    if (run_tracker == "process") {
+      run_options.vftrack = run_vftrack.empty() ? vfsim::world::find_vftrack() : run_vftrack;
+      if (run_options.vftrack.empty()) {
+        std::cerr << "vfsim run: --tracker process: no vftrack next to vfsim; give --vftrack PATH\n";
+        return 2;
+      }
+    }
     return vfsim::world::run_command(run_scenario, run_out, run_options, std::cout, std::cerr);
   }
   if (paper->parsed()) {

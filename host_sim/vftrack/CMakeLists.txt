@@ -20,3 +20,14 @@ if(VF_BUILD_TESTS)
   add_test(NAME test_vftrack COMMAND test_vftrack -c)
   set_tests_properties(test_vftrack PROPERTIES TIMEOUT 20)
 endif()
+
+# vfsim run --tracker process against the in-process run (tests/test_tracker_process.cpp).
+if(VF_BUILD_TESTS)
+  add_executable(test_tracker_process ${PROJECT_SOURCE_DIR}/tests/test_tracker_process.cpp)
+  target_link_libraries(test_tracker_process PRIVATE vf_test_support vfsim_world vf_warnings)
+  target_compile_definitions(test_tracker_process PRIVATE VFTRACK_EXE="$<TARGET_FILE:vftrack>"
+                             VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_tracker_process vftrack)
+  add_test(NAME test_tracker_process COMMAND test_tracker_process -c)
+  set_tests_properties(test_tracker_process PROPERTIES TIMEOUT 120)
+endif()

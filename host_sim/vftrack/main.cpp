@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -46,7 +47,40 @@ struct Options {
   double speed = 1.0;        // replay: 1 real time, 0 as fast as the link takes it
   bool quiet = false;
   bool lock_step = false;    // answer every Telemetry with exactly one frame
+  bool world_stdin = false;  // lock-step: the camera's time and tool tip come on stdin
 };
+
+// --world-stdin (docs/vftrack.md, "Lock-step"): the line the simulator writes
+// before each Telemetry, "TICK T_S TIP_X TIP_Y TIP_Z" (any strtod form; vfsim
+// writes hex floats, so the doubles arrive exactly). The camera then looks at
+// the world's tool tip at the world's time, which the controller's Telemetry
+// cannot carry (its position is the sensed one, in float).
+struct WorldView {
+  std::uint32_t tick = 0;
+  double t_s = 0;
+  Vec3d tip_m = Vec3d::Zero();
+};
+
+// False at the end of stdin (the simulator is gone); throws on a bad line.
+bool read_world_view(WorldView& w) {
+  char line[256];
+  if (std::fgets(line, sizeof line, stdin) == nullptr) return false;
+  char* p = line;
+  char* end = nullptr;
+  const unsigned long tick = std::strtoul(p, &end, 10);
+  bool ok = end != p;
+  double v[4] = {0, 0, 0, 0};
+  for (double& x : v) {
+    p = end;
+    x = std::strtod(p, &end);
+    ok = ok && end != p && std::isfinite(x);
+  }
+  if (!ok) throw std::invalid_argument(std::string("--world-stdin: bad line '") + line + "' (want TICK T_S X Y Z)");
+  w.tick = static_cast<std::uint32_t>(tick);
+  w.t_s = v[0];
+  w.tip_m = Vec3d(v[1], v[2], v[3]);
+  return true;
+}
 
 // "line:x0,y0,x1,y1" or "sine:amplitude,wavelength,x_start,x_end[,y_offset]", metres.
 vfsim::world::PathSpec parse_path_spec(const std::string& spec) {
@@ -180,8 +214,24 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
       }
       // The camera's clock is the controller's: captures and latency follow
       // the telemetry time stamps, so a run is deterministic for a seed.
+      double t_s = static_cast<double>(t.time_us) * 1e-6;
+      Vec3d seen = tool;
+      if (o.world_stdin) {
+        WorldView w;
+        if (!read_world_view(w)) {
+          if (!o.quiet) std::fprintf(stderr, "vftrack: stdin closed after %ld measurements\n", sent);
+          return 0;
+        }
+        if (w.tick != t.tick) {
+          std::fprintf(stderr, "vftrack: the --world-stdin line is for tick %u, the Telemetry for tick %u\n",
+                       static_cast<unsigned>(w.tick), static_cast<unsigned>(t.tick));
+          return 1;
+        }
+        t_s = w.t_s;
+        seen = w.tip_m;
+      }
       vfsim::world::TrackerMeasurement m;
-      const bool arrived = camera.update(static_cast<double>(t.time_us) * 1e-6, tool, path, path_spec.width_m, &m);
+      const bool arrived = camera.update(t_s, seen, path, path_spec.width_m, &m);
       // A dropped frame, or the path out of the image: a real tracker reports nothing.
       if (!arrived || !m.path_visible) {
         if (o.lock_step) {
@@ -342,6 +392,9 @@ int main(int argc, char** argv) {
   app.add_flag("--lock-step", o.lock_step,
                "answer every Telemetry with exactly one frame: the measurement, or an Ack of the Telemetry when none arrived")
       ->excludes(rep);
+  app.add_flag("--world-stdin", o.world_stdin,
+               "lock-step: before each Telemetry read 'TICK T_S X Y Z' on stdin, the camera's time and the true tool tip")
+      ->needs("--lock-step");
   CLI11_PARSE(app, argc, argv);
   o.seed_given = seed->count() > 0;
   if (o.scenario.empty() && o.path.empty() && o.replay.empty()) {

@@ -12,6 +12,7 @@ add_library(vfsim_world STATIC
   src/runtime_controller.cpp
   src/scenario.cpp
   src/runner.cpp
+  src/tracker_process.cpp
   src/stats.cpp
   src/sha256.cpp
   src/outputs.cpp

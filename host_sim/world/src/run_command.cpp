@@ -2,6 +2,7 @@
 
 #include "toml_reader.hpp"
 #include "vfsim/world/outputs.hpp"
+#include "vfsim/world/tracker_process.hpp"
 
 #include <unistd.h>
 
@@ -37,9 +38,18 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
         << "] " << done << "/" << total << " runs" << std::flush;
     if (done == total) err << "\n";
   };
+  RunOptions run_options;
+  if (!opt.vftrack.empty()) {
+    const std::string problem = tracker_process_problem(s);
+    if (!problem.empty()) {
+      err << "vfsim run: " << s.file << ": --tracker process: " << problem << "\n";
+      return 2;
+    }
+    run_options.tracker_vftrack = opt.vftrack;
+  }
   StudyResult study;
   try {
-    study = run_study(s, RunOptions{}, threads, progress);
+    study = run_study(s, run_options, threads, progress);
   } catch (const ConfigError& e) {
     err << "vfsim run: " << e.what() << "\n";
     return 2;

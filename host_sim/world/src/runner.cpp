@@ -4,6 +4,7 @@
 #include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
 #include "vfsim/world/stats.hpp"
+#include "vfsim/world/tracker_process.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -104,6 +105,18 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     throw ConfigError(s.file + ": [controller]: " + e.what());
   }
   Controller& controller = *controller_owner;
+  std::unique_ptr<TrackerProcess> tracker;
+  if (!opt.tracker_vftrack.empty()) {
+    const std::string problem = tracker_process_problem(s);
+    if (!problem.empty()) throw ConfigError(s.file + ": --tracker process: " + problem);
+    try {
+      tracker = std::make_unique<TrackerProcess>(
+          TrackerProcessOptions{opt.tracker_vftrack, s.file, derive_seed(s.seed, "camera", sub, tri), 5.0});
+    } catch (const std::runtime_error& e) {
+      m.failure = e.what();
+      return result;
+    }
+  }
 
   // The person's route and task. A person's push changes far slower than
   // the control tick (tremor is 8-12 Hz): it is recomputed every
@@ -140,6 +153,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
 
   TrackerMeasurement latest;
   bool have_latest = false;
+  Vec3d sensed = Vec3d::Zero();  // the controller's last x_a (the tracker places its offsets with it)
   std::size_t hint = path.empty() ? 0 : path.closest(start.head<2>()).segment;
   Sha256 hash;
 
@@ -166,11 +180,28 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     ControllerInput in;
     in.t_s = t;
     TrackerMeasurement arrived;
-    if (camera.update(t, tip, path, s.path.width_m, &arrived)) {
+    const std::uint32_t captured_before = camera.frames_captured();
+    const bool delivered = camera.update(t, tip, path, s.path.width_m, &arrived);
+    if (delivered) {
       in.new_measurement = true;
       in.measurement = arrived;
       latest = arrived;
       have_latest = arrived.path_visible;
+    }
+    if (tracker && (delivered || camera.frames_captured() != captured_before)) {
+      // vftrack's camera, with the same seed, sees the same tip at the same
+      // times; on the other ticks neither camera changes.
+      try {
+        in.link_bytes = &tracker->exchange(static_cast<std::uint32_t>(k), t, tip, sensed);
+      } catch (const std::runtime_error& e) {
+        m.failure = e.what();
+        break;
+      }
+      if (in.link_bytes->empty() == (delivered && arrived.path_visible)) {
+        m.failure = "--tracker process: vftrack and the world's camera disagree at t = " + std::to_string(t) + " s";
+        break;
+      }
+      in.new_measurement = false;  // the firmware gets vftrack's bytes instead
     }
 
     // The operator's push (none while taring).
@@ -189,6 +220,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     in.force_saturated = fs.saturated;
     in.taring = taring;
     const ControllerState& st = controller.step(in, dt);
+    sensed = st.x_a;
     robot.set_brake(controller.brake());
     robot.step(st.duty, f_hand, dt);
 

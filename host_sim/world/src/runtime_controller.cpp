@@ -177,6 +177,8 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
     started_ = true;
   }
   if (in.new_measurement && in.measurement.path_visible) send_measurement(in.measurement);
+  if (in.link_bytes != nullptr)
+    dev_->link.rx.insert(dev_->link.rx.end(), in.link_bytes->begin(), in.link_bytes->end());
   runtime_->tick();
 
   const vf::runtime::StateRecord& s = runtime_->controller().state();

@@ -10,6 +10,7 @@ struct RunCommandOptions {
   int threads = 0;        // 0: one per core
   bool plots = true;
   bool progress = true;   // shown only when stderr is a terminal
+  std::string vftrack;    // --tracker process: the vftrack executable; empty: the in-process tracker
 };
 
 // vfsim run SCENARIO.toml --out DIR: writes DIR/trace.csv, DIR/summary.json and

@@ -100,6 +100,9 @@ struct ControllerInput {
   bool taring = false;                 // operator hands off: collect the bias
   bool new_measurement = false;
   TrackerMeasurement measurement;      // valid when new_measurement
+  // --tracker process (tracker_process.hpp): the frames vftrack answered
+  // with, for the firmware's host link as they came over the pty.
+  const std::vector<std::uint8_t>* link_bytes = nullptr;
 };
 
 // What a controller reports each tick (the content of its telemetry).

@@ -62,6 +62,9 @@ struct RunMetrics {
 struct RunOptions {
   bool record_trace = true;
   bool hash_trace = true;
+  // --tracker process: this vftrack executable plays the tracker, over a pty
+  // (tracker_process.hpp); empty: the in-process tracker.
+  std::string tracker_vftrack;
 };
 
 struct RunResult {

@@ -5,29 +5,44 @@ namespace {
 
 constexpr std::uint16_t kReflectedPolynomial = 0x8408;  // 0x1021 bit-reversed
 
-struct CrcTable {
-  std::uint16_t entry[256];
+// Two bytes per step ("slicing by 2"): with x = crc ^ (b0 | b1 << 8), two
+// byte steps give byte[x1] ^ pair[x0], where byte[] is the one-byte table and
+// pair[i] = (byte[i] >> 8) ^ byte[byte[i] & 0xFF] (the CRC is linear, and a
+// zero byte leaves a zero state unchanged). The two look-ups are
+// independent, so a frame costs about half the time of one look-up a byte:
+// telemetry framing was the largest single cost of the world's tick
+// (docs/benchmarks.md, issue 5). The second table costs 512 bytes of flash.
+struct CrcTables {
+  std::uint16_t byte[256];
+  std::uint16_t pair[256];
 };
 
-constexpr CrcTable make_table() {
-  CrcTable t{};
+constexpr CrcTables make_tables() {
+  CrcTables t{};
   for (unsigned i = 0; i < 256; ++i) {
     unsigned crc = i;
     for (int bit = 0; bit < 8; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1) ^ kReflectedPolynomial : crc >> 1;
-    t.entry[i] = static_cast<std::uint16_t>(crc);
+    t.byte[i] = static_cast<std::uint16_t>(crc);
+  }
+  for (unsigned i = 0; i < 256; ++i) {
+    t.pair[i] = static_cast<std::uint16_t>((t.byte[i] >> 8) ^ t.byte[t.byte[i] & 0xFFU]);
   }
   return t;
 }
 
-constexpr CrcTable kTable = make_table();
+constexpr CrcTables kTables = make_tables();
 
 }  // namespace
 
 std::uint16_t crc16_update(std::uint16_t crc, const std::uint8_t* data, std::size_t size) {
-  for (std::size_t i = 0; i < size; ++i) {
-    crc = static_cast<std::uint16_t>((crc >> 8) ^ kTable.entry[(crc ^ data[i]) & 0xFFU]);
+  std::uint32_t c = crc;
+  std::size_t i = 0;
+  for (; i + 2 <= size; i += 2) {
+    c ^= static_cast<std::uint32_t>(data[i]) | (static_cast<std::uint32_t>(data[i + 1]) << 8);
+    c = static_cast<std::uint32_t>(kTables.byte[c >> 8]) ^ kTables.pair[c & 0xFFU];
   }
-  return crc;
+  if (i < size) c = (c >> 8) ^ kTables.byte[(c ^ data[i]) & 0xFFU];
+  return static_cast<std::uint16_t>(c);
 }
 
 }  // namespace vf::protocol

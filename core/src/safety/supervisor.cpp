@@ -190,6 +190,9 @@ std::uint32_t Supervisor::take_new_faults() {
 }
 
 Reaction Supervisor::reaction() const {
+  // Nothing latched is every tick's case: skip the walk over the faults
+  // (the tick asks up to three times).
+  if (latched_ == 0) return Reaction::None;
   Reaction r = Reaction::None;
   for (std::size_t i = 0; i < kFaultCount; ++i) {
     if ((latched_ & (1U << i)) == 0) continue;

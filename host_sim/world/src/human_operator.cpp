@@ -78,6 +78,9 @@ HumanOperator::HumanOperator(const OperatorParams& mean, const LearnedGain& gain
   const double zeta = p_.tremor_bandwidth_hz / (2.0 * p_.tremor_frequency_hz);
   // Stationary variance of x'' + 2 zeta w x' + w^2 x = g * white is g^2 / (4 zeta w^3).
   tremor_input_gain_ = p_.tremor_rms_N * std::sqrt(4.0 * zeta * w * w * w);
+  tremor_drive_scale_ = tremor_input_gain_ / std::sqrt(tick_s_);
+  tremor_damping_ = 2.0 * zeta * w;
+  tremor_stiffness_ = w * w;
   probe_phase_ = rng_.uniform(0.0, kTwoPi);
 }
 
@@ -177,12 +180,9 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   }
 
   // Tremor (band-pass resonator) and drift (Ornstein-Uhlenbeck), per axis.
-  const double w = kTwoPi * p_.tremor_frequency_hz;
-  const double zeta = p_.tremor_bandwidth_hz / (2.0 * p_.tremor_frequency_hz);
-  const double drive_scale = tremor_input_gain_ / std::sqrt(dt);
   for (int i = 0; i < 2; ++i) {
-    const double drive = drive_scale * rng_.gaussian();
-    tremor_v_(i) += dt * (drive - 2.0 * zeta * w * tremor_v_(i) - w * w * tremor_x_(i));
+    const double drive = tremor_drive_scale_ * rng_.gaussian();
+    tremor_v_(i) += dt * (drive - tremor_damping_ * tremor_v_(i) - tremor_stiffness_ * tremor_x_(i));
     tremor_x_(i) += dt * tremor_v_(i);
   }
   // The drift is seconds slow: stepped every kPlanPeriod_s (exact

@@ -30,24 +30,6 @@ Random::Random(std::uint64_t seed) {
   }
 }
 
-namespace {
-std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-}  // namespace
-
-std::uint64_t Random::next_u64() {
-  const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-  const std::uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = rotl(s_[3], 45);
-  return result;
-}
-
-double Random::uniform() { return static_cast<double>(next_u64() >> 11) * (1.0 / 9007199254740992.0); }
-
 double Random::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
 double Random::gaussian() {
@@ -66,15 +48,6 @@ double Random::gaussian() {
   spare_ = v * scale;
   has_spare_ = true;
   return u * scale;
-}
-
-double Random::gaussian_fast() {
-  const std::uint64_t r = next_u64();
-  const double sum = static_cast<double>((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48));
-  // Each term is uniform on {0..65535}: mean 32767.5, variance (65536^2 - 1) / 12.
-  constexpr double kMean = 4 * 32767.5;
-  constexpr double kSd = 37837.2269;  // sqrt(4 (65536^2 - 1) / 12)
-  return (sum - kMean) / kSd;
 }
 
 double Random::spread(double cv) {

@@ -81,8 +81,11 @@ void Robot::step(const std::array<double, 3>& duty, const Vec3d& handle_force_N,
   // first-order lag (exact for a force held over the step).
   Vec3d target = p_.compliance_m_per_N * handle_force_N;
   if (p_.planar) target.z() = 0;
-  const double k = p_.flex_time_constant_s > 0 ? 1.0 - std::exp(-dt_s / p_.flex_time_constant_s) : 1.0;
-  flex_m_ += k * (target - flex_m_);
+  if (dt_s != flex_dt_s_) {  // exp() once per step size, not per step
+    flex_dt_s_ = dt_s;
+    flex_k_ = p_.flex_time_constant_s > 0 ? 1.0 - std::exp(-dt_s / p_.flex_time_constant_s) : 1.0;
+  }
+  flex_m_ += flex_k_ * (target - flex_m_);
 }
 
 Vec3d Robot::encoder_position_m() const {

@@ -108,6 +108,10 @@ class HumanOperator {
   // Tremor: a band-pass resonator per axis driven by white noise.
   Vec2d tremor_x_ = Vec2d::Zero(), tremor_v_ = Vec2d::Zero();
   double tremor_input_gain_ = 0;
+  // The resonator's per-step constants (the tick and the traits are fixed).
+  double tremor_drive_scale_ = 0;  // tremor_input_gain_ / sqrt(tick)
+  double tremor_damping_ = 0;      // 2 zeta w
+  double tremor_stiffness_ = 0;    // w^2
   Vec2d drift_N_ = Vec2d::Zero();
   double probe_phase_ = 0;
   double next_plan_s_ = -1e9;

@@ -32,9 +32,37 @@ class Random {
   double spread(double cv);
 
  private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
   std::uint64_t s_[4];
   bool has_spare_ = false;
   double spare_ = 0;
 };
+
+// The per-draw functions are here, inline: the world draws several numbers
+// every tick (force sensor, operator), and the call cost was a few percent
+// of a tick (docs/benchmarks.md, issue 5).
+inline std::uint64_t Random::next_u64() {
+  const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
+  const std::uint64_t t = s_[1] << 17;
+  s_[2] ^= s_[0];
+  s_[3] ^= s_[1];
+  s_[1] ^= s_[2];
+  s_[0] ^= s_[3];
+  s_[2] ^= t;
+  s_[3] = rotl(s_[3], 45);
+  return result;
+}
+
+inline double Random::uniform() { return static_cast<double>(next_u64() >> 11) * (1.0 / 9007199254740992.0); }
+
+inline double Random::gaussian_fast() {
+  const std::uint64_t r = next_u64();
+  const double sum = static_cast<double>((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48));
+  // Each term is uniform on {0..65535}: mean 32767.5, variance (65536^2 - 1) / 12.
+  constexpr double kMean = 4 * 32767.5;
+  constexpr double kSd = 37837.2269;  // sqrt(4 (65536^2 - 1) / 12)
+  return (sum - kMean) / kSd;
+}
 
 }  // namespace vfsim::world

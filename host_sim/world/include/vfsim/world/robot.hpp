@@ -97,6 +97,8 @@ class Robot {
   RobotParams p_;
   std::array<Axis, 3> axes_;
   Vec3d flex_m_ = Vec3d::Zero();
+  double flex_dt_s_ = -1;  // the step size flex_k_ is for
+  double flex_k_ = 1;
 };
 
 }  // namespace vfsim::world

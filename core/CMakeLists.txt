@@ -19,6 +19,7 @@ add_library(vfcore STATIC
   src/protocol/cobs.cpp
   src/protocol/frame.cpp
   src/protocol/messages.cpp
+  src/protocol/wire_io.cpp
 )
 target_include_directories(vfcore PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -46,6 +47,7 @@ add_library(vfruntime STATIC
   src/runtime/controller.cpp
   src/runtime/host_link.cpp
   src/runtime/runtime.cpp
+  src/runtime/config_image.cpp
   src/safety/faults.cpp
   src/safety/supervisor.cpp
 )

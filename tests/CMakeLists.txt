@@ -56,6 +56,8 @@ if(TARGET vfsim_law)
   target_compile_definitions(test_law_fixtures PRIVATE
     VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
+vf_add_suite(test_config_image test_config_image.cpp)
+target_link_libraries(test_config_image PRIVATE vfruntime)
 vf_add_suite(test_runtime_loop test_runtime_loop.cpp)
 target_link_libraries(test_runtime_loop PRIVATE vfruntime)
 vf_add_suite(test_vision_compensation_loop test_vision_compensation_loop.cpp)
@@ -97,3 +99,11 @@ vf_add_suite(test_vision test_vision.cpp)
 target_link_libraries(test_vision PRIVATE vfruntime)
 vf_add_suite(test_task_upload test_task_upload.cpp)
 target_link_libraries(test_task_upload PRIVATE vfruntime)
+
+# HIL (issue 7): the firmware's host build as a separate process over ptys
+# must give the in-process telemetry bit for bit (tests/hil). QEMU's run of
+# the same checks is registered by the mps2_an386 board.
+if(TARGET vfsim AND TARGET vf_firmware_host)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/hil/hil_checks.cmake)
+  vf_hil_checks(hil_host_process host-process $<TARGET_FILE:vf_firmware_host> $<TARGET_FILE:vfsim>)
+endif()

@@ -250,6 +250,94 @@ TEST(Protocol, testThatEveryMessageRoundTrips) {
   CHECK_EQUAL(-32768, hs_back.force_codes[5]);
 }
 
+TEST(Protocol, testThatHilMessagesRoundTripEveryField) {
+  HilActuation ha;
+  ha.tick = 0xA1B2C3D4U;
+  ha.flags = kHilEnabled | kHilReached;
+  ha.run_state = 2;
+  ha.mode = 7;
+  ha.task_segment = 3;
+  ha.faults = 0x80000001U;
+  ha.host_tx_bytes = 123456789U;
+  ha.hil_frames_dropped = 42;
+  ha.duty[0] = 1.0F;
+  ha.duty[2] = -1.0F;
+  const HilActuation a = round_trip(ha);
+  CHECK_EQUAL(ha.tick, a.tick);
+  CHECK_EQUAL(ha.flags, a.flags);
+  CHECK_EQUAL(2U, a.run_state);
+  CHECK_EQUAL(7U, a.mode);
+  CHECK_EQUAL(3U, a.task_segment);
+  CHECK_EQUAL(ha.faults, a.faults);
+  CHECK_EQUAL(ha.host_tx_bytes, a.host_tx_bytes);
+  CHECK_EQUAL(42U, a.hil_frames_dropped);
+  CHECK_EQUAL(-1.0F, a.duty[2]);
+
+  HilSensing hs;
+  hs.tick = 9;
+  hs.time_us = 0x0102030405060708ULL;
+  hs.host_rx_bytes = 77;
+  const HilSensing s = round_trip(hs);
+  CHECK_EQUAL(hs.time_us, s.time_us);
+  CHECK_EQUAL(77U, s.host_rx_bytes);
+
+  HilConfigImage ci;
+  ci.offset = 448;
+  ci.count = static_cast<std::uint8_t>(kMaxConfigChunk);
+  for (std::size_t i = 0; i < kMaxConfigChunk; ++i) ci.data[i] = static_cast<std::uint8_t>(i * 7);
+  const HilConfigImage c = round_trip(ci);
+  CHECK_EQUAL(448U, c.offset);
+  CHECK_EQUAL(kMaxConfigChunk, c.count);
+  MEMCMP_EQUAL(ci.data, c.data, kMaxConfigChunk);
+
+  HilPath hp;
+  hp.first_vertex = 1008;
+  hp.count = 2;
+  hp.vertices[1][2] = 0.25F;
+  const HilPath p = round_trip(hp);
+  CHECK_EQUAL(1008U, p.first_vertex);
+  CHECK_EQUAL(2U, p.count);
+  CHECK_EQUAL(0.25F, p.vertices[1][2]);
+
+  HilStart st;
+  st.mode = static_cast<std::uint8_t>(HilMode::FreeRunning);
+  st.image_size = 2900;
+  st.image_crc = 0xBEEF;
+  st.vertex_count = 1024;
+  st.vertex_crc = 0x1234;
+  st.timeout_us = 250000;
+  const HilStart b = round_trip(st);
+  CHECK_EQUAL(st.mode, b.mode);
+  CHECK_EQUAL(2900U, b.image_size);
+  CHECK_EQUAL(0xBEEFU, b.image_crc);
+  CHECK_EQUAL(1024U, b.vertex_count);
+  CHECK_EQUAL(0x1234U, b.vertex_crc);
+  CHECK_EQUAL(250000U, b.timeout_us);
+
+  HilReady r;
+  r.result = static_cast<std::uint8_t>(HilResult::Rejected);
+  r.detail = 5;
+  r.text[0] = 'k';
+  r.text[kHilReadyTextSize - 1] = 'z';
+  const HilReady rb = round_trip(r);
+  CHECK_EQUAL(r.result, rb.result);
+  CHECK_EQUAL(5U, rb.detail);
+  MEMCMP_EQUAL(r.text, rb.text, kHilReadyTextSize);
+}
+
+TEST(Protocol, testThatHilChunksRefuseAnEmptyOrOversizedCount) {
+  std::uint8_t buf[kMaxPayload];
+  HilConfigImage ci;
+  ci.count = 0;
+  CHECK_EQUAL(0U, encode_payload(ci, buf));  // an empty chunk is a caller bug
+  HilPath hp;
+  hp.count = static_cast<std::uint8_t>(kMaxVerticesPerChunk + 1);
+  CHECK_EQUAL(0U, encode_payload(hp, buf));
+  const std::uint8_t empty_chunk[3] = {0, 0, 0};
+  HilConfigImage back;
+  CHECK_FALSE(decode_payload(empty_chunk, sizeof empty_chunk, back));
+}
+
 TEST(Protocol, testThatPayloadDecodersRefuseInconsistentPayloads) {
   ParamSet ps;
   ps.count = 2;
@@ -529,5 +617,5 @@ TEST(Protocol, testThatDocMessageTableMatchesTheCode) {
     CHECK_FALSE(payload_size_allowed(id, size + 1));
     CHECK_FALSE(payload_size_allowed(id, size - 1));
   }
-  CHECK_EQUAL(11, rows);
+  CHECK_EQUAL(15, rows);
 }

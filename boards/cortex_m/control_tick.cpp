@@ -24,13 +24,24 @@ void ControlTick::start(std::uint32_t core_clock_hz, std::uint32_t rate_hz, Func
 void ControlTick::stop() { reg32(kSysTickCtrl) = 0; }
 
 std::uint64_t ControlTick::now_us() const {
-  // Re-read when the interrupt bumped the count in between.
+  // Re-read when the interrupt bumped the count in between. The counter can
+  // also wrap with its interrupt still pending (it is taken a few
+  // instructions later, or not at all inside a higher-priority handler):
+  // then the wrap has happened but ticks_ does not count it yet, and the
+  // time would step back by a period. The pending bit says which reading of
+  // the counter belongs to which side of the wrap.
   for (;;) {
     const std::uint64_t before = ticks_;
-    const std::uint32_t value = reg32(kSysTickVal);
+    const std::uint32_t first = reg32(kSysTickVal);
+    const bool wrapped = (reg32(kIcsr) & kIcsrPendStSet) != 0U;
+    const std::uint32_t second = reg32(kSysTickVal);
     if (ticks_ != before) continue;
+    // Pending: the wrap came before the ICSR read, so `second` is after it.
+    // Not pending: it did not, so `first` is before any wrap.
+    const std::uint64_t whole = wrapped ? before + 1U : before;
+    const std::uint32_t value = wrapped ? second : first;
     const std::uint32_t elapsed_clocks = reload_ - 1U - value;
-    return before * period_us_ + elapsed_clocks / clocks_per_us_;
+    return whole * period_us_ + elapsed_clocks / clocks_per_us_;
   }
 }
 

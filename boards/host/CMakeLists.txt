@@ -7,9 +7,11 @@ add_library(vfboard_host STATIC
   src/host_clock.cpp
   src/mass_damper_stage.cpp
   src/board.cpp
+  src/hil_mode.cpp
 )
 target_include_directories(vfboard_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vfboard_host PUBLIC vfruntime PRIVATE vf_warnings)
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../hil ${CMAKE_BINARY_DIR}/boards/hil)
+target_link_libraries(vfboard_host PUBLIC vfruntime vf_hil PRIVATE vf_warnings)
 
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(CLI11 REQUIRED)

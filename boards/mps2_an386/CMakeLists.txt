@@ -24,6 +24,17 @@ vf_define_board(mps2_an386 LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.
           ${PROJECT_SOURCE_DIR}/boards/host/src/mass_damper_stage.cpp)
 target_include_directories(vf_board_mps2_an386 PUBLIC ${PROJECT_SOURCE_DIR}/boards/host/include)
 
+add_subdirectory(${PROJECT_SOURCE_DIR}/boards/hil ${CMAKE_BINARY_DIR}/boards/hil)
+# The HIL image (docs/hil.md): encoders, force and motors on UART1.
+vf_firmware_image(mps2_an386-hil hil_firmware.cpp)
+target_link_libraries(mps2_an386-hil PRIVATE vf_hil)
+# The HIL checks over QEMU need the host build's vfsim (a host tool this
+# cross build does not make): tests/run-all builds the host preset first.
+set(VF_HOST_VFSIM ${PROJECT_SOURCE_DIR}/build/host/host_sim/vfsim CACHE FILEPATH
+  "vfsim of a host build, for the HIL checks over QEMU")
+include(${PROJECT_SOURCE_DIR}/tests/hil/hil_checks.cmake)
+vf_hil_checks(hil_qemu qemu $<TARGET_FILE:mps2_an386-hil> ${VF_HOST_VFSIM})
+
 vf_firmware_image(mps2_an386-selftest selftest.cpp)
 target_link_libraries(mps2_an386-selftest PRIVATE vfruntime)
 # UART0 carries the binary telemetry: to null, so the log shows the verdict.

@@ -15,7 +15,7 @@ mps2::CmsdkWatchdog g_watchdog;
 mps2::CmsdkUart& host_link() { return g_uart0; }
 mps2::CmsdkUart& hil_link() { return g_uart1; }
 mps2::CmsdkWatchdog& watchdog() { return g_watchdog; }
-void start_watchdog() { g_watchdog.init(kWatchdogTimeoutClocks); }
+void start_watchdog(std::uint32_t timeout_clocks) { g_watchdog.init(timeout_clocks); }
 
 void initialize() {
   g_uart0.init(kPeripheralClockHz, kLinkBaud);

@@ -25,7 +25,7 @@ mps2::CmsdkUart& hil_link();
 // Started by start_watchdog(), not by initialize(): a test image that
 // stops ticking must be able to finish without being reset.
 mps2::CmsdkWatchdog& watchdog();
-void start_watchdog();
+void start_watchdog(std::uint32_t timeout_clocks = kWatchdogTimeoutClocks);
 
 // The control tick: SysTick calls `tick(context)` kControlRateHz times a
 // second from its interrupt; it is also the board's hal::Clock.

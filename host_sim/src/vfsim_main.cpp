@@ -2,11 +2,13 @@
 //   law    apply a fixture to a recorded stream of positions and forces
 //   field  draw what a fixture does on a slice through it
 //   run    one scenario in the simulated world (trace, summary, plots)
+//   hil    the same, with the firmware over serial links (QEMU, a process, a board)
 //   paper  every experiment of the paper, side by side with its tables
 #include "field_command.hpp"
 #include "law_command.hpp"
 #include "vfsim/world/commands.hpp"
 #include "vfsim/world/tracker_process.hpp"
+#include "vfsim/world/hil.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -78,7 +80,38 @@ int main(int argc, char** argv) {
   compare->add_option("--scenarios", compare_options.scenario_dir, "Scenario directory (default: host_sim/scenarios)");
   compare->add_option("--threads", compare_options.threads, "Worker threads (default: one per core)");
 
+  std::string hil_scenario;
+  std::string hil_out;
+  std::string hil_mode = "lock-step";
+  vfsim::world::HilOptions hil_options;
+  bool hil_no_plots = false;
+  CLI::App* hil = app.add_subcommand(
+      "hil", "Run SCENARIO.toml with the firmware over serial links (docs/hil.md): the same outputs as run");
+  hil->add_option("scenario", hil_scenario, "Scenario file (TOML, docs/scenario-format.md)")->required();
+  hil->add_option("--target", hil_options.target, "qemu, host-process, or the tty of a board's HIL link")
+      ->capture_default_str();
+  hil->add_option("--out", hil_out, "Output directory")->required();
+  hil->add_option("--firmware", hil_options.firmware,
+                  "QEMU: the HIL ELF; host-process: vf_firmware_host (default: this build's)");
+  hil->add_option("--host-link", hil_options.host_link_tty, "a board: the tty of its host link");
+  hil->add_option("--baud", hil_options.baud, "a board: the ttys' baud rate")->capture_default_str();
+  hil->add_option("--mode", hil_mode, "lock-step (deterministic) or free-running (the firmware's own clock)")
+      ->check(CLI::IsMember({"lock-step", "free-running"}))
+      ->capture_default_str();
+  hil->add_option("--timeout", hil_options.timeout_s, "longest wait for the firmware, s")->capture_default_str();
+  hil->add_option("--inject-corrupt-sensing", hil_options.corrupt_sensing_tick,
+                  "fault injection: flip a byte of this tick's HilSensing frame (its CRC fails)");
+  hil->add_flag("--no-plots", hil_no_plots, "Skip the PNG plots");
+
   CLI11_PARSE(app, argc, argv);
+
+  if (hil->parsed()) {
+    hil_options.mode = hil_mode == "free-running" ? vf::protocol::HilMode::FreeRunning : vf::protocol::HilMode::LockStep;
+    vfsim::world::RunCommandOptions o;
+    o.plots = !hil_no_plots;
+    o.hil = &hil_options;
+    return vfsim::world::run_command(hil_scenario, hil_out, o, std::cout, std::cerr);
+  }
 
   if (compare->parsed()) return vfsim::world::compare_command(compare_out, compare_options, std::cout, std::cerr);
 

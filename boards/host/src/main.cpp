@@ -1,10 +1,13 @@
 // vf_firmware_host: the firmware's runtime as a Linux process. The host link
-// is a pty, a socket or a tty; the robot is the built-in eq. (16) stage.
+// is a pty, a socket or a tty; the robot is the built-in eq. (16) stage, or,
+// with --hil LINK, a simulated world at the other end of a second link
+// (docs/hil.md: `vfsim hil --target host-process` starts it so).
 // A pty outlives its peers; a listening socket waits for the next host after
 // a hang-up; any other link ends the run when the peer goes away.
 //   vf_firmware_host --link pty            (prints the pty to open)
 //   vflink monitor /dev/pts/N
 #include "vf/board/host/board.hpp"
+#include "vf/board/host/hil_mode.hpp"
 #include "vf/board/host/link_device.hpp"
 #include "vf/runtime/runtime.hpp"
 
@@ -37,6 +40,10 @@ int main(int argc, char** argv) {
   app.add_option("--hand-force", hand_force,
                  "hand force on the handle while running, N (fx fy fz); off during the tare")
       ->expected(3);
+  std::string hil_spec;
+  app.add_option("--hil", hil_spec,
+                 "HIL link (same forms as --link): encoders, force and motors are a simulated world's, "
+                 "configured and ticked over it (docs/hil.md)");
   CLI11_PARSE(app, argc, argv);
 
   hb::OpenedLink link = hb::open_link(link_spec, baud);
@@ -48,6 +55,24 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
   hb::host_link().attach(link.fd);
   link.fd = -1;  // the port owns it now
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  if (!hil_spec.empty()) {
+    hb::OpenedLink hil = hb::open_link(hil_spec, baud);
+    if (hil.fd < 0) {
+      std::fprintf(stderr, "vf_firmware_host: --hil: %s\n", hil.error.c_str());
+      return 2;
+    }
+    if (!hil.peer.empty()) std::printf("hil: %s\n", hil.peer.c_str());
+    std::fflush(stdout);
+    const int fd = hil.fd;
+    hil.fd = -1;  // the HIL port owns it
+    const int rc = hb::run_hil(fd, g_stop);
+    hb::close_link(hil);
+    hb::close_link(link);
+    return rc;
+  }
 
   vf::runtime::Runtime runtime(hb::devices(), hb::path(), hb::tracker());
   const vf::runtime::ConfigError e = runtime.configure(hb::default_config(rate_hz));
@@ -57,8 +82,6 @@ int main(int argc, char** argv) {
   }
   hb::stage() = hb::MassDamperStage(hb::stage_config(rate_hz));
   const vf::Vec3 hand(hand_force[0], hand_force[1], hand_force[2]);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
 
   const long period_ns = static_cast<long>(1e9 / static_cast<double>(rate_hz));
   timespec next{};

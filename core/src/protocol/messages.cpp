@@ -1,121 +1,15 @@
 #include "vf/protocol/messages.hpp"
 
 #include "vf/protocol/crc16.hpp"
+#include "vf/protocol/wire_io.hpp"
 
 #include <cstring>
 
 namespace vf::protocol {
 namespace {
 
-float float_from_bits(std::uint32_t bits) {
-  float f = 0;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
-}
-
-// Writes fields little-endian; fails (and stops writing) past kMaxPayload.
-// The primitives are out of line (in Reader too): inlined into every field
-// of every message they made this file 15.6 kB of Cortex-M4 code, out of line
-// 6.4 kB, for a few calls per field.
-class Writer {
- public:
-  explicit Writer(std::uint8_t (&out)[kMaxPayload]) : out_(out) {}
-  [[gnu::noinline]] void u8(const std::uint8_t& v) { put(v); }
-  [[gnu::noinline]] void u16(const std::uint16_t& v) {
-    put(static_cast<std::uint8_t>(v & 0xFFU));
-    put(static_cast<std::uint8_t>(v >> 8));
-  }
-  [[gnu::noinline]] void u32(const std::uint32_t& v) {
-    for (int shift = 0; shift < 32; shift += 8) put(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
-  }
-  [[gnu::noinline]] void u64(const std::uint64_t& v) {
-    for (int shift = 0; shift < 64; shift += 8) put(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
-  }
-  void i32(const std::int32_t& v) { u32(static_cast<std::uint32_t>(v)); }
-  [[gnu::noinline]] void f32(const float& v) {
-    std::uint32_t bits = 0;
-    std::memcpy(&bits, &v, sizeof bits);
-    u32(bits);
-  }
-  template <std::size_t N>
-  void f32s(const float (&v)[N]) {
-    for (const float& x : v) f32(x);
-  }
-  // A count of the entries that follow; more than `max` is a caller bug.
-  std::size_t count(const std::uint8_t& n, std::size_t max) {
-    if (n > max) ok_ = false;
-    u8(n);
-    return ok_ ? n : 0;
-  }
-  void fail() { ok_ = false; }
-  bool ok() const { return ok_; }
-  std::size_t size() const { return size_; }
-
- private:
-  void put(std::uint8_t b) {
-    if (size_ < kMaxPayload) {
-      out_[size_++] = b;
-    } else {
-      ok_ = false;
-    }
-  }
-  std::uint8_t (&out_)[kMaxPayload];
-  std::size_t size_ = 0;
-  bool ok_ = true;
-};
-
-// Reads the same fields; reading past the end fails and yields zeros.
-class Reader {
- public:
-  Reader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
-  [[gnu::noinline]] void u8(std::uint8_t& v) { v = get(); }
-  [[gnu::noinline]] void u16(std::uint16_t& v) {
-    const std::uint8_t lo = get();
-    const std::uint8_t hi = get();
-    v = static_cast<std::uint16_t>(lo | (hi << 8));
-  }
-  [[gnu::noinline]] void u32(std::uint32_t& v) {
-    v = 0;
-    for (int shift = 0; shift < 32; shift += 8) v |= static_cast<std::uint32_t>(get()) << shift;
-  }
-  [[gnu::noinline]] void u64(std::uint64_t& v) {
-    v = 0;
-    for (int shift = 0; shift < 64; shift += 8) v |= static_cast<std::uint64_t>(get()) << shift;
-  }
-  void i32(std::int32_t& v) {
-    std::uint32_t bits = 0;
-    u32(bits);
-    v = static_cast<std::int32_t>(bits);  // two's complement (C++20 guarantees; every target does)
-  }
-  [[gnu::noinline]] void f32(float& v) {
-    std::uint32_t bits = 0;
-    u32(bits);
-    v = float_from_bits(bits);
-  }
-  template <std::size_t N>
-  void f32s(float (&v)[N]) {
-    for (float& x : v) f32(x);
-  }
-  std::size_t count(std::uint8_t& n, std::size_t max) {
-    n = get();
-    if (n > max) ok_ = false;
-    return ok_ ? n : 0;
-  }
-  void fail() { ok_ = false; }
-  bool ok() const { return ok_; }
-  bool at_end() const { return pos_ == size_; }
-
- private:
-  std::uint8_t get() {
-    if (pos_ < size_) return data_[pos_++];
-    ok_ = false;
-    return 0;
-  }
-  const std::uint8_t* data_;
-  std::size_t size_;
-  std::size_t pos_ = 0;
-  bool ok_ = true;
-};
+using Writer = WireWriter;
+using Reader = WireReader;
 
 // One field list per message, used by Writer (M const) and Reader.
 template <class Io, class M>
@@ -254,17 +148,56 @@ void fields_fault_report(Io& io, M& m) {
 template <class Io, class M>
 void fields_hil_actuation(Io& io, M& m) {
   io.u32(m.tick);
+  io.u64(m.time_us);
   io.u8(m.flags);
+  io.u8(m.run_state);
+  io.u8(m.mode);
+  io.u8(m.task_segment);
+  io.u32(m.faults);
+  io.u32(m.host_tx_bytes);
+  io.u32(m.hil_frames_dropped);
+  io.f32s(m.x_m);
   io.f32s(m.duty);
 }
 template <class Io, class M>
 void fields_hil_sensing(Io& io, M& m) {
   io.u32(m.tick);
+  io.u64(m.time_us);
+  io.u32(m.host_rx_bytes);
   for (auto& c : m.encoder_counts) io.u32(c);
   io.u8(m.encoder_status);
   io.u8(m.force_status);
   io.u8(m.force_channels);
   for (auto& c : m.force_codes) io.i32(c);
+}
+template <class Io, class M>
+void fields_hil_config_image(Io& io, M& m) {
+  io.u16(m.offset);
+  const std::size_t n = io.count(m.count, kMaxConfigChunk);
+  if (n == 0) io.fail();
+  io.bytes(m.data, n);
+}
+template <class Io, class M>
+void fields_hil_path(Io& io, M& m) {
+  io.u16(m.first_vertex);
+  const std::size_t n = io.count(m.count, kMaxVerticesPerChunk);
+  if (n == 0) io.fail();
+  for (std::size_t i = 0; i < n; ++i) io.f32s(m.vertices[i]);
+}
+template <class Io, class M>
+void fields_hil_start(Io& io, M& m) {
+  io.u8(m.mode);
+  io.u16(m.image_size);
+  io.u16(m.image_crc);
+  io.u16(m.vertex_count);
+  io.u16(m.vertex_crc);
+  io.u32(m.timeout_us);
+}
+template <class Io, class M>
+void fields_hil_ready(Io& io, M& m) {
+  io.u8(m.result);
+  io.u16(m.detail);
+  io.bytes(m.text, kHilReadyTextSize);
 }
 
 // Fixed payload sizes (a test checks each against the field list above).
@@ -279,8 +212,13 @@ constexpr std::size_t kTrackerMeasurementSize = 42;
 constexpr std::size_t kCameraCalibrationSize = 52;
 constexpr std::size_t kTelemetrySize = 132;
 constexpr std::size_t kFaultReportSize = 16;
-constexpr std::size_t kHilActuationSize = 17;
-constexpr std::size_t kHilSensingSize = 51;
+constexpr std::size_t kHilActuationSize = 52;
+constexpr std::size_t kHilSensingSize = 63;
+constexpr std::size_t kHilConfigHeader = 3;
+constexpr std::size_t kHilPathHeader = 3;
+constexpr std::size_t kHilStartSize = 13;
+constexpr std::size_t kHilReadySize = 3 + kHilReadyTextSize;
+static_assert(kHilConfigHeader + kMaxConfigChunk <= kMaxPayload, "a full configuration chunk must fit a frame");
 static_assert(kTaskMaxSize <= kMaxPayload, "a full vertex chunk must fit a frame");
 
 }  // namespace
@@ -288,7 +226,7 @@ static_assert(kTaskMaxSize <= kMaxPayload, "a full vertex chunk must fit a frame
 std::uint16_t vertex_crc(std::uint16_t crc, const float (*vertices)[3], std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     std::uint8_t bytes[kMaxPayload];
-    Writer w(bytes);
+    Writer w(bytes, sizeof bytes);
     w.f32s(vertices[i]);
     crc = crc16_update(crc, bytes, w.size());
   }
@@ -329,7 +267,7 @@ TaskUpload task_part(const TaskPlan& plan, std::size_t k) {
 
 #define VF_PROTOCOL_CODEC(M, fields)                                         \
   std::size_t encode_payload(const M& m, std::uint8_t (&out)[kMaxPayload]) { \
-    Writer w(out);                                                           \
+    Writer w(out, kMaxPayload);                                              \
     fields(w, m);                                                            \
     return w.ok() ? w.size() : 0;                                            \
   }                                                                          \
@@ -350,6 +288,10 @@ VF_PROTOCOL_CODEC(Telemetry, fields_telemetry)
 VF_PROTOCOL_CODEC(FaultReport, fields_fault_report)
 VF_PROTOCOL_CODEC(HilActuation, fields_hil_actuation)
 VF_PROTOCOL_CODEC(HilSensing, fields_hil_sensing)
+VF_PROTOCOL_CODEC(HilConfigImage, fields_hil_config_image)
+VF_PROTOCOL_CODEC(HilPath, fields_hil_path)
+VF_PROTOCOL_CODEC(HilStart, fields_hil_start)
+VF_PROTOCOL_CODEC(HilReady, fields_hil_ready)
 #undef VF_PROTOCOL_CODEC
 
 bool is_known_message(std::uint8_t id) { return message_name(id)[0] != '?'; }
@@ -368,6 +310,11 @@ bool payload_size_allowed(std::uint8_t id, std::size_t size) {
     case MessageId::FaultReport: return size == kFaultReportSize;
     case MessageId::HilActuation: return size == kHilActuationSize;
     case MessageId::HilSensing: return size == kHilSensingSize;
+    case MessageId::HilConfigImage: return size > kHilConfigHeader && size <= kHilConfigHeader + kMaxConfigChunk;
+    case MessageId::HilPath:
+      return size > kHilPathHeader && size <= kHilPathHeader + 12 * kMaxVerticesPerChunk;
+    case MessageId::HilStart: return size == kHilStartSize;
+    case MessageId::HilReady: return size == kHilReadySize;
   }
   return false;
 }
@@ -385,6 +332,10 @@ const char* message_name(std::uint8_t id) {
     case MessageId::FaultReport: return "FaultReport";
     case MessageId::HilActuation: return "HilActuation";
     case MessageId::HilSensing: return "HilSensing";
+    case MessageId::HilConfigImage: return "HilConfigImage";
+    case MessageId::HilPath: return "HilPath";
+    case MessageId::HilStart: return "HilStart";
+    case MessageId::HilReady: return "HilReady";
   }
   return "?";
 }

@@ -135,6 +135,10 @@ void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) 
     case MessageId::FaultReport:
     case MessageId::HilActuation:
     case MessageId::HilSensing:
+    case MessageId::HilConfigImage:
+    case MessageId::HilPath:
+    case MessageId::HilStart:
+    case MessageId::HilReady:
       break;
   }
   reply(frame, Reply::nack(NackReason::NotAccepted, frame.id));

@@ -1,6 +1,7 @@
 #include "vfsim/world/commands.hpp"
 
 #include "toml_reader.hpp"
+#include "vfsim/world/hil.hpp"
 #include "vfsim/world/outputs.hpp"
 #include "vfsim/world/tracker_process.hpp"
 
@@ -15,17 +16,18 @@ namespace vfsim::world {
 
 int run_command(const std::string& scenario_path, const std::string& out_dir, const RunCommandOptions& opt,
                 std::ostream& out, std::ostream& err) {
+  const std::string command = opt.hil != nullptr ? "vfsim hil" : "vfsim run";
   Scenario s;
   try {
     s = load_scenario(scenario_path);
   } catch (const ConfigError& e) {
-    err << "vfsim run: " << e.what() << "\n";
+    err << command << ": " << e.what() << "\n";
     return 2;
   }
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
-    err << "vfsim run: cannot create output directory " << out_dir << ": " << ec.message() << "\n";
+    err << command << ": cannot create output directory " << out_dir << ": " << ec.message() << "\n";
     return 2;
   }
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -39,6 +41,7 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     if (done == total) err << "\n";
   };
   RunOptions run_options;
+  int run_threads = threads;
   if (!opt.vftrack.empty()) {
     const std::string problem = tracker_process_problem(s);
     if (!problem.empty()) {
@@ -47,11 +50,30 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     }
     run_options.tracker_vftrack = opt.vftrack;
   }
+  if (opt.hil != nullptr) {
+    // One firmware: the runs take turns, each with a fresh session.
+    const HilOptions hil = *opt.hil;
+    const std::string log = out_dir + "/firmware.log";
+    const std::string stream = out_dir + "/host_link.bin";
+    run_options.make_controller = [hil, log, stream](const ControllerConfig& c, const Scenario& sc) {
+      HilOptions o = hil;
+      if (o.log_path.empty()) o.log_path = log;
+      if (o.host_stream_path.empty()) o.host_stream_path = stream;
+      return std::unique_ptr<Controller>(std::make_unique<HilController>(c, sc.tick_hz, sc.tare_s, o));
+    };
+    run_options.keep_partial_on_error = true;
+    run_threads = 1;
+    install_hil_interrupt_handler();
+  }
   StudyResult study;
   try {
-    study = run_study(s, run_options, threads, progress);
+    study = run_study(s, run_options, run_threads, progress);
   } catch (const ConfigError& e) {
-    err << "vfsim run: " << e.what() << "\n";
+    err << command << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::runtime_error& e) {
+    // The HIL target could not start (no firmware, QEMU missing, ...).
+    err << command << ": " << e.what() << "\n";
     return 2;
   }
   write_trace_csv(out_dir + "/trace.csv", study);
@@ -65,13 +87,13 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
       if (!r.metrics.completed) {
         ++failed;
         if (failed <= 5)
-          err << "vfsim run: " << s.name << (c.label.empty() ? "" : " [" + c.label + "]")
+          err << command << ": " << s.name << (c.label.empty() ? "" : " [" + c.label + "]")
               << " subject " << r.subject << " trial " << r.trial << " failed after " << r.metrics.time_s
               << " s: " << r.metrics.failure << " (trace written up to that point)\n";
       }
   if (s.output.plots && opt.plots) {
     std::string why;
-    if (!render_plots(out_dir, &why)) err << "vfsim run: " << why << "\n";
+    if (!render_plots(out_dir, &why)) err << command << ": " << why << "\n";
   }
   out << s.name << ": " << study.simulated_s << " simulated s in " << study.wall_s << " wall s\n";
   for (const auto& c : study.conditions) {

@@ -97,7 +97,9 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   const ControllerConfig ccfg = calibrated(s, sensor);
   std::unique_ptr<Controller> controller_owner;
   try {
-    if (ccfg.loop == ControlLoop::Runtime)
+    if (opt.make_controller)
+      controller_owner = opt.make_controller(ccfg, s);
+    else if (ccfg.loop == ControlLoop::Runtime)
       controller_owner = std::make_unique<RuntimeController>(ccfg, s.tick_hz, s.tare_s, opt.hash_trace);
     else
       controller_owner = std::make_unique<InterimController>(ccfg);
@@ -219,7 +221,15 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     in.force_codes = fs.codes;
     in.force_saturated = fs.saturated;
     in.taring = taring;
-    const ControllerState& st = controller.step(in, dt);
+    const ControllerState* st_ptr = nullptr;
+    try {
+      st_ptr = &controller.step(in, dt);
+    } catch (const std::runtime_error& e) {
+      if (!opt.keep_partial_on_error) throw;
+      m.failure = std::string("the controller stopped at t = ") + std::to_string(t) + " s: " + e.what();
+      break;
+    }
+    const ControllerState& st = *st_ptr;
     sensed = st.x_a;
     robot.set_brake(controller.brake());
     robot.step(st.duty, f_hand, dt);

@@ -84,15 +84,7 @@ struct RuntimeController::Devices {
   vf::hal::Devices devices() { return {encoders, force, motors, link, clock, watchdog}; }
 };
 
-RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz, double tare_s,
-                                     bool hash_telemetry)
-    : cfg_(cfg), dev_(std::make_unique<Devices>()) {
-  dev_->link.hash = hash_telemetry;
-  path_ = std::make_unique<vf::PathBuffer<>>();
-  tracker_ = std::make_unique<vf::ClosestPointTrackerBuffer<>>();
-  fill_path(*path_, cfg.path_m);
-  runtime_ = std::make_unique<vf::runtime::Runtime>(dev_->devices(), *path_, *tracker_);
-
+vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double tick_hz, double tare_s) {
   vf::runtime::ControllerConfig c;
   c.rate_hz = real(tick_hz);
   for (std::size_t i = 0; i < 3; ++i) c.sensing.axis[i].counts_per_m = real(cfg.counts_per_m[i]);
@@ -125,7 +117,18 @@ RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz
   c.safety.force_code_max = 4095;
   c.safety.force_rail_margin_codes = 1;
   // Simulated time: no tick is ever late.
-  const vf::runtime::ConfigError err = runtime_->configure(c);
+  return c;
+}
+
+RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz, double tare_s,
+                                     bool hash_telemetry)
+    : cfg_(cfg), dev_(std::make_unique<Devices>()), feed_(cfg) {
+  dev_->link.hash = hash_telemetry;
+  path_ = std::make_unique<vf::PathBuffer<>>();
+  tracker_ = std::make_unique<vf::ClosestPointTrackerBuffer<>>();
+  fill_path(*path_, cfg.path_m);
+  runtime_ = std::make_unique<vf::runtime::Runtime>(dev_->devices(), *path_, *tracker_);
+  const vf::runtime::ConfigError err = runtime_->configure(runtime_config(cfg, tick_hz, tare_s));
   if (!err.ok())
     throw std::invalid_argument(std::string("the runtime rejects its configuration: ") +
                                 (err.field != nullptr ? err.field : "?") + ": " +
@@ -134,31 +137,49 @@ RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz
 
 RuntimeController::~RuntimeController() = default;
 
-void RuntimeController::send_measurement(const TrackerMeasurement& m) {
+bool is_fine_positioning(vf::Mode m) {
+  return m == vf::Mode::FineFree || m == vf::Mode::FineHard || m == vf::Mode::SnapVelocity ||
+         m == vf::Mode::SnapAcceleration || m == vf::Mode::Reached;
+}
+
+HostLinkFeed::HostLinkFeed(const ControllerConfig& cfg)
+    : footprint_m_(cfg.camera_footprint_m), rotation_deg_(cfg.camera_rotation_deg) {}
+
+void HostLinkFeed::append(const ControllerInput& in, const Vec3d& x_a, std::vector<std::uint8_t>& out) {
+  std::uint8_t buf[vf::protocol::kMaxWireFrame];
+  if (!started_) {
+    // Start: the runtime tares (hands off) and then runs.
+    vf::protocol::Command start;
+    start.command = static_cast<std::uint8_t>(vf::protocol::CommandCode::Start);
+    const std::size_t n = encoder_.encode(start, buf, sizeof buf);
+    out.insert(out.end(), buf, buf + n);
+    started_ = true;
+  }
+  if (!in.new_measurement || !in.measurement.path_visible) return;
+  const TrackerMeasurement& m = in.measurement;
   // The tracker converts to the base frame with the robot's position now,
   // which makes the measured offset act as e directly (the paper's way).
-  const double a = cfg_.camera_rotation_deg * 3.14159265358979323846 / 180.0;
+  const double a = rotation_deg_ * 3.14159265358979323846 / 180.0;
   const double ca = std::cos(a), sa = std::sin(a);
-  const Vec2d off = cfg_.camera_footprint_m * Vec2d(ca * m.point_px.x() - sa * m.point_px.y(),
-                                                    sa * m.point_px.x() + ca * m.point_px.y());
+  const Vec2d off = footprint_m_ * Vec2d(ca * m.point_px.x() - sa * m.point_px.y(),
+                                         sa * m.point_px.x() + ca * m.point_px.y());
   const Vec2d tan = Vec2d(ca * m.tangent.x() - sa * m.tangent.y(), sa * m.tangent.x() + ca * m.tangent.y()).normalized();
   vf::protocol::TrackerMeasurement msg;
   msg.sequence = m.sequence;
   msg.capture_time_us = static_cast<std::uint64_t>(std::llround(m.capture_time_s * 1e6));
   msg.frame = static_cast<std::uint8_t>(vf::protocol::MeasurementFrame::Base);
-  msg.point[0] = static_cast<float>(st_.x_a.x() + off.x());
-  msg.point[1] = static_cast<float>(st_.x_a.y() + off.y());
-  msg.point[2] = static_cast<float>(st_.x_a.z());
+  msg.point[0] = static_cast<float>(x_a.x() + off.x());
+  msg.point[1] = static_cast<float>(x_a.y() + off.y());
+  msg.point[2] = static_cast<float>(x_a.z());
   msg.tangent[0] = static_cast<float>(tan.x());
   msg.tangent[1] = static_cast<float>(tan.y());
   msg.tangent[2] = 0.0F;
   if (m.has_width) {
     msg.flags = vf::protocol::kHasHalfWidth;
-    msg.half_width = static_cast<float>(m.half_width_px * cfg_.camera_footprint_m);
+    msg.half_width = static_cast<float>(m.half_width_px * footprint_m_);
   }
-  std::uint8_t buf[256];
   const std::size_t n = encoder_.encode(msg, buf, sizeof buf);
-  dev_->link.rx.insert(dev_->link.rx.end(), buf, buf + n);
+  out.insert(out.end(), buf, buf + n);
 }
 
 const ControllerState& RuntimeController::step(const ControllerInput& in, double dt_s) {
@@ -167,16 +188,7 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
   dev_->encoders.counts = in.counts;
   dev_->force.codes = in.force_codes;
   dev_->force.saturated = in.force_saturated;
-  if (!started_) {
-    // Start: the runtime tares (hands off) and then runs.
-    vf::protocol::Command start;
-    start.command = static_cast<std::uint8_t>(vf::protocol::CommandCode::Start);
-    std::uint8_t buf[64];
-    const std::size_t n = encoder_.encode(start, buf, sizeof buf);
-    dev_->link.rx.insert(dev_->link.rx.end(), buf, buf + n);
-    started_ = true;
-  }
-  if (in.new_measurement && in.measurement.path_visible) send_measurement(in.measurement);
+  feed_.append(in, st_.x_a, dev_->link.rx);
   if (in.link_bytes != nullptr)
     dev_->link.rx.insert(dev_->link.rx.end(), in.link_bytes->begin(), in.link_bytes->end());
   runtime_->tick();
@@ -193,9 +205,7 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
   st_.mode = s.fixture.mode;
   st_.have_vision = !s.vision_stale;
   st_.target_reached = st_.target_reached || s.fixture.reached || s.fixture.mode == vf::Mode::Reached;
-  st_.fine_engaged = s.fixture.mode == vf::Mode::FineFree || s.fixture.mode == vf::Mode::FineHard ||
-                     s.fixture.mode == vf::Mode::SnapVelocity || s.fixture.mode == vf::Mode::SnapAcceleration ||
-                     s.fixture.mode == vf::Mode::Reached;
+  st_.fine_engaged = is_fine_positioning(s.fixture.mode);
   st_.task_segment = s.fixture.task_segment;
   st_.faults = s.faults;
   return st_;

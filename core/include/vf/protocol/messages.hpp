@@ -21,8 +21,14 @@ enum class MessageId : std::uint8_t {
   CameraCalibration = 0x14,
   Telemetry = 0x20,
   FaultReport = 0x21,
-  HilActuation = 0x30,  // firmware -> HIL world: PWM duties
-  HilSensing = 0x31,    // HIL world -> firmware: encoder counts and force ADC codes
+  // The HIL link (docs/hil.md): a second serial port between the firmware
+  // and a simulated world.
+  HilActuation = 0x30,    // firmware -> world: PWM duties and the tick's outcome
+  HilSensing = 0x31,      // world -> firmware: encoder counts and force ADC codes
+  HilConfigImage = 0x32,  // world -> firmware: part of the controller configuration image
+  HilPath = 0x33,         // world -> firmware: path vertices
+  HilStart = 0x34,        // world -> firmware: check what was sent, configure, start
+  HilReady = 0x35,        // firmware -> world: the answer to HilStart
 };
 
 const char* message_name(std::uint8_t id);
@@ -272,23 +278,89 @@ struct FaultReport {
   std::uint32_t latched = 0;  // all latched fault bits
 };
 
-enum HilActuationFlags : std::uint8_t { kHilEnabled = 1U << 0, kHilBrake = 1U << 1 };
+enum HilActuationFlags : std::uint8_t {
+  kHilEnabled = 1U << 0,
+  kHilBrake = 1U << 1,
+  kHilReached = 1U << 2,         // the fixture reports the target reached this tick
+  kHilSensingTimeout = 1U << 3,  // no valid HilSensing in time: the tick ran on a timeout status
+};
 
+// Sent after every tick: what the world's motors get, and what the world
+// cannot see from its own state (the fixture's mode and segment, faults).
 struct HilActuation {
   static constexpr MessageId kId = MessageId::HilActuation;
-  std::uint32_t tick = 0;
-  std::uint8_t flags = 0;  // HilActuationFlags
+  std::uint32_t tick = 0;          // the HilSensing tick this answers
+  std::uint64_t time_us = 0;       // the tick's clock (lock-step: the world's, echoed)
+  std::uint8_t flags = 0;          // HilActuationFlags
+  std::uint8_t run_state = 0;      // vf::runtime::RunState
+  std::uint8_t mode = 0;           // vf::Mode of the fixture
+  std::uint8_t task_segment = 0;
+  std::uint32_t faults = 0;        // latched fault bits
+  std::uint32_t host_tx_bytes = 0; // every byte written to the host link so far (lock-step)
+  std::uint32_t hil_frames_dropped = 0;  // bad frames on the HIL link, all error counters
+  float x_m[3] = {0, 0, 0};        // sensed position (the world's tracker places measurements with it)
   float duty[3] = {0, 0, 0};
 };
 
 struct HilSensing {
   static constexpr MessageId kId = MessageId::HilSensing;
-  std::uint32_t tick = 0;  // the actuation tick this answers (lock-step)
+  std::uint32_t tick = 0;          // counts from 0 in a session
+  std::uint64_t time_us = 0;       // the world's clock (lock-step: the firmware's clock)
+  std::uint32_t host_rx_bytes = 0; // every byte the world wrote to the host link so far (lock-step)
   std::uint32_t encoder_counts[3] = {0, 0, 0};
   std::uint8_t encoder_status = 0;  // vf::hal::EncoderStatus bits
   std::uint8_t force_status = 0;    // vf::hal::ForceAdcStatus bits
   std::uint8_t force_channels = 0;
   std::int32_t force_codes[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+};
+
+// The controller's configuration (vf::runtime::encode_config) in chunks.
+constexpr std::size_t kMaxConfigChunk = 224;
+struct HilConfigImage {
+  static constexpr MessageId kId = MessageId::HilConfigImage;
+  std::uint16_t offset = 0;  // byte offset into the image
+  std::uint8_t count = 0;    // bytes in this chunk, 1..kMaxConfigChunk
+  std::uint8_t data[kMaxConfigChunk] = {};
+};
+
+// Path vertices (the path buffer's contents), in order.
+struct HilPath {
+  static constexpr MessageId kId = MessageId::HilPath;
+  std::uint16_t first_vertex = 0;
+  std::uint8_t count = 0;  // 1..kMaxVerticesPerChunk
+  float vertices[kMaxVerticesPerChunk][3] = {};
+};
+
+enum class HilMode : std::uint8_t {
+  LockStep = 0,     // one tick per HilSensing; the firmware's clock is the world's
+  FreeRunning = 1,  // the firmware's own timer ticks; late sensing is a timeout
+};
+
+struct HilStart {
+  static constexpr MessageId kId = MessageId::HilStart;
+  std::uint8_t mode = 0;            // HilMode
+  std::uint16_t image_size = 0;     // bytes of the configuration image
+  std::uint16_t image_crc = 0;      // CRC-16/MCRF4XX of the image
+  std::uint16_t vertex_count = 0;
+  std::uint16_t vertex_crc = 0;     // vertex_crc() of every vertex, in order
+  std::uint32_t timeout_us = 0;     // how long the firmware waits for a HilSensing
+};
+
+enum class HilResult : std::uint8_t {
+  Ready = 0,
+  BadImage = 1,    // size or CRC differs from what arrived, or the image does not decode
+  BadPath = 2,     // vertex count or CRC differs, or a vertex was refused (detail: index)
+  Rejected = 3,    // the runtime rejects the configuration (field and problem say why)
+  BadMode = 4,
+};
+constexpr std::size_t kHilReadyTextSize = 96;
+
+struct HilReady {
+  static constexpr MessageId kId = MessageId::HilReady;
+  std::uint8_t result = 0;   // HilResult
+  std::uint16_t detail = 0;  // vertex index or field index
+  // NUL-padded ASCII: "field: problem" when Rejected.
+  std::uint8_t text[kHilReadyTextSize] = {};
 };
 
 // Payload encoding: returns the payload size (0 on an invalid count, which
@@ -308,6 +380,10 @@ VF_PROTOCOL_MESSAGE(Telemetry)
 VF_PROTOCOL_MESSAGE(FaultReport)
 VF_PROTOCOL_MESSAGE(HilActuation)
 VF_PROTOCOL_MESSAGE(HilSensing)
+VF_PROTOCOL_MESSAGE(HilConfigImage)
+VF_PROTOCOL_MESSAGE(HilPath)
+VF_PROTOCOL_MESSAGE(HilStart)
+VF_PROTOCOL_MESSAGE(HilReady)
 #undef VF_PROTOCOL_MESSAGE
 
 // Decodes a frame's payload as M; false when the id differs or the payload

@@ -17,6 +17,8 @@ constexpr std::uintptr_t kNvicIser = 0xE000E100U;     // NVIC_ISER0..7
 constexpr std::uintptr_t kNvicIpr = 0xE000E400U;      // NVIC_IPR0.. (byte per IRQ)
 constexpr std::uintptr_t kShpr3 = 0xE000ED20U;        // SysTick/PendSV priority
 constexpr std::uintptr_t kVtor = 0xE000ED08U;
+constexpr std::uintptr_t kIcsr = 0xE000ED04U;         // interrupt control and state
+constexpr std::uint32_t kIcsrPendStSet = 1U << 26;    // SysTick exception pending
 
 constexpr std::uint32_t kSysTickEnable = 1U << 0;
 constexpr std::uint32_t kSysTickInterrupt = 1U << 1;

@@ -6,11 +6,16 @@
 
 namespace vfsim::world {
 
+struct HilOptions;
+
 struct RunCommandOptions {
   int threads = 0;        // 0: one per core
   bool plots = true;
   bool progress = true;   // shown only when stderr is a terminal
   std::string vftrack;    // --tracker process: the vftrack executable; empty: the in-process tracker
+  // vfsim hil: every run drives the firmware over serial links (hil.hpp),
+  // one run at a time; the command's name in messages is then "vfsim hil".
+  const HilOptions* hil = nullptr;
 };
 
 // vfsim run SCENARIO.toml --out DIR: writes DIR/trace.csv, DIR/summary.json and

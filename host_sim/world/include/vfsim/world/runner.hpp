@@ -1,11 +1,13 @@
 #pragma once
 // The lock-step runner: each tick the world (operator, force sensor, camera,
 // robot) and the controller advance together, deterministically for a seed.
+#include "vfsim/world/controller.hpp"
 #include "vfsim/world/scenario.hpp"
 
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -65,6 +67,12 @@ struct RunOptions {
   // --tracker process: this vftrack executable plays the tracker, over a pty
   // (tracker_process.hpp); empty: the in-process tracker.
   std::string tracker_vftrack;
+  // Another controller than the scenario's (vfsim hil: the firmware over
+  // serial links). Gets the calibrated configuration; empty: the scenario's.
+  std::function<std::unique_ptr<Controller>(const ControllerConfig&, const Scenario&)> make_controller;
+  // A run that stops on an error (a HIL target gone) ends with the failure
+  // recorded and its trace kept, instead of throwing.
+  bool keep_partial_on_error = false;
 };
 
 struct RunResult {

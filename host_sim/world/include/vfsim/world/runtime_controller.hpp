@@ -21,6 +21,31 @@
 
 namespace vfsim::world {
 
+// The runtime configuration a world ControllerConfig stands for. One place,
+// so that the in-process runtime and the HIL firmware (HilController) run
+// the same configuration.
+vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double tick_hz, double tare_s);
+
+// The fixture is inside the switching sphere S(rho) (fine positioning).
+bool is_fine_positioning(vf::Mode m);
+
+// The bytes the world sends on the firmware's host link: Start at the first
+// tick, then every visible tracker measurement, numbered by one encoder. The
+// in-process and the HIL controller both send exactly these bytes.
+class HostLinkFeed {
+ public:
+  explicit HostLinkFeed(const ControllerConfig& cfg);
+  // Appends this tick's frames; x_a is the position the controller reported
+  // last (the tracker places the measured offset with it).
+  void append(const ControllerInput& in, const Vec3d& x_a, std::vector<std::uint8_t>& out);
+
+ private:
+  double footprint_m_;
+  double rotation_deg_;
+  vf::protocol::MessageEncoder encoder_;
+  bool started_ = false;
+};
+
 class RuntimeController final : public Controller {
  public:
   // `tare_s`: the Start command's tare (the hands-off time of the scenario).
@@ -34,16 +59,14 @@ class RuntimeController final : public Controller {
 
  private:
   struct Devices;
-  void send_measurement(const TrackerMeasurement& m);
 
   ControllerConfig cfg_;
   std::unique_ptr<Devices> dev_;
   std::unique_ptr<vf::PathBuffer<>> path_;
   std::unique_ptr<vf::ClosestPointTrackerBuffer<>> tracker_;
   std::unique_ptr<vf::runtime::Runtime> runtime_;
-  vf::protocol::MessageEncoder encoder_;
+  HostLinkFeed feed_;
   ControllerState st_;
-  bool started_ = false;
 };
 
 }  // namespace vfsim::world

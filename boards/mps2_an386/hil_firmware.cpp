@@ -1,0 +1,45 @@
+// HIL image (mps2_an386-hil.elf): the firmware's runtime with its encoders,
+// force ADC and motors on UART1, a simulated world's (vf::hil::Server,
+// docs/hil.md), and its host link on UART0 as always. `vfsim hil --target
+// qemu` runs it under QEMU with both UARTs on UNIX sockets.
+#include "board.hpp"
+
+#include "vf/hil/server.hpp"
+
+namespace {
+
+// Nothing to sleep on but interrupts, so the server polls; a wait is the
+// firmware alive and waiting for the world, so it kicks the watchdog.
+// QEMU: every poll of the UART is an MMIO access under QEMU's global lock,
+// which the delivery of the next received byte needs too; a pause between
+// polls leaves it free (docs/hil.md has the measurement).
+constexpr int kSpinIterations = 2000;
+class BarePlatform final : public vf::hil::Platform {
+ public:
+  void wait_for_input(std::uint32_t) override {
+    vf::board::watchdog().kick();
+    for (int i = 0; i < kSpinIterations; ++i) __asm__ volatile("nop");
+  }
+};
+
+vf::PathBuffer<vf::kDefaultPathCapacity> g_path;
+vf::ClosestPointTrackerBuffer<vf::kDefaultPathCapacity> g_tracker;
+BarePlatform g_platform;
+
+}  // namespace
+
+int main() {
+  vf::board::initialize();
+  // SysTick keeps the clock for the server's time-outs; the ticks themselves
+  // come from the world (lock-step) or from the server's own schedule.
+  vf::board::start_control_tick(nullptr, nullptr);
+  // QEMU's watchdog counts host time, and a loaded host can stall QEMU for
+  // longer than the robot's 50 ms: a reset in the middle of a session would
+  // be a false alarm of the test rig, not of the firmware.
+  vf::board::start_watchdog(2U * vf::board::kPeripheralClockHz);
+  static vf::hil::Server server(vf::hil::Board{vf::board::host_link(), vf::board::hil_link(),
+                                               vf::board::control_tick(), vf::board::watchdog(), g_path, g_tracker,
+                                               g_platform});
+  server.run();
+  return 0;
+}

@@ -33,6 +33,11 @@ using TickFunction = cortex_m::ControlTick::Function;
 void start_control_tick(TickFunction tick, void* context);
 cortex_m::ControlTick& control_tick();
 
+// Lets a received byte on either link wake the core (their RX interrupts),
+// and sleeps until one is there or another interrupt (SysTick) comes.
+void enable_link_wakeup();
+void sleep_until_link_input();
+
 // Brings up the UARTs. Call first thing in main().
 void initialize();
 

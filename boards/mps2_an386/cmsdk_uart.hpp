@@ -24,6 +24,11 @@ class CmsdkUart final : public hal::SerialPort {
   std::size_t read(std::uint8_t* data, std::size_t capacity) override;
   // STATE's RX overrun bit (bit 3), cleared by writing 1.
   bool take_overrun() override;
+  // A received byte raises the UART's RX interrupt (to wake the core from
+  // WFI); clear_interrupts() acknowledges it.
+  void enable_rx_interrupt();
+  void clear_interrupts();
+  bool rx_ready() const;
   // Blocking write of all bytes (start-up text, not the control loop).
   void write_all(const std::uint8_t* data, std::size_t size);
 

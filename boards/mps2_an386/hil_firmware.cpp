@@ -8,17 +8,15 @@
 
 namespace {
 
-// Nothing to sleep on but interrupts, so the server polls; a wait is the
-// firmware alive and waiting for the world, so it kicks the watchdog.
-// QEMU: every poll of the UART is an MMIO access under QEMU's global lock,
-// which the delivery of the next received byte needs too; a pause between
-// polls leaves it free (docs/hil.md has the measurement).
-constexpr int kSpinIterations = 2000;
+// A wait is the firmware alive and waiting for the world: it kicks the
+// watchdog and sleeps until a byte arrives (or the next SysTick, 1 ms), so
+// that it does not poll the UARTs: under QEMU every poll takes the lock
+// that the delivery of the next byte needs (docs/hil.md).
 class BarePlatform final : public vf::hil::Platform {
  public:
   void wait_for_input(std::uint32_t) override {
     vf::board::watchdog().kick();
-    for (int i = 0; i < kSpinIterations; ++i) __asm__ volatile("nop");
+    vf::board::sleep_until_link_input();
   }
 };
 
@@ -37,6 +35,7 @@ int main() {
   // longer than the robot's 50 ms: a reset in the middle of a session would
   // be a false alarm of the test rig, not of the firmware.
   vf::board::start_watchdog(2U * vf::board::kPeripheralClockHz);
+  vf::board::enable_link_wakeup();
   static vf::hil::Server server(vf::hil::Board{vf::board::host_link(), vf::board::hil_link(),
                                                vf::board::control_tick(), vf::board::watchdog(), g_path, g_tracker,
                                                g_platform});

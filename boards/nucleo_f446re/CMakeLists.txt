@@ -9,6 +9,13 @@ vf_define_board(nucleo_f446re LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/nucleo_f
 vf_firmware_image(nucleo_f446re-firmware firmware.cpp)
 target_link_libraries(nucleo_f446re-firmware PRIVATE vfruntime)
 
+# The HIL image (docs/hil.md): the same vf::hil::Server as the QEMU board's,
+# with the HIL link on USART1. Built with the board; flashed instead of the
+# firmware for a HIL session.
+add_subdirectory(${PROJECT_SOURCE_DIR}/boards/hil ${CMAKE_BINARY_DIR}/boards/hil)
+vf_firmware_image(nucleo_f446re-hil hil_firmware.cpp)
+target_link_libraries(nucleo_f446re-hil PRIVATE vf_hil)
+
 # Budget of issue 6 with a 1,024-vertex path: flash <= 64 KiB, static RAM
 # (.data + .bss, the stack apart) <= 32 KiB: reported against it.
 add_test(NAME nucleo_f446re_size_report

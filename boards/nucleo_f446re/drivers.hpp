@@ -107,6 +107,21 @@ class UsartDmaLink final : public hal::SerialPort {
   bool tx_busy_ = false;
 };
 
+// The HIL link (docs/hil.md): USART1 on PA9/PA10 to a USB-serial adapter,
+// polled. Enough for lock-step, where the HIL server waits for every byte of
+// a frame with nothing else to do, and the world sends nothing while the
+// firmware ticks; the one-byte receive register would overrun otherwise.
+class PolledUsartLink final : public hal::SerialPort {
+ public:
+  void init(std::uint32_t pclk2_hz, std::uint32_t baud);
+  std::size_t read(std::uint8_t* data, std::size_t capacity) override;
+  std::size_t write(const std::uint8_t* data, std::size_t size) override;
+  bool take_overrun() override { return usart_.take_overrun(); }
+
+ private:
+  Usart usart_{0};
+};
+
 // The independent watchdog on the 32 kHz LSI (RM0390 19): a 50 ms timeout,
 // 50 control periods. Once started it cannot be stopped.
 class IndependentWatchdog final : public hal::Watchdog {

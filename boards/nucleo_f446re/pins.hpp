@@ -34,6 +34,10 @@ constexpr std::uint32_t kForceAdcChannel[6] = {4, 6, 7, 8, 9, 15};
 // Host link: USART2 to the ST-LINK virtual COM port.
 constexpr AltPin kHostTx{stm32f4::kGpioA, 2, 7}, kHostRx{stm32f4::kGpioA, 3, 7};
 
+// HIL link (docs/hil.md): USART1, PA9 TX and PA10 RX (Arduino D8 and D2),
+// to a 3.3 V USB-serial adapter.
+constexpr AltPin kHilTx{stm32f4::kGpioA, 9, 7}, kHilRx{stm32f4::kGpioA, 10, 7};
+
 // LD2, the user LED.
 constexpr Pin kLed{stm32f4::kGpioA, 5};
 

@@ -117,4 +117,25 @@ std::size_t UsartDmaLink::write(const std::uint8_t* data, std::size_t size) {
 
 bool UsartDmaLink::take_overrun() { return usart_.take_overrun(); }
 
+void PolledUsartLink::init(std::uint32_t pclk2_hz, std::uint32_t baud) {
+  reg32(kRcc + rcc::kAhb1Enr) |= rcc::kAhb1GpioA;
+  reg32(kRcc + rcc::kApb2Enr) |= rcc::kApb2Usart1;
+  pins::configure(pins::kHilTx);
+  pins::configure(pins::kHilRx);
+  usart_ = Usart(kUsart1);
+  usart_.init(pclk2_hz, baud);
+}
+
+std::size_t PolledUsartLink::read(std::uint8_t* data, std::size_t capacity) {
+  std::size_t n = 0;
+  while (n < capacity && usart_.read_byte(data + n)) ++n;
+  return n;
+}
+
+std::size_t PolledUsartLink::write(const std::uint8_t* data, std::size_t size) {
+  std::size_t n = 0;
+  while (n < size && usart_.write_byte(data[n])) ++n;
+  return n;
+}
+
 }  // namespace vf::stm32f4

@@ -60,5 +60,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   round_trip<FaultReport>(f);
   round_trip<HilActuation>(f);
   round_trip<HilSensing>(f);
+  round_trip<HilConfigImage>(f);
+  round_trip<HilPath>(f);
+  round_trip<HilStart>(f);
+  round_trip<HilReady>(f);
   return 0;
 }

@@ -46,6 +46,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try_decode<FaultReport>(f);
     try_decode<HilActuation>(f);
     try_decode<HilSensing>(f);
+    try_decode<HilConfigImage>(f);
+    try_decode<HilPath>(f);
+    try_decode<HilStart>(f);
+    try_decode<HilReady>(f);
   }
   // Counters only grow (saturating), and every accepted frame was counted.
   const DecoderCounters& after = decoder.counters();

@@ -61,7 +61,14 @@ struct Samples {
   Nack nack;
   HilActuation actuation;
   HilSensing sensing;
+  HilConfigImage config_image;
+  HilPath hil_path;
+  HilStart hil_start;
+  HilReady hil_ready;
   Samples() {
+    config_image.count = 4;
+    hil_path.count = 2;
+    hil_start.image_size = 1870;
     start.command = static_cast<std::uint8_t>(CommandCode::Start);
     params.count = 2;
     params.entries[0] = {static_cast<std::uint8_t>(ParamId::AdmittanceC), 0.004F};
@@ -152,6 +159,10 @@ int main(int argc, char** argv) {
   seed("fault", MessageId::FaultReport, payload(s.fault));
   seed("actuation", MessageId::HilActuation, payload(s.actuation));
   seed("sensing", MessageId::HilSensing, payload(s.sensing));
+  seed("config_image", MessageId::HilConfigImage, payload(s.config_image));
+  seed("hil_path", MessageId::HilPath, payload(s.hil_path));
+  seed("hil_start", MessageId::HilStart, payload(s.hil_start));
+  seed("hil_ready", MessageId::HilReady, payload(s.hil_ready));
   // fuzz_requests: upload, start, run with measurements and a parameter change.
   Bytes run;
   record(run, 1, payload(s.begin));

@@ -50,6 +50,7 @@ set(VF_TARGET_SUITES
   test_task
   test_paper_notes
   test_sensing
+  test_config_image
   test_servo
   test_runtime_loop
   test_safety_supervisor

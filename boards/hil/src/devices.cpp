@@ -39,8 +39,10 @@ std::size_t GatedSerialPort::read(std::uint8_t* data, std::size_t capacity) {
   std::size_t got = 0;
   const std::uint64_t start_us = clock_.now_us();
   while (got < want) {
-    got += port_.read(data + got, want - got);
+    const std::size_t n = port_.read(data + got, want - got);
+    got += n;
     if (got == want) break;
+    if (n > 0) continue;  // more may be waiting already: read before sleeping
     if (elapsed_us(clock_, start_us) > timeout_us_ || platform_.should_stop()) {
       ++stalls_;
       break;

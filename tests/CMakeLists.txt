@@ -106,6 +106,12 @@ target_link_libraries(test_task_upload PRIVATE vfruntime)
 if(TARGET vfsim AND TARGET vf_firmware_host)
   include(${CMAKE_CURRENT_SOURCE_DIR}/hil/hil_checks.cmake)
   vf_hil_checks(hil_host_process host-process $<TARGET_FILE:vf_firmware_host> $<TARGET_FILE:vfsim>)
+  # The tracker stub as a third process, feeding the firmware's host link.
+  add_test(NAME hil_host_process_baseline_vftrack
+    COMMAND ${CMAKE_COMMAND} -DVFSIM=$<TARGET_FILE:vfsim> -DTARGET=host-process
+            -DFIRMWARE=$<TARGET_FILE:vf_firmware_host> -DSCENARIO=${CMAKE_CURRENT_SOURCE_DIR}/hil/baseline.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/hil_host_process_baseline_vftrack "-DHIL_ARGS=--tracker;process"
+            "-DCHECKS=completed==ON;faults==0" -P ${CMAKE_CURRENT_SOURCE_DIR}/hil/compare.cmake)
 endif()
 if(TARGET vf_hil)
   vf_add_suite(test_hil_server test_hil_server.cpp)

@@ -99,6 +99,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lock-step", "free-running"}))
       ->capture_default_str();
   hil->add_option("--timeout", hil_options.timeout_s, "longest wait for the firmware, s")->capture_default_str();
+  std::string hil_tracker = "inline";
+  std::string hil_vftrack;
+  hil->add_option("--tracker", hil_tracker,
+                  "inline, or process: vftrack feeds the measurements on the host link, over a pty")
+      ->check(CLI::IsMember({"inline", "process"}))
+      ->capture_default_str();
+  hil->add_option("--vftrack", hil_vftrack, "--tracker process: the vftrack executable (default: the one next to vfsim)");
   hil->add_option("--inject-corrupt-sensing", hil_options.corrupt_sensing_tick,
                   "fault injection: flip a byte of this tick's HilSensing frame (its CRC fails)");
   hil->add_flag("--no-plots", hil_no_plots, "Skip the PNG plots");
@@ -110,6 +117,13 @@ int main(int argc, char** argv) {
     vfsim::world::RunCommandOptions o;
     o.plots = !hil_no_plots;
     o.hil = &hil_options;
+    if (hil_tracker == "process") {
+      o.vftrack = hil_vftrack.empty() ? vfsim::world::find_vftrack() : hil_vftrack;
+      if (o.vftrack.empty()) {
+        std::cerr << "vfsim hil: --tracker process: no vftrack next to vfsim; give --vftrack PATH\n";
+        return 2;
+      }
+    }
     return vfsim::world::run_command(hil_scenario, hil_out, o, std::cout, std::cerr);
   }
 

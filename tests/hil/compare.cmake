@@ -3,7 +3,8 @@
 # same telemetry byte stream (telemetry_sha256) and the same metrics, and
 # the metrics must meet the scenario's bounds.
 #   cmake -DVFSIM=... -DTARGET=qemu|host-process -DFIRMWARE=... -DSCENARIO=...
-#         -DOUT=... [-DCHECKS="key<=value;key==value"] [-DCORRUPT_TICK=k] -P compare.cmake
+#         -DOUT=... [-DCHECKS="key<=value;key==value"] [-DCORRUPT_TICK=k]
+#         [-DHIL_ARGS="--tracker;process"] -P compare.cmake
 # With CORRUPT_TICK, one HilSensing frame is corrupted instead, and the
 # firmware must latch the encoder and force timeouts (fault bits 0 and 2)
 # and never drive the motors again.
@@ -75,7 +76,7 @@ execute_process(COMMAND "${VFSIM}" run "${SCENARIO}" --out "${OUT}/in_process" -
                 RESULT_VARIABLE rc_a OUTPUT_VARIABLE out_a ERROR_VARIABLE err_a)
 message("${out_a}${err_a}")
 execute_process(COMMAND "${VFSIM}" hil "${SCENARIO}" --target ${TARGET} --firmware "${FIRMWARE}" --out "${OUT}/hil"
-                        --no-plots
+                        --no-plots ${HIL_ARGS}
                 RESULT_VARIABLE rc_b OUTPUT_VARIABLE out_b ERROR_VARIABLE err_b)
 message("${out_b}${err_b}")
 if(NOT rc_a EQUAL rc_b)

@@ -45,7 +45,7 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
   if (!opt.vftrack.empty()) {
     const std::string problem = tracker_process_problem(s);
     if (!problem.empty()) {
-      err << "vfsim run: " << s.file << ": --tracker process: " << problem << "\n";
+      err << command << ": " << s.file << ": --tracker process: " << problem << "\n";
       return 2;
     }
     run_options.tracker_vftrack = opt.vftrack;

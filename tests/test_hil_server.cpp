@@ -60,7 +60,8 @@ struct Rig {
     hil.push_rx(wire, n);
   }
   // Setup: the configuration image, two path vertices, HilStart.
-  void setup(const vf::runtime::ControllerConfig& c, std::uint32_t timeout_us = 50'000, bool break_crc = false) {
+  void setup(const vf::runtime::ControllerConfig& c, std::uint32_t timeout_us = 50'000, bool break_crc = false,
+             HilMode mode = HilMode::LockStep) {
     std::uint8_t image[vf::runtime::kMaxConfigImage];
     const std::size_t size = vf::runtime::encode_config(c, image, sizeof image);
     for (std::size_t off = 0; off < size; off += kMaxConfigChunk) {
@@ -80,6 +81,7 @@ struct Rig {
     s.vertex_count = 2;
     s.vertex_crc = vertex_crc(kCrcInit, p.vertices, 2);
     s.timeout_us = timeout_us;
+    s.mode = static_cast<std::uint8_t>(mode);
     send(s);
   }
   HilSensing sensing(std::uint32_t tick, std::uint32_t host_rx_bytes = 0) const {
@@ -229,4 +231,27 @@ TEST(HilServer, testThatTheNextSetupEndsTheSessionAndStartsAFreshOne) {
   CHECK_TRUE(vf_test::payload_as(frames[4], a));
   CHECK_EQUAL(0U, a.tick);
   CHECK_EQUAL(2U, rig->server.sessions());
+}
+
+TEST(HilServer, testThatFreeRunningTicksOnItsOwnClockAndTimesOutWithoutSensing) {
+  rig->setup(valid_config(), 10'000, false, HilMode::FreeRunning);
+  rig->send(rig->sensing(0));
+  // No further sensing: the firmware keeps ticking every period on its own
+  // clock, and once the last sensing is older than 10 ms the ticks fault.
+  int waits = 0;
+  rig->platform.on_wait = [&] {
+    if (++waits >= 40) rig->platform.stop = true;
+  };
+  rig->server.run();
+  const auto frames = rig->answers();
+  CHECK_TRUE(frames.size() >= 30);
+  HilActuation early, late;
+  CHECK_TRUE(vf_test::payload_as(frames[2], early));
+  CHECK_TRUE(vf_test::payload_as(frames.back(), late));
+  CHECK_TRUE((early.flags & kHilSensingTimeout) == 0);
+  CHECK_EQUAL(0U, early.faults);
+  CHECK_TRUE((late.flags & kHilSensingTimeout) != 0);
+  CHECK_TRUE((late.faults & vf::runtime::kFaultEncoder) != 0);
+  CHECK_TRUE((late.flags & kHilEnabled) == 0);
+  CHECK_TRUE(late.time_us > early.time_us);  // the firmware's own clock moves
 }

@@ -272,7 +272,18 @@ void Server::run_lock_step() {
 
 void Server::run_free_running() {
   const auto period_us = static_cast<std::uint64_t>(1e6F / config_.rate_hz + 0.5F);
-  std::uint64_t next_tick_us = board_.clock.now_us() + period_us;
+  // The clock starts with the world's first sensing: ticks before it would
+  // see no device at all (counts 0, codes 0) and fault on the first real one.
+  for (;;) {
+    protocol::HilSensing first;
+    const Next n = next_sensing(board_.clock.now_us() + start_.timeout_us, first);
+    if (n == Next::Stop || n == Next::Setup) return;
+    if (n == Next::Frame) {
+      sensing_.set(first);
+      break;
+    }
+  }
+  std::uint64_t next_tick_us = board_.clock.now_us();
   std::uint64_t last_sensing_us = board_.clock.now_us();
   for (;;) {
     protocol::HilSensing m;

@@ -10,6 +10,7 @@ add_library(vfsim_world STATIC
   src/human_operator.cpp
   src/controller.cpp
   src/runtime_controller.cpp
+  src/child_process.cpp
   src/hil.cpp
   src/scenario.cpp
   src/runner.cpp

@@ -26,15 +26,11 @@ namespace vfsim::world {
 
 namespace {
 
-std::atomic<bool> g_interrupted{false};
-void on_interrupt(int) { g_interrupted = true; }
-
 void check_interrupt() {
-  if (g_interrupted) throw std::runtime_error("interrupted");
+  if (interrupted()) throw std::runtime_error("interrupted");
 }
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // The build's own firmware, found from this executable's place in the build
 // tree: build/<preset>/host_sim/vfsim -> build/<preset>/boards/host/... and
@@ -47,18 +43,17 @@ std::string default_firmware(const std::string& target) {
   return (preset_dir.parent_path() / "mps2_an386/boards/mps2_an386/mps2_an386-hil.elf").string();
 }
 
-int connect_with_retry(const std::string& path, double timeout_s, pid_t child, std::string* error) {
+int connect_with_retry(const std::string& path, double timeout_s, ChildProcess& child, std::string* error) {
   const auto t0 = Clock::now();
   for (;;) {
     vf::board::host::OpenedLink l = vf::board::host::open_link("unix:" + path, 0);
     if (l.fd >= 0) return l.fd;
     *error = l.error;
-    int status = 0;
-    if (child > 0 && waitpid(child, &status, WNOHANG) == child) {
+    if (child.exited()) {
       *error = "the target exited before " + path + " was ready";
       return -1;
     }
-    if (seconds_since(t0) > timeout_s || g_interrupted) return -1;
+    if (seconds_since(t0) > timeout_s || interrupted()) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
 }
@@ -72,10 +67,7 @@ std::string read_line_value(int fd, const std::string& key, double timeout_s, st
       buffer.erase(0, nl + 1);
       if (line.rfind(key + ": ", 0) == 0) return line.substr(key.size() + 2);
     }
-    const double left = timeout_s - seconds_since(t0);
-    if (left <= 0 || g_interrupted) return "";
-    pollfd p{fd, POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(std::ceil(left * 1000))) <= 0) continue;
+    if (!wait_readable(fd, t0, timeout_s)) return "";
     char b[256];
     const ssize_t n = ::read(fd, b, sizeof b);
     if (n <= 0) return "";
@@ -84,14 +76,6 @@ std::string read_line_value(int fd, const std::string& key, double timeout_s, st
 }
 
 }  // namespace
-
-void install_hil_interrupt_handler() {
-  struct sigaction sa {};
-  sa.sa_handler = on_interrupt;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 // ---------------------------------------------------------------- target
 
@@ -160,52 +144,28 @@ HilTarget::HilTarget(const HilOptions& opt) {
 }
 
 void HilTarget::spawn(const std::vector<std::string>& argv, const std::string& log_path, bool capture_stdout) {
+  // The firmware's own output goes to the log; the host process's stdout
+  // (its pty lines) comes back through a pipe.
+  const int log = log_path.empty() ? -1 : open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   int out_pipe[2] = {-1, -1};
-  if (capture_stdout && pipe(out_pipe) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    // The child dies with vfsim, however vfsim ends (even SIGKILL).
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
-    const int log = log_path.empty() ? open("/dev/null", O_WRONLY) : open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int devnull_in = open("/dev/null", O_RDONLY);
-    if (devnull_in >= 0) dup2(devnull_in, STDIN_FILENO);
-    if (capture_stdout) {
-      dup2(out_pipe[1], STDOUT_FILENO);
-      close(out_pipe[0]);
-      close(out_pipe[1]);
-    } else if (log >= 0) {
-      dup2(log, STDOUT_FILENO);
-    }
-    if (log >= 0) dup2(log, STDERR_FILENO);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    _exit(127);
+  if (capture_stdout && pipe2(out_pipe, O_CLOEXEC) != 0) {
+    if (log >= 0) ::close(log);
+    throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   }
-  child_ = pid;
-  if (capture_stdout) {
-    close(out_pipe[1]);
-    child_stdout_ = out_pipe[0];
+  try {
+    child_.start(argv, ChildStdio{ChildStdio::kNull, capture_stdout ? out_pipe[1] : log, log});
+  } catch (const std::runtime_error&) {
+    for (int fd : {log, out_pipe[0], out_pipe[1]})
+      if (fd >= 0) ::close(fd);
+    throw;
   }
+  for (int fd : {log, out_pipe[1]})
+    if (fd >= 0) ::close(fd);
+  child_stdout_ = out_pipe[0];
 }
 
 void HilTarget::stop_child() {
-  if (child_ > 0) {
-    kill(child_, SIGTERM);
-    int status = 0;
-    const auto t0 = Clock::now();
-    while (waitpid(child_, &status, WNOHANG) == 0) {
-      if (seconds_since(t0) > 2.0) {
-        kill(child_, SIGKILL);
-        waitpid(child_, &status, 0);
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    child_ = -1;
-  }
+  child_.stop();
   if (child_stdout_ >= 0) ::close(child_stdout_);
   child_stdout_ = -1;
 }
@@ -274,12 +234,10 @@ bool HilController::read_frame(int fd, vf::protocol::FrameDecoder& d, std::vecto
     }
     pending.clear();
     used = 0;
-    check_interrupt();
-    const double left = timeout_s - seconds_since(t0);
-    if (left <= 0) return false;
-    pollfd p{fd, POLLIN, 0};
-    const int r = poll(&p, 1, static_cast<int>(std::ceil(std::min(left, 0.1) * 1000)));
-    if (r <= 0) continue;
+    if (!wait_readable(fd, t0, timeout_s)) {
+      check_interrupt();
+      return false;
+    }
     std::uint8_t b[4096];
     const ssize_t n = ::read(fd, b, sizeof b);
     if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR))
@@ -365,13 +323,11 @@ void HilController::take_host_bytes(const std::uint8_t* data, std::size_t n) {
 void HilController::drain_host_link(std::uint32_t total, double timeout_s) {
   const auto t0 = Clock::now();
   while (host_tx_total_ < total) {
-    check_interrupt();
-    const double left = timeout_s - seconds_since(t0);
-    if (left <= 0)
+    if (!wait_readable(target_->host_fd(), t0, timeout_s)) {
+      check_interrupt();
       throw std::runtime_error("the firmware's host link delivered " + std::to_string(host_tx_total_) + " of " +
                                std::to_string(total) + " bytes");
-    pollfd p{target_->host_fd(), POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(std::ceil(std::min(left, 0.1) * 1000))) <= 0) continue;
+    }
     std::uint8_t b[4096];
     const std::size_t want = std::min<std::size_t>(sizeof b, total - host_tx_total_);
     const ssize_t n = ::read(target_->host_fd(), b, want);

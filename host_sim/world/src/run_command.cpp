@@ -63,7 +63,7 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     };
     run_options.keep_partial_on_error = true;
     run_threads = 1;
-    install_hil_interrupt_handler();
+    catch_interrupts();
   }
   StudyResult study;
   try {

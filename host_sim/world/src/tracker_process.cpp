@@ -1,5 +1,7 @@
 #include "vfsim/world/tracker_process.hpp"
 
+#include "vfsim/world/child_process.hpp"
+
 #include "vfsim/world/scenario.hpp"
 
 #include <fcntl.h>
@@ -23,68 +25,6 @@
 namespace vfsim::world {
 
 namespace {
-
-// Every live vftrack, for the signal handler: a runner interrupted by SIGINT
-// or SIGTERM dies of the signal without unwinding, so the handler kills and
-// reaps the children itself (kill and waitpid are async-signal-safe).
-constexpr std::size_t kMaxChildren = 64;
-std::atomic<pid_t> g_children[kMaxChildren];
-
-void on_signal(int sig) {
-  for (auto& slot : g_children) {
-    const pid_t pid = slot.exchange(0);
-    if (pid > 0) {
-      (void)kill(pid, SIGKILL);
-      (void)waitpid(pid, nullptr, 0);
-    }
-  }
-  (void)signal(sig, SIG_DFL);
-  (void)raise(sig);
-}
-
-void install_handlers() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    (void)sigaction(SIGINT, &sa, nullptr);
-    (void)sigaction(SIGTERM, &sa, nullptr);
-  });
-}
-
-bool register_child(pid_t pid) {
-  for (auto& slot : g_children) {
-    pid_t free = 0;
-    if (slot.compare_exchange_strong(free, pid)) return true;
-  }
-  return false;
-}
-
-// True when the caller owns the reaping (the handler did not take it).
-bool unregister_child(pid_t pid) {
-  for (auto& slot : g_children) {
-    pid_t mine = pid;
-    if (slot.compare_exchange_strong(mine, 0)) return true;
-  }
-  return false;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// Waits for `fd` to become readable within what is left of `timeout_s`.
-bool wait_readable(int fd, std::chrono::steady_clock::time_point t0, double timeout_s) {
-  for (;;) {
-    const double left_s = timeout_s - seconds_since(t0);
-    if (left_s <= 0) return false;
-    pollfd p{fd, POLLIN, 0};
-    const int r = poll(&p, 1, static_cast<int>(std::ceil(left_s * 1000.0)));
-    if (r > 0) return true;
-    if (r < 0 && errno != EINTR) return false;
-  }
-}
 
 bool executable(const std::string& path) {
   struct stat st {};
@@ -123,7 +63,6 @@ std::string tracker_process_problem(const Scenario& s) {
 
 TrackerProcess::TrackerProcess(const TrackerProcessOptions& opt) : opt_(opt) {
   if (!executable(opt_.vftrack)) fail("'" + opt_.vftrack + "' is not an executable (give --vftrack PATH)");
-  install_handlers();
   int in_pipe[2] = {-1, -1};
   int out_pipe[2] = {-1, -1};
   if (pipe2(in_pipe, O_CLOEXEC) != 0 || pipe2(out_pipe, O_CLOEXEC) != 0) {
@@ -134,36 +73,16 @@ TrackerProcess::TrackerProcess(const TrackerProcessOptions& opt) : opt_(opt) {
   const std::string seed = std::to_string(opt_.seed);
   std::vector<std::string> args = {opt_.vftrack, "pty",    "--scenario", opt_.scenario_file, "--lock-step",
                                    "--world-stdin", "--seed", seed,         "--quiet"};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    // The child: only async-signal-safe calls until exec. Killed when the
-    // runner's thread dies, however it dies.
-    (void)prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (getppid() != parent) _exit(127);
-    if (dup2(in_pipe[0], STDIN_FILENO) < 0 || dup2(out_pipe[1], STDOUT_FILENO) < 0) _exit(127);
-    execv(argv[0], argv.data());
-    _exit(127);
+  try {
+    child_.start(args, ChildStdio{in_pipe[0], out_pipe[1], ChildStdio::kInherit});
+  } catch (const std::runtime_error& e) {
+    for (int fd : {in_pipe[0], in_pipe[1], out_pipe[0], out_pipe[1]}) close(fd);
+    fail(e.what());
   }
   close(in_pipe[0]);
   close(out_pipe[1]);
   stdin_fd_ = in_pipe[1];
   stdout_fd_ = out_pipe[0];
-  if (pid < 0) {
-    const std::string why = std::strerror(errno);
-    stop();
-    fail("fork: " + why);
-  }
-  child_ = pid;
-  if (!register_child(pid)) {
-    stop();
-    fail("too many tracker processes at once");
-  }
-  // A runner gone mid-write must be an error here, not a SIGPIPE.
-  (void)signal(SIGPIPE, SIG_IGN);
 
   // The link line: "link: /dev/pts/N".
   std::string line;
@@ -197,17 +116,12 @@ void TrackerProcess::stop() {
     if (*fd >= 0) close(*fd);
     *fd = -1;
   }
-  if (child_ > 0) {
-    if (unregister_child(child_)) {
-      (void)kill(child_, SIGKILL);
-      while (waitpid(child_, nullptr, 0) < 0 && errno == EINTR) {
-      }
-    }
-    child_ = -1;
-  }
+  child_.stop(0);  // SIGKILL: vftrack holds nothing worth a clean exit
 }
 
-void TrackerProcess::fail(const std::string& what) {
+void TrackerProcess::fail(const std::string& what_happened) {
+  const bool say_why = interrupted() && what_happened != "interrupted";
+  const std::string what = say_why ? "interrupted (" + what_happened + ")" : what_happened;
   stop();
   throw std::runtime_error("--tracker process: vftrack (" + opt_.vftrack + "): " + what);
 }

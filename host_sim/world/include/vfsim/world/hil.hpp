@@ -5,6 +5,7 @@
 // as a separate process, or a board on a tty. Its host link carries the same
 // bytes as the in-process port (Start, tracker measurements; telemetry
 // back), and its HIL link carries encoder counts and force codes in, PWM out.
+#include "vfsim/world/child_process.hpp"
 #include "vfsim/world/controller.hpp"
 #include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
@@ -53,7 +54,7 @@ class HilTarget {
   void stop_child();
   int host_fd_ = -1;
   int hil_fd_ = -1;
-  pid_t child_ = -1;
+  ChildProcess child_;
   int child_stdout_ = -1;
   std::string dir_;  // QEMU's sockets
   std::string description_;
@@ -102,8 +103,5 @@ class HilController final : public Controller {
   ControllerState st_;
 };
 
-// Ctrl-C during a HIL run: the handler sets a flag that every wait checks;
-// the run then ends with an error and every child is stopped.
-void install_hil_interrupt_handler();
 
 }  // namespace vfsim::world

@@ -20,6 +20,7 @@
 // and reap every live child before vfsim dies of the signal; and the child
 // has PR_SET_PDEATHSIG, for a runner killed outright.
 #include "vfsim/world/camera.hpp"
+#include "vfsim/world/child_process.hpp"
 
 #include "vf/protocol/frame.hpp"
 #include "vf/protocol/messages.hpp"
@@ -76,7 +77,7 @@ class TrackerProcess {
   void stop();
 
   TrackerProcessOptions opt_;
-  pid_t child_ = -1;
+  ChildProcess child_;
   int stdin_fd_ = -1;   // the world lines
   int stdout_fd_ = -1;  // the link line
   int link_fd_ = -1;    // the pty slave

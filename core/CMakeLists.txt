@@ -8,6 +8,7 @@ add_library(vfcore STATIC
   src/fixture.cpp
   src/vision_prediction.cpp
   src/fixture_check.cpp
+  src/parameters.cpp
   src/transition.cpp
   src/plane.cpp
   src/tube.cpp

@@ -1,5 +1,6 @@
-// check_fixture_config: every key of the new fixture kinds, with the name it
-// has in docs/fixture-format.md.
+// check_fixture_config: every key of every fixture kind, with the name it has
+// in docs/fixture-format.md. The ranges are the parameter table's
+// (vf/parameters.hpp); this file adds only what relates one key to another.
 #include "vf/fixture.hpp"
 
 namespace vf {
@@ -9,159 +10,178 @@ struct Check {
   ConfigProblem problem;
   int segment = -1;
   // Records the first problem only.
-  void fail(const char* key, const char* what) {
+  void fail(ParamKey key, const char* what) {
     if (!problem.ok()) return;
-    problem.key = key;
+    problem.field = key;
+    problem.key = param_info(key).name;
     problem.problem = what;
     problem.segment = segment;
+  }
+  void fail(ParamKey key) { fail(key, param_info(key).problem); }
+  void range(ParamKey key, Real v) {
+    if (!param_ok(key, v)) fail(key);
+  }
+  void range(ParamKey key, const Vec3& v) {
+    if (!param_ok(key, v)) fail(key);
   }
   bool ok() const { return problem.ok(); }
 };
 
-bool positive(Real x) { return x > Real(0) && is_finite(x); }
-bool non_negative(Real x) { return x >= Real(0) && is_finite(x); }
-bool unit_interval(Real x) { return x >= Real(0) && x <= Real(1); }
-bool shape_ok(int n) { return n >= 1 && n <= kMaxShapeExponent; }
-bool non_negative(const Vec3& v) { return non_negative(v.x()) && non_negative(v.y()) && non_negative(v.z()); }
-
 void check_plane(Check& c, const PlaneConfig& p) {
-  if (!is_finite(p.point)) c.fail("point", "must be 3 finite numbers (m)");
-  if (unit_or_zero(p.normal).isZero()) c.fail("normal", "must be a finite, non-zero vector");
+  c.range(ParamKey::PlanePoint, p.point);
+  c.range(ParamKey::PlaneNormal, p.normal);
+  if (unit_or_zero(p.normal).isZero()) c.fail(ParamKey::PlaneNormal, "must be a finite, non-zero vector");
 }
 
 void check_tube(Check& c, const TubeConfig& t) {
-  if (!positive(t.radius_m)) c.fail("radius", "must be > 0 (m)");
-  if (!positive(t.epsilon_m)) c.fail("epsilon", "must be > 0 (m)");
-  if (!(t.epsilon_m <= t.radius_m)) c.fail("epsilon", "must not exceed radius (0 < epsilon <= r)");
-  if (!shape_ok(t.n)) c.fail("n", "must be an integer in [1, 16]");
+  c.range(ParamKey::TubeRadius, t.radius_m);
+  c.range(ParamKey::Epsilon, t.epsilon_m);
+  if (!(t.epsilon_m <= t.radius_m)) c.fail(ParamKey::Epsilon, "must not exceed radius (0 < epsilon <= r)");
+  c.range(ParamKey::ShapeN, static_cast<Real>(t.n));
 }
 
 void check_cone_shape(Check& c, const ConeConfig& k, const Vec3& target) {
-  if (!is_finite(k.start)) c.fail("start", "must be 3 finite numbers (m)");
-  if (!is_finite(target)) c.fail("target", "must be 3 finite numbers (m)");
-  if (unit_or_zero(target - k.start).isZero()) c.fail("start", "must differ from target (the axis, eq. (22))");
-  if (!(k.alpha_deg > Real(0) && k.alpha_deg < Real(90))) c.fail("alpha_deg", "must be in (0, 90) degrees");
-  if (!positive(k.epsilon_m)) c.fail("epsilon", "must be > 0 (m)");
-  if (!shape_ok(k.n)) c.fail("n", "must be an integer in [1, 16]");
+  c.range(ParamKey::ConeStart, k.start);
+  if (unit_or_zero(target - k.start).isZero())
+    c.fail(ParamKey::ConeStart, "must differ from target (the axis, eq. (22))");
+  c.range(ParamKey::ConeAlphaDeg, k.alpha_deg);
+  c.range(ParamKey::Epsilon, k.epsilon_m);
+  c.range(ParamKey::ShapeN, static_cast<Real>(k.n));
 }
 
-void check_positioning(Check& c, const PositioningConfig& p, const Scaling& s, Real period_s) {
-  if (!non_negative(p.sphere_radius_m)) c.fail("positioning.sphere_radius", "must be >= 0 (m)");
-  if (p.scheme == FineScheme::Velocity && !positive(p.k_c)) c.fail("positioning.k_c", "must be > 0 (1/s)");
-  if (p.scheme == FineScheme::Acceleration) {
-    if (!non_negative(p.k_v)) c.fail("positioning.k_v", "must be 3 numbers >= 0 (1/s)");
-    if (!non_negative(p.k_p)) c.fail("positioning.k_p", "must be 3 numbers >= 0 (1/s^2)");
-    if (!non_negative(p.reference_speed_mps)) c.fail("positioning.reference_speed", "must be >= 0 (m/s)");
-    if (!positive(period_s)) c.fail("positioning.control_period", "must be > 0 (s)");
-  }
-  if (!non_negative(p.slow_radius_m)) c.fail("positioning.slow_radius", "must be >= 0 (m)");
-  if (p.slow_radius_m > Real(0)) {
-    if (!positive(p.slow_floor_mps)) c.fail("positioning.slow_floor", "must be > 0 (m/s)");
-    if (!positive(s.v_max)) c.fail("positioning.slow_radius", "needs a finite scaling.v_max to reduce from");
-  }
-  if (!non_negative(p.tolerance_m)) c.fail("positioning.tolerance", "must be >= 0 (m)");
+void check_positioning(Check& c, const PositioningConfig& p, const Scaling& s) {
+  c.range(ParamKey::SphereRadius, p.sphere_radius_m);
+  c.range(ParamKey::KC, p.k_c);
+  c.range(ParamKey::KV, p.k_v);
+  c.range(ParamKey::KP, p.k_p);
+  c.range(ParamKey::ReferenceSpeed, p.reference_speed_mps);
+  c.range(ParamKey::SlowRadius, p.slow_radius_m);
+  c.range(ParamKey::SlowFloor, p.slow_floor_mps);
+  if (p.slow_radius_m > Real(0) && !is_finite(s.v_max))
+    c.fail(ParamKey::SlowRadius, "needs a finite scaling.v_max to reduce from");
+  c.range(ParamKey::Tolerance, p.tolerance_m);
+  c.range(ParamKey::SmoothingSamples, static_cast<Real>(p.smoothing_samples));
 }
 
-void check_common(Check& c, FixtureKind kind, Real k_d, const Vec3& target) {
-  if ((kind == FixtureKind::Plane || kind == FixtureKind::Tube || kind == FixtureKind::Cone ||
-       kind == FixtureKind::Curve) && !non_negative(k_d))
-    c.fail("k_d", "must be >= 0 (1/m)");
-  if ((kind == FixtureKind::Target || kind == FixtureKind::Cone) && !is_finite(target))
-    c.fail("target", "must be 3 finite numbers (m)");
+// The keys of one segment that need nothing outside it.
+void check_segment_fields(Check& c, const TaskSegment& s, const Scaling& scaling) {
+  c.range(ParamKey::CTau, s.c_tau);
+  c.range(ParamKey::KD, s.k_d);
+  c.range(ParamKey::Target, s.target);
+  if (s.kind == FixtureKind::Plane) check_plane(c, s.plane);
+  if (s.kind == FixtureKind::Tube) check_tube(c, s.tube);
+  if (s.kind == FixtureKind::Cone && !s.cone.from_tube) check_cone_shape(c, s.cone, s.target);
+  if (s.kind == FixtureKind::Target || s.kind == FixtureKind::Cone) check_positioning(c, s.positioning, scaling);
+  c.range(ParamKey::SwitchCenter, s.advance.center);
+  switch (s.advance.kind) {
+    case AdvanceKind::Never:
+    case AdvanceKind::Reached:
+      break;
+    case AdvanceKind::Sphere:
+      c.range(ParamKey::SwitchRadius, s.advance.radius_m);
+      break;
+    case AdvanceKind::ArcLength:
+      c.range(ParamKey::SwitchS, s.advance.s_m);
+      break;
+  }
+}
+
+void check_shared(Check& c, const FixtureConfig& cfg) {
+  c.range(ParamKey::C, cfg.admittance.c);
+  c.range(ParamKey::S1, cfg.scaling.s1);
+  c.range(ParamKey::S2, cfg.scaling.s2);
+  c.range(ParamKey::Kappa, cfg.scaling.kappa);
+  c.range(ParamKey::VMax, cfg.scaling.v_max);
+  c.range(ParamKey::ControlPeriod, cfg.control_period_s);
+  if (cfg.kind == FixtureKind::Task) c.range(ParamKey::BlendSamples, static_cast<Real>(cfg.task.blend_samples));
 }
 
 void check_task(Check& c, const FixtureConfig& cfg) {
   const TaskConfig& t = cfg.task;
-  if (t.count == 0) c.fail("segment", "a task needs at least one [[task.segment]]");
-  if (t.count > kMaxTaskSegments) c.fail("segment", "a task has at most 8 segments");
+  if (t.count == 0) c.fail(ParamKey::Segment, "a task needs at least one [[task.segment]]");
+  if (t.count > kMaxTaskSegments) c.fail(ParamKey::Segment, "a task has at most 8 segments");
   if (!c.ok()) return;
   for (std::size_t i = 0; i < t.count; ++i) {
     const TaskSegment& s = t.segments[i];
     c.segment = static_cast<int>(i);
     const bool last = i + 1 == t.count;
-    switch (s.kind) {
-      case FixtureKind::Target:
-      case FixtureKind::Curve:
-      case FixtureKind::Plane:
-      case FixtureKind::Tube:
-      case FixtureKind::Cone:
-        break;
-      case FixtureKind::None:
-      case FixtureKind::Task:
-        c.fail("kind", "a segment is one of target, curve, plane, tube, cone");
-        break;
+    if (s.kind == FixtureKind::None || s.kind == FixtureKind::Task)
+      c.fail(ParamKey::Kind, "a segment is one of target, curve, plane, tube, cone");
+    check_segment_fields(c, s, cfg.scaling);
+    if (s.kind == FixtureKind::Cone && s.cone.from_tube) {
+      const TaskSegment* before = i > 0 ? &t.segments[i - 1] : nullptr;
+      if (before == nullptr || before->kind != FixtureKind::Tube || before->advance.kind != AdvanceKind::Sphere)
+        c.fail(ParamKey::FromTube, "needs a tube segment before it that switches at a sphere");
+      else if (!(before->advance.radius_m > before->tube.radius_m))
+        c.fail(ParamKey::FromTube,
+               "needs the switch radius mu of the tube before it to exceed its radius r (mu sin(alpha) = r)");
     }
-    if (!unit_interval(s.c_tau)) c.fail("c_tau", "must be in [0, 1]");
-    check_common(c, s.kind, s.k_d, s.target);
-    if (s.kind == FixtureKind::Plane) check_plane(c, s.plane);
-    if (s.kind == FixtureKind::Tube) check_tube(c, s.tube);
-    if (s.kind == FixtureKind::Cone) {
-      if (s.cone.from_tube) {
-        const TaskSegment* before = i > 0 ? &t.segments[i - 1] : nullptr;
-        if (before == nullptr || before->kind != FixtureKind::Tube ||
-            before->advance.kind != AdvanceKind::Sphere)
-          c.fail("from_tube", "needs a tube segment before it that switches at a sphere");
-        else if (!(before->advance.radius_m > before->tube.radius_m))
-          c.fail("from_tube", "needs the switch radius mu of the tube before it to exceed its radius r (mu sin(alpha) = r)");
-      } else {
-        check_cone_shape(c, s.cone, s.target);
-      }
-    }
-    if (s.kind == FixtureKind::Target || s.kind == FixtureKind::Cone)
-      check_positioning(c, s.positioning, cfg.scaling, cfg.control_period_s);
     switch (s.advance.kind) {
       case AdvanceKind::Never:
-        if (!last) c.fail("switch", "only the last segment may never switch");
+        if (!last) c.fail(ParamKey::Switch, "only the last segment may never switch");
         break;
       case AdvanceKind::Sphere:
-        if (!positive(s.advance.radius_m)) c.fail("switch_radius", "must be > 0 (m)");
-        if (!is_finite(s.advance.center)) c.fail("switch_center", "must be 3 finite numbers (m)");
         break;
       case AdvanceKind::ArcLength:
-        if (!uses_path(s.kind)) c.fail("switch", "arc_length applies to curve and tube segments");
-        if (!non_negative(s.advance.s_m)) c.fail("switch_s", "must be >= 0 (m)");
+        if (!uses_path(s.kind)) c.fail(ParamKey::Switch, "arc_length applies to curve and tube segments");
         break;
       case AdvanceKind::Reached:
         if (s.kind != FixtureKind::Target && s.kind != FixtureKind::Cone)
-          c.fail("switch", "reached applies to target and cone segments");
+          c.fail(ParamKey::Switch, "reached applies to target and cone segments");
         else if (!(s.positioning.tolerance_m > Real(0)))
-          c.fail("switch", "reached needs positioning.tolerance > 0");
+          c.fail(ParamKey::Switch, "reached needs positioning.tolerance > 0");
         break;
     }
   }
+}
+
+// A single fixture as the one segment it is: the same keys as in a task.
+TaskSegment as_segment(const FixtureConfig& cfg) {
+  TaskSegment s;
+  s.kind = cfg.kind;
+  s.c_tau = cfg.admittance.c_tau;
+  s.k_d = cfg.k_d;
+  s.target = cfg.target;
+  s.plane = cfg.plane;
+  s.tube = cfg.tube;
+  s.cone = cfg.cone;
+  s.positioning = cfg.positioning;
+  return s;
 }
 
 }  // namespace
 
 ConfigProblem check_fixture_config(const FixtureConfig& cfg) {
   Check c;
-  // None, Curve and Target without positioning are checked by their readers
-  // exactly as before; only what the new kinds add is checked here.
+  check_shared(c, cfg);
   switch (cfg.kind) {
     case FixtureKind::None:
-    case FixtureKind::Curve:
-      break;
     case FixtureKind::Target:
-      if (positioning_enabled(cfg.positioning))
-        check_positioning(c, cfg.positioning, cfg.scaling, cfg.control_period_s);
-      break;
+    case FixtureKind::Curve:
     case FixtureKind::Plane:
-      check_common(c, cfg.kind, cfg.k_d, cfg.target);
-      check_plane(c, cfg.plane);
-      break;
     case FixtureKind::Tube:
-      check_common(c, cfg.kind, cfg.k_d, cfg.target);
-      check_tube(c, cfg.tube);
-      break;
     case FixtureKind::Cone:
-      check_common(c, cfg.kind, cfg.k_d, cfg.target);
-      check_cone_shape(c, cfg.cone, cfg.target);
-      check_positioning(c, cfg.positioning, cfg.scaling, cfg.control_period_s);
+      check_segment_fields(c, as_segment(cfg), cfg.scaling);
+      if (cfg.kind == FixtureKind::Cone && cfg.cone.from_tube)
+        c.fail(ParamKey::FromTube, "applies to a cone segment of a task only");
       break;
     case FixtureKind::Task:
       check_task(c, cfg);
       break;
   }
+  return c.problem;
+}
+
+ConfigProblem check_segment(const TaskSegment& segment, int index, const Scaling& scaling) {
+  Check c;
+  c.segment = index;
+  check_segment_fields(c, segment, scaling);
+  return c.problem;
+}
+
+ConfigProblem check_shared_fields(const FixtureConfig& config) {
+  Check c;
+  check_shared(c, config);
   return c.problem;
 }
 

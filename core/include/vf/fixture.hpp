@@ -4,6 +4,7 @@
 // applies the fixture's guidance, the admittance law (6) and the velocity
 // scaling (31)-(32); near a target, the fine-positioning schemes of II-B2.
 #include "vf/fixture_types.hpp"
+#include "vf/parameters.hpp"
 #include "vf/task.hpp"
 
 namespace vf {
@@ -24,17 +25,25 @@ struct FixtureConfig {
   Real control_period_s = 0.01F;  // T, for eq. (18); the paper's 100 Hz
 };
 
-// What is wrong with a configuration: `key` names the offending key as in
-// docs/fixture-format.md (e.g. "tube.radius"), `segment` is the task segment
+// What is wrong with a configuration: `field` is the offending key's row of
+// the parameter table (vf/parameters.hpp), `key` its name as in
+// docs/fixture-format.md (e.g. "radius"), `segment` is the task segment
 // index or -1, and `problem` says what is wrong. key == nullptr: no problem.
 struct ConfigProblem {
   const char* key = nullptr;
   const char* problem = nullptr;
   int segment = -1;
+  ParamKey field = ParamKey::Kind;
   bool ok() const { return key == nullptr; }
 };
 
+// Every key of every kind: the table's ranges, then what relates keys.
 ConfigProblem check_fixture_config(const FixtureConfig& config);
+// Parts of it, for a configuration that arrives in parts (TaskUpload): the
+// keys one segment holds by itself (reported with `index` as its segment),
+// and the task-wide ones (c, the scaling, the control period, blend_samples).
+ConfigProblem check_segment(const TaskSegment& segment, int index, const Scaling& scaling);
+ConfigProblem check_shared_fields(const FixtureConfig& config);
 
 // A fixture and its state (the closest-point tracker, the fine-positioning
 // scheme, the task). The path and tracker are owned by the caller; the fixture

@@ -1,5 +1,6 @@
 #include "vf/protocol/messages.hpp"
 
+#include "vf/parameters.hpp"
 #include "vf/protocol/crc16.hpp"
 #include "vf/protocol/wire_io.hpp"
 
@@ -353,31 +354,35 @@ const char* nack_reason_name(std::uint8_t reason) {
     case NackReason::UnsupportedKind: return "unsupported-kind";
     case NackReason::OutOfSequence: return "out-of-sequence";
     case NackReason::NotAccepted: return "not-accepted";
+    case NackReason::FieldInvalid: return "field-invalid";
   }
   return "?";
 }
 
 const char* param_name(std::uint8_t id) {
-  switch (static_cast<ParamId>(id)) {
-    case ParamId::AdmittanceC: return "c";
-    case ParamId::CTau: return "c_tau";
-    case ParamId::KD: return "k_d";
-    case ParamId::ScalingS1: return "s1";
-    case ParamId::ScalingS2: return "s2";
-    case ParamId::ScalingKappa: return "kappa";
-    case ParamId::VMax: return "v_max";
-    case ParamId::ServoKp: return "k_p";
-    case ParamId::ServoKv: return "k_v";
-    case ParamId::TelemetryDecimation: return "telemetry_decimation";
-    case ParamId::ForceCutoffHz: return "force_cutoff_hz";
-    case ParamId::VelocityCutoffHz: return "velocity_cutoff_hz";
-    case ParamId::VisionTimeoutS: return "vision_timeout_s";
-    case ParamId::ParamRampS: return "param_ramp_s";
-    case ParamId::VisionMode: return "vision_mode";
-    case ParamId::AccumulateSpacingM: return "accumulate_spacing_m";
-    case ParamId::MaxFollowingErrorM: return "max_following_error_m";
-  }
-  return "?";
+  const vf::ParamInfo* p = vf::settable_param(id);
+  return p != nullptr ? p->name : "?";
 }
+
+// The wire's ids are the table's keys.
+constexpr bool same_id(ParamId a, vf::ParamKey b) { return static_cast<unsigned>(a) == static_cast<unsigned>(b); }
+static_assert(same_id(ParamId::AdmittanceC, vf::ParamKey::C) &&
+                  same_id(ParamId::CTau, vf::ParamKey::CTau) &&
+                  same_id(ParamId::KD, vf::ParamKey::KD) &&
+                  same_id(ParamId::ScalingS1, vf::ParamKey::S1) &&
+                  same_id(ParamId::ScalingS2, vf::ParamKey::S2) &&
+                  same_id(ParamId::ScalingKappa, vf::ParamKey::Kappa) &&
+                  same_id(ParamId::VMax, vf::ParamKey::VMax) &&
+                  same_id(ParamId::ServoKp, vf::ParamKey::ServoKp) &&
+                  same_id(ParamId::ServoKv, vf::ParamKey::ServoKv) &&
+                  same_id(ParamId::TelemetryDecimation, vf::ParamKey::TelemetryDecimation) &&
+                  same_id(ParamId::ForceCutoffHz, vf::ParamKey::ForceCutoffHz) &&
+                  same_id(ParamId::VelocityCutoffHz, vf::ParamKey::VelocityCutoffHz) &&
+                  same_id(ParamId::VisionTimeoutS, vf::ParamKey::VisionTimeoutS) &&
+                  same_id(ParamId::ParamRampS, vf::ParamKey::ParamRampS) &&
+                  same_id(ParamId::VisionMode, vf::ParamKey::VisionMode) &&
+                  same_id(ParamId::AccumulateSpacingM, vf::ParamKey::AccumulateSpacingM) &&
+                  same_id(ParamId::MaxFollowingErrorM, vf::ParamKey::MaxFollowingErrorM),
+              "protocol::ParamId and vf::ParamKey number the ParamSet parameters alike");
 
 }  // namespace vf::protocol

@@ -8,8 +8,6 @@ namespace {
 using protocol::NackReason;
 using protocol::ParamId;
 
-bool is_integral(Real v) { return is_finite(v) && static_cast<Real>(static_cast<std::int32_t>(v)) == v; }
-
 // Linear interpolation that does not produce NaN from an infinite end: a
 // ramp to or from infinity jumps to the new value.
 Real ramp_value(Real from, Real to, Real w) {
@@ -32,9 +30,7 @@ const char* run_state_name(RunState s) {
 const char* fault_name(std::size_t bit) { return safety::fault_name(bit); }
 
 ConfigError check(const ControllerConfig& c) {
-  if (!(c.rate_hz >= kMinRateHz && c.rate_hz <= kMaxRateHz)) {
-    return ConfigError::at("rate_hz", "must be in [100, 10000] Hz");
-  }
+  if (!param_ok(ParamKey::RateHz, c.rate_hz)) return table_error(ParamKey::RateHz);
   ConfigError e = check(c.sensing);
   if (!e.ok()) return e;
   e = check(c.servo);
@@ -43,31 +39,25 @@ ConfigError check(const ControllerConfig& c) {
   fixture.control_period_s = 1 / c.rate_hz;
   const ConfigProblem p = check_fixture_config(fixture);
   if (!p.ok()) return ConfigError::at(p.key, p.problem, p.segment);
-  if (static_cast<std::uint8_t>(c.vision_mode) > 2) return ConfigError::at("vision_mode", "must be off, paper or accumulate");
-  if (!(is_finite(c.vision_timeout_s) && c.vision_timeout_s > 0)) {
-    return ConfigError::at("vision_timeout_s", "must be finite and > 0");
-  }
-  if (!(is_finite(c.accumulate_spacing_m) && c.accumulate_spacing_m >= 0)) {
-    return ConfigError::at("accumulate_spacing_m", "must be finite and >= 0");
-  }
-  if (!(c.param_ramp_s >= 0 && c.param_ramp_s <= 10)) return ConfigError::at("param_ramp_s", "must be in [0, 10] s");
   const VisionPrediction& vp = c.vision_prediction;
-  if (!(is_finite(vp.max_shift_m) && vp.max_shift_m >= 0)) {
-    return ConfigError::at("vision_prediction.max_shift_m", "must be finite and >= 0");
+  const struct {
+    ParamKey key;
+    Real value;
+  } scalars[] = {
+      {ParamKey::VisionMode, static_cast<Real>(static_cast<std::uint8_t>(c.vision_mode))},
+      {ParamKey::VisionTimeoutS, c.vision_timeout_s},
+      {ParamKey::AccumulateSpacingM, c.accumulate_spacing_m},
+      {ParamKey::ParamRampS, c.param_ramp_s},
+      {ParamKey::MaxShiftM, vp.max_shift_m},
+      {ParamKey::LeadTimeS, vp.lead_time_s},
+      {ParamKey::CurvatureMinBaselineM, vp.curvature_min_baseline_m},
+      {ParamKey::MaxCurvaturePerM, vp.max_curvature_per_m},
+      {ParamKey::CurvatureSmoothing, vp.curvature_smoothing},
+      {ParamKey::TelemetryDecimation, static_cast<Real>(c.telemetry_decimation)},
+  };
+  for (const auto& s : scalars) {
+    if (!param_ok(s.key, s.value)) return table_error(s.key);
   }
-  if (!(is_finite(vp.lead_time_s) && vp.lead_time_s >= 0 && vp.lead_time_s <= 1)) {
-    return ConfigError::at("vision_prediction.lead_time_s", "must be in [0, 1] s");
-  }
-  if (!(is_finite(vp.curvature_min_baseline_m) && vp.curvature_min_baseline_m >= 0)) {
-    return ConfigError::at("vision_prediction.curvature_min_baseline_m", "must be finite and >= 0");
-  }
-  if (!(is_finite(vp.max_curvature_per_m) && vp.max_curvature_per_m >= 0)) {
-    return ConfigError::at("vision_prediction.max_curvature_per_m", "must be finite and >= 0");
-  }
-  if (!(vp.curvature_smoothing > 0 && vp.curvature_smoothing <= 1)) {
-    return ConfigError::at("vision_prediction.curvature_smoothing", "must be in (0, 1]");
-  }
-  if (c.telemetry_decimation < 1) return ConfigError::at("telemetry_decimation", "must be >= 1");
   return safety::check(c.safety);
 }
 
@@ -316,33 +306,15 @@ Reply Controller::command(std::uint8_t code) {
 }
 
 Reply Controller::check_param(const protocol::ParamEntry& e) const {
-  const Real v = e.value;
+  const ParamInfo* p = settable_param(e.param);
+  if (p == nullptr) return Reply::nack(NackReason::UnknownParam);
   const bool running = state_.run_state == RunState::Running || state_.run_state == RunState::Taring;
-  const Reply bad = Reply::nack(NackReason::OutOfRange);
-  switch (static_cast<ParamId>(e.param)) {
-    case ParamId::AdmittanceC: return is_finite(v) && v > 0 ? Reply::ack() : bad;
-    case ParamId::CTau: return v >= 0 && v <= 1 ? Reply::ack() : bad;
-    case ParamId::KD:
-      if (running && !k_d_live()) return Reply::nack(NackReason::Busy);
-      return is_finite(v) && v >= 0 ? Reply::ack() : bad;
-    case ParamId::ScalingS1: return is_finite(v) && v > 0 ? Reply::ack() : bad;
-    case ParamId::ScalingS2: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
-    case ParamId::ScalingKappa: return is_finite(v) ? Reply::ack() : bad;
-    case ParamId::VMax: return is_finite(v) && v != 0 ? Reply::ack() : bad;
-    case ParamId::ServoKp: return is_finite(v) && v > 0 ? Reply::ack() : bad;
-    case ParamId::ServoKv: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
-    case ParamId::TelemetryDecimation: return is_integral(v) && v >= 1 && v <= 1000 ? Reply::ack() : bad;
-    case ParamId::ForceCutoffHz:
-    case ParamId::VelocityCutoffHz: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
-    case ParamId::VisionTimeoutS: return is_finite(v) && v > 0 ? Reply::ack() : bad;
-    case ParamId::ParamRampS: return v >= 0 && v <= 10 ? Reply::ack() : bad;
-    case ParamId::VisionMode:
-      if (running) return Reply::nack(NackReason::Busy);
-      return is_integral(v) && v >= 0 && v <= 2 ? Reply::ack() : bad;
-    case ParamId::AccumulateSpacingM: return is_finite(v) && v >= 0 ? Reply::ack() : bad;
-    case ParamId::MaxFollowingErrorM: return is_finite(v) && v > 0 ? Reply::ack() : bad;
+  if (running && (p->live == Live::WhileStopped || (p->live == Live::StatelessFixture && !k_d_live()))) {
+    return Reply::nack(NackReason::Busy);
   }
-  return Reply::nack(NackReason::UnknownParam);
+  // kappa and v_max: a negative value on the wire stands for infinity.
+  const Real v = p->type == ParamType::RealOrInfinity ? protocol::limit_from_wire(e.value) : e.value;
+  return param_ok(*p, v) ? Reply::ack() : Reply::nack(NackReason::OutOfRange);
 }
 
 void Controller::apply_param(const protocol::ParamEntry& e, FixtureConfig& target) {

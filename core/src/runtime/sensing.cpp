@@ -34,8 +34,12 @@ ConfigError check(const SensingConfig& c) {
   if (!is_rotation(c.sensor_to_base)) {
     return ConfigError::at("sensing.sensor_to_base", "is not a rotation (finite, R'R = I, det R = +1)");
   }
-  if (!(is_finite(c.force_cutoff_hz) && c.force_cutoff_hz >= 0)) return ConfigError::at("sensing.force_cutoff_hz", "must be >= 0");
-  if (!(is_finite(c.velocity_cutoff_hz) && c.velocity_cutoff_hz >= 0)) return ConfigError::at("sensing.velocity_cutoff_hz", "must be >= 0");
+  if (!param_ok(ParamKey::ForceCutoffHz, c.force_cutoff_hz)) {
+    return ConfigError::at("sensing.force_cutoff_hz", param_info(ParamKey::ForceCutoffHz).problem);
+  }
+  if (!param_ok(ParamKey::VelocityCutoffHz, c.velocity_cutoff_hz)) {
+    return ConfigError::at("sensing.velocity_cutoff_hz", param_info(ParamKey::VelocityCutoffHz).problem);
+  }
   if (c.tare_samples < 1) return ConfigError::at("sensing.tare_samples", "must be >= 1");
   return ConfigError::none();
 }

@@ -10,16 +10,20 @@ Real clamp(Real x, Real lo, Real hi) { return x < lo ? lo : (x > hi ? hi : x); }
 }  // namespace
 
 ConfigError check(const ServoConfig& c) {
-  if (!all_finite_positive(c.gains.k_p)) return ConfigError::at("servo.k_p", "must be finite and > 0");
-  if (!is_finite(c.gains.k_v) || c.gains.k_v.minCoeff() < 0) {
-    return ConfigError::at("servo.k_v", "must be finite and >= 0");
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!param_ok(ParamKey::ServoKp, c.gains.k_p(axis))) {
+      return ConfigError::at("servo.k_p", param_info(ParamKey::ServoKp).problem, axis);
+    }
+    if (!param_ok(ParamKey::ServoKv, c.gains.k_v(axis))) {
+      return ConfigError::at("servo.k_v", param_info(ParamKey::ServoKv).problem, axis);
+    }
   }
   if (!all_finite_positive(c.newtons_per_duty)) {
     return ConfigError::at("servo.newtons_per_duty", "must be finite and > 0");
   }
   if (!(c.duty_limit > 0 && c.duty_limit <= 1)) return ConfigError::at("servo.duty_limit", "must be in (0, 1]");
-  if (!(is_finite(c.max_following_error_m) && c.max_following_error_m > 0)) {
-    return ConfigError::at("servo.max_following_error_m", "must be finite and > 0");
+  if (!param_ok(ParamKey::MaxFollowingErrorM, c.max_following_error_m)) {
+    return ConfigError::at("servo.max_following_error_m", param_info(ParamKey::MaxFollowingErrorM).problem);
   }
   return ConfigError::none();
 }

@@ -39,6 +39,24 @@ bool scheme_from_wire(std::uint8_t wire, FineScheme& scheme) {
   return false;
 }
 
+// The task-wide part of the configuration, from the Begin header.
+FixtureConfig shared_from_header(const protocol::WireTaskHeader& h, Real period_s) {
+  FixtureConfig c;
+  c.kind = h.segment_count == 1 ? FixtureKind::None : FixtureKind::Task;
+  c.admittance.c = h.c;
+  c.scaling.s1 = h.s1;
+  c.scaling.s2 = h.s2;
+  c.scaling.kappa = protocol::limit_from_wire(h.kappa);
+  c.scaling.v_max = protocol::limit_from_wire(h.v_max);
+  c.task.blend_samples = h.blend_samples;
+  c.control_period_s = period_s;
+  return c;
+}
+
+Reply field_nack(const ConfigProblem& p) {
+  return Reply::nack(NackReason::FieldInvalid, field_detail(p.segment, p.field));
+}
+
 }  // namespace
 
 bool segment_from_wire(const protocol::WireSegment& w, TaskSegment& out) {
@@ -92,7 +110,7 @@ bool segment_from_wire(const protocol::WireSegment& w, TaskSegment& out) {
 Reply TaskLoader::handle(const protocol::TaskUpload& m, Real period_s) {
   Reply r = Reply::nack(NackReason::Malformed);
   switch (static_cast<protocol::TaskPart>(m.part)) {
-    case protocol::TaskPart::Begin: r = begin(m.header); break;
+    case protocol::TaskPart::Begin: r = begin(m.header, period_s); break;
     case protocol::TaskPart::Segment: r = segment(m.segment); break;
     case protocol::TaskPart::Vertices: r = vertices(m); break;
     case protocol::TaskPart::Commit: r = commit(m, period_s); break;
@@ -102,7 +120,7 @@ Reply TaskLoader::handle(const protocol::TaskUpload& m, Real period_s) {
   return r;
 }
 
-Reply TaskLoader::begin(const protocol::WireTaskHeader& h) {
+Reply TaskLoader::begin(const protocol::WireTaskHeader& h, Real period_s) {
   // The path is rewritten in place, so the previous task is gone from here on.
   committed_ = FixtureConfig();
   committed_id_ = 0;
@@ -112,6 +130,8 @@ Reply TaskLoader::begin(const protocol::WireTaskHeader& h) {
     return Reply::nack(NackReason::OutOfRange, h.segment_count);
   }
   if (h.vertex_count > path_.capacity()) return Reply::nack(NackReason::OutOfRange, h.vertex_count);
+  const ConfigProblem shared = check_shared_fields(shared_from_header(h, period_s));
+  if (!shared.ok()) return field_nack(shared);
   header_ = h;
   received_mask_ = 0;
   next_vertex_ = 0;
@@ -124,6 +144,8 @@ Reply TaskLoader::segment(const protocol::WireSegment& s) {
   if (state_ != State::Loading) return Reply::nack(NackReason::OutOfSequence);
   if (s.index >= header_.segment_count) return Reply::nack(NackReason::OutOfRange, s.index);
   if (!segment_from_wire(s, segments_[s.index])) return Reply::nack(NackReason::UnsupportedKind, s.index);
+  const ConfigProblem p = check_segment(segments_[s.index], s.index, shared_from_header(header_, 0).scaling);
+  if (!p.ok()) return field_nack(p);
   received_mask_ = static_cast<std::uint8_t>(received_mask_ | (1U << s.index));
   return Reply::ack();
 }
@@ -154,13 +176,7 @@ Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s) {
   if (next_vertex_ != header_.vertex_count || m.vertex_crc != crc_) {
     return Reply::nack(NackReason::TaskInvalid, next_vertex_);
   }
-  FixtureConfig c;
-  c.admittance.c = header_.c;
-  c.scaling.s1 = header_.s1;
-  c.scaling.s2 = header_.s2;
-  c.scaling.kappa = protocol::limit_from_wire(header_.kappa);
-  c.scaling.v_max = protocol::limit_from_wire(header_.v_max);
-  c.control_period_s = period_s;
+  FixtureConfig c = shared_from_header(header_, period_s);
   bool needs_path = false;
   if (header_.segment_count == 1) {
     const TaskSegment& s = segments_[0];
@@ -174,9 +190,7 @@ Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s) {
     c.positioning = s.positioning;
     needs_path = uses_path(s.kind);
   } else {
-    c.kind = FixtureKind::Task;
     c.task.count = header_.segment_count;
-    c.task.blend_samples = header_.blend_samples;
     for (std::size_t i = 0; i < header_.segment_count; ++i) {
       c.task.segments[i] = segments_[i];
       needs_path = needs_path || uses_path(segments_[i].kind);
@@ -184,10 +198,7 @@ Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s) {
   }
   if (needs_path && path_.segment_count() == 0) return Reply::nack(NackReason::TaskInvalid, 0);
   const ConfigProblem problem = check_fixture_config(c);
-  if (!problem.ok()) {
-    return Reply::nack(NackReason::TaskInvalid,
-                       problem.segment < 0 ? 0xFFFF : static_cast<std::uint16_t>(problem.segment));
-  }
+  if (!problem.ok()) return field_nack(problem);
   committed_ = c;
   committed_id_ = header_.task_id;
   ++commits_;

@@ -49,6 +49,7 @@ enum class NackReason : std::uint8_t {
   UnsupportedKind = 9,  // detail: segment index
   OutOfSequence = 10,   // a task part that does not follow the previous one
   NotAccepted = 11,     // a valid message this node does not take (e.g. Telemetry)
+  FieldInvalid = 12,    // TaskUpload: detail = vf::field_detail(segment, vf::ParamKey)
 };
 const char* nack_reason_name(std::uint8_t reason);
 
@@ -74,7 +75,9 @@ struct Command {
 };
 
 // Runtime parameters. Values are float on the wire; integer parameters
-// (decimation, mode) carry an integral float.
+// (decimation, mode) carry an integral float. The numbers are those of
+// vf::ParamKey, whose table (vf/parameters.hpp) holds the name, unit, range
+// and live rule of each.
 enum class ParamId : std::uint8_t {
   AdmittanceC = 1,         // c, (m/s)/N
   CTau = 2,                // c_tau, [0, 1]
@@ -94,6 +97,7 @@ enum class ParamId : std::uint8_t {
   AccumulateSpacingM = 16,  // minimum vertex spacing in accumulate mode
   MaxFollowingErrorM = 17,  // clamp of |x_d - x| (anti-windup)
 };
+// The table's name of a ParamSet id, or "?".
 const char* param_name(std::uint8_t id);
 
 constexpr std::size_t kMaxParamsPerMessage = 16;

@@ -1,5 +1,7 @@
 #pragma once
 // The answer of a configuration check: ok, or which field is wrong and where.
+#include "vf/parameters.hpp"
+
 namespace vf::runtime {
 
 struct ConfigError {
@@ -11,5 +13,12 @@ struct ConfigError {
   static ConfigError none() { return {}; }
   static ConfigError at(const char* f, const char* p, int i = -1) { return {f, p, i}; }
 };
+
+// A value out of its range in the parameter table (vf/parameters.hpp): the
+// table's name and problem.
+inline ConfigError table_error(ParamKey key, int index = -1) {
+  const ParamInfo& p = param_info(key);
+  return ConfigError::at(p.name, p.problem, index);
+}
 
 }  // namespace vf::runtime

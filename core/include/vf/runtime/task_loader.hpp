@@ -1,6 +1,9 @@
 #pragma once
 // Assembles a task from TaskUpload parts (Begin, Segment..., Vertices...,
-// Commit) into a vf::FixtureConfig and the path buffer. The path is written
+// Commit) into a vf::FixtureConfig and the path buffer. Begin checks the
+// task-wide keys, each Segment its own keys, Commit the whole configuration
+// (check_fixture_config); a key out of its range is Nacked FieldInvalid with
+// vf::field_detail(segment, key). The path is written
 // in place, so uploads are only accepted while the robot does not move (the
 // Controller checks); a task counts only once Commit has checked every part
 // and the vertex CRC.
@@ -29,7 +32,7 @@ class TaskLoader {
 
  private:
   enum class State : std::uint8_t { Idle, Loading };
-  Reply begin(const protocol::WireTaskHeader& h);
+  Reply begin(const protocol::WireTaskHeader& h, Real period_s);
   Reply segment(const protocol::WireSegment& s);
   Reply vertices(const protocol::TaskUpload& m);
   Reply commit(const protocol::TaskUpload& m, Real period_s);

@@ -1,0 +1,152 @@
+#pragma once
+// The one declaration of every scalar parameter of the fixture and the
+// controller configuration: a stable id, the name that docs/fixture-format.md
+// (and docs/protocol.md for the ParamSet ones) spells, the unit, the range and
+// whether it may change while the robot runs. Every entry point checks
+// through this table: check_fixture_config (TOML files, TaskUpload, the config
+// image), Controller::check_param (ParamSet), runtime::check, the host's TOML
+// readers and vflink. Static data only: no heap, no initialisation order.
+//
+// Upper bounds (where the physics gives none, they are chosen so that the
+// robot can still do anything a bench manipulator does, and so that every
+// product the fixture math forms stays far inside single precision):
+// - positions (target, point, start, switch_center): each coordinate in
+//   [-10, 10] m. The paper's stages travel a few centimetres; 10 m is beyond
+//   any bench robot, and squared distances (<= 1200 m^2) stay exact enough.
+// - c in (0, 10] (m/s)/N: at 10, a 0.1 N touch already asks for 1 m/s, two
+//   orders of magnitude beyond the paper's 10 mm/s saturation.
+// - k_d in [0, 1e7] 1/m: 1e7 turns delta by 45 degrees at 0.1 um of error,
+//   below the encoder resolution; the shipped scenarios use up to 1e5.
+// - s1 in (0, 100], s2 in [0, 1e4] s/m: k_f of eq. (31) stays below about
+//   1e5 at the speeds v_max allows.
+// - kappa in [0, 10] m/s and v_max in (0, 10] m/s, or +infinity (no knee, no
+//   clamp; a negative value on the wire).
+// - gains (k_c, positioning k_v, k_p, servo k_p, k_v) bounded so that one
+//   control period of 0.1 ms cannot turn an error of 10 m into an overflow.
+#include "vf/types.hpp"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace vf {
+
+// Stable ids. 1..31 are the ParamSet ids of the wire (protocol::ParamId has
+// the same numbers); the others name parameters that only a TaskUpload, a
+// configuration file or the config image sets. A Nack of a TaskUpload names
+// the field by this id (docs/protocol.md, "Nack").
+enum class ParamKey : std::uint8_t {
+  // ParamSet.
+  C = 1,
+  CTau = 2,
+  KD = 3,
+  S1 = 4,
+  S2 = 5,
+  Kappa = 6,
+  VMax = 7,
+  ServoKp = 8,
+  ServoKv = 9,
+  TelemetryDecimation = 10,
+  ForceCutoffHz = 11,
+  VelocityCutoffHz = 12,
+  VisionTimeoutS = 13,
+  ParamRampS = 14,
+  VisionMode = 15,
+  AccumulateSpacingM = 16,
+  MaxFollowingErrorM = 17,
+  // The fixture (TaskUpload, fixture files).
+  Target = 32,
+  PlanePoint = 33,
+  PlaneNormal = 34,
+  TubeRadius = 35,
+  Epsilon = 36,        // tube and cone
+  ShapeN = 37,         // tube and cone
+  ConeStart = 38,
+  ConeAlphaDeg = 39,
+  SphereRadius = 40,
+  KC = 41,
+  KV = 42,
+  KP = 43,
+  ReferenceSpeed = 44,
+  SlowRadius = 45,
+  SlowFloor = 46,
+  Tolerance = 47,
+  SmoothingSamples = 48,
+  ControlPeriod = 49,
+  SwitchRadius = 50,
+  SwitchCenter = 51,
+  SwitchS = 52,
+  BlendSamples = 53,
+  // The controller configuration (config image, runtime::check).
+  RateHz = 64,
+  MaxShiftM = 65,
+  LeadTimeS = 66,
+  CurvatureMinBaselineM = 67,
+  CurvatureSmoothing = 68,
+  MaxCurvaturePerM = 69,
+  // Keys without a numeric range, named by problems of structure.
+  Kind = 96,
+  Switch = 97,
+  FromTube = 98,
+  Segment = 99,
+};
+
+enum class ParamType : std::uint8_t {
+  Number,          // one finite float in the range
+  RealOrInfinity,  // the same, or +infinity
+  Integer,         // an integral value in the range
+  Vector,          // three floats, each in the range
+  Structure,       // no range: a key named by problems of structure
+};
+
+// Whether a ParamSet may change it, and when.
+enum class Live : std::uint8_t {
+  NotSettable,       // not a ParamSet parameter
+  Always,            // also while running (ramped where docs/protocol.md says)
+  StatelessFixture,  // while running only where Controller::k_d_live() holds (k_d)
+  WhileStopped,      // not while running or taring: Nack busy (vision_mode)
+};
+
+struct ParamInfo {
+  ParamKey key;
+  const char* name;  // as docs/fixture-format.md and docs/protocol.md spell it
+  const char* unit;  // "1" when dimensionless
+  ParamType type;
+  Live live;
+  Real min;
+  Real max;
+  bool min_open;
+  bool max_open;
+  const char* range;    // e.g. "(0, 10]"
+  const char* problem;  // e.g. "must be in (0, 10] (m/s)/N"
+};
+
+std::size_t param_count();
+const ParamInfo& param_at(std::size_t i);
+// Every key has a row; an id that is not a key gives nullptr.
+const ParamInfo* find_param(std::uint8_t id);
+const ParamInfo& param_info(ParamKey key);
+// By name; nullptr when unknown.
+const ParamInfo* find_param(const char* name);
+// The row of a ParamSet id (Live != NotSettable), or nullptr.
+const ParamInfo* settable_param(std::uint8_t id);
+
+// Whether a value is allowed. Vector rows check each component.
+bool param_ok(const ParamInfo& p, Real v);
+inline bool param_ok(ParamKey k, Real v) { return param_ok(param_info(k), v); }
+bool param_ok(ParamKey k, const Vec3& v);
+
+// Nack detail of a TaskUpload refused for a field (NackReason::FieldInvalid):
+// the segment in the high byte (kHeaderSegment: the header, or the task as a
+// whole), the ParamKey in the low byte.
+constexpr std::uint8_t kHeaderSegment = 0xFF;
+constexpr std::uint16_t field_detail(int segment, ParamKey key) {
+  return static_cast<std::uint16_t>(
+      (static_cast<unsigned>(segment < 0 ? kHeaderSegment : static_cast<std::uint8_t>(segment)) << 8U) |
+      static_cast<unsigned>(key));
+}
+constexpr int detail_segment(std::uint16_t detail) {
+  return (detail >> 8U) == kHeaderSegment ? -1 : static_cast<int>(detail >> 8U);
+}
+constexpr std::uint8_t detail_key(std::uint16_t detail) { return static_cast<std::uint8_t>(detail & 0xFFU); }
+
+}  // namespace vf

@@ -99,6 +99,9 @@ vf_add_suite(test_vision test_vision.cpp)
 target_link_libraries(test_vision PRIVATE vfruntime)
 vf_add_suite(test_task_upload test_task_upload.cpp)
 target_link_libraries(test_task_upload PRIVATE vfruntime)
+# The parameter table and every entry point of the core that checks through it.
+vf_add_suite(test_parameters test_parameters.cpp)
+target_link_libraries(test_parameters PRIVATE vfruntime)
 
 # HIL (issue 7): the firmware's host build as a separate process over ptys
 # must give the in-process telemetry bit for bit (tests/hil). QEMU's run of

@@ -10,14 +10,17 @@ struct Check {
   ConfigProblem problem;
   int segment = -1;
   // Records the first problem only.
-  void fail(ParamKey key, const char* what) {
+  // A key whose value conflicts with another's.
+  void fail(ParamKey key, const char* what, bool out_of_range = false) {
     if (!problem.ok()) return;
     problem.field = key;
     problem.key = param_info(key).name;
     problem.problem = what;
     problem.segment = segment;
+    problem.out_of_range = out_of_range;
   }
-  void fail(ParamKey key) { fail(key, param_info(key).problem); }
+  // A value outside the table's range.
+  void fail(ParamKey key) { fail(key, param_info(key).problem, true); }
   void range(ParamKey key, Real v) {
     if (!param_ok(key, v)) fail(key);
   }

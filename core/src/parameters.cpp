@@ -108,7 +108,53 @@ bool in_range(const ParamInfo& p, Real v) {
   return above_min && below_max;
 }
 
+// Appends to a zero-terminated buffer, cutting at its capacity.
+struct Text {
+  char* out;
+  std::size_t capacity;
+  std::size_t size = 0;
+  void add(const char* s) {
+    for (; *s != '\0' && size + 1 < capacity; ++s) out[size++] = *s;
+    out[size] = '\0';
+  }
+  void add(unsigned n) {
+    char digits[4] = {};
+    std::size_t k = 0;
+    do {
+      digits[k++] = static_cast<char>('0' + n % 10U);
+      n /= 10U;
+    } while (n != 0 && k < sizeof digits);
+    char one[2] = {};
+    while (k > 0) {
+      one[0] = digits[--k];
+      add(one);
+    }
+  }
+};
+
 }  // namespace
+
+std::size_t describe_field_detail(std::uint16_t detail, char* out, std::size_t capacity) {
+  if (out == nullptr || capacity == 0) return 0;
+  Text t{out, capacity};
+  out[0] = '\0';
+  const int segment = detail_segment(detail);
+  if (segment >= 0) {
+    t.add("segment ");
+    t.add(static_cast<unsigned>(segment));
+    t.add(", ");
+  }
+  const ParamInfo* p = find_param(detail_key(detail));
+  if (p == nullptr) {
+    t.add("field ");
+    t.add(static_cast<unsigned>(detail_key(detail)));
+    return t.size;
+  }
+  t.add(p->name);
+  t.add(": ");
+  t.add(detail_relation(detail) || p->type == ParamType::Structure ? "conflicts with another key" : p->problem);
+  return t.size;
+}
 
 std::size_t param_count() { return kParamCount; }
 

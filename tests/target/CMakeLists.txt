@@ -55,6 +55,7 @@ set(VF_TARGET_SUITES
   test_runtime_loop
   test_safety_supervisor
   test_safety_loop
+  test_parameters
 )
 
 # Known target-only failures, one test at most per suite, each reported to the

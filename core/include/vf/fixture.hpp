@@ -34,6 +34,7 @@ struct ConfigProblem {
   const char* problem = nullptr;
   int segment = -1;
   ParamKey field = ParamKey::Kind;
+  bool out_of_range = false;  // outside the table's range (else: conflicts with another key)
   bool ok() const { return key == nullptr; }
 };
 

@@ -136,17 +136,30 @@ inline bool param_ok(ParamKey k, Real v) { return param_ok(param_info(k), v); }
 bool param_ok(ParamKey k, const Vec3& v);
 
 // Nack detail of a TaskUpload refused for a field (NackReason::FieldInvalid):
-// the segment in the high byte (kHeaderSegment: the header, or the task as a
-// whole), the ParamKey in the low byte.
-constexpr std::uint8_t kHeaderSegment = 0xFF;
-constexpr std::uint16_t field_detail(int segment, ParamKey key) {
+// the ParamKey in the low byte; in the high byte, the segment in bits 0-3
+// (kTaskWide: the header's keys, or the task as a whole) and, in bit 7,
+// kRelationFlag when the value is inside its range but conflicts with
+// another key (epsilon > radius, a cone's start at its target, ...).
+constexpr unsigned kTaskWide = 0x0F;
+constexpr unsigned kRelationFlag = 0x80;
+constexpr std::uint16_t field_detail(int segment, ParamKey key, bool relation = false) {
   return static_cast<std::uint16_t>(
-      (static_cast<unsigned>(segment < 0 ? kHeaderSegment : static_cast<std::uint8_t>(segment)) << 8U) |
+      ((((segment < 0 || segment >= static_cast<int>(kTaskWide)) ? kTaskWide : static_cast<unsigned>(segment)) |
+        (relation ? kRelationFlag : 0U))
+       << 8U) |
       static_cast<unsigned>(key));
 }
 constexpr int detail_segment(std::uint16_t detail) {
-  return (detail >> 8U) == kHeaderSegment ? -1 : static_cast<int>(detail >> 8U);
+  return ((detail >> 8U) & kTaskWide) == kTaskWide ? -1 : static_cast<int>((detail >> 8U) & kTaskWide);
 }
+constexpr bool detail_relation(std::uint16_t detail) { return ((detail >> 8U) & kRelationFlag) != 0; }
 constexpr std::uint8_t detail_key(std::uint16_t detail) { return static_cast<std::uint8_t>(detail & 0xFFU); }
+
+// Such a detail as text, e.g. "segment 0, c_tau: must be in [0, 1]" or, for
+// the task-wide keys, "c: must be in (0, 10] (m/s)/N"; with kRelationFlag,
+// "segment 1, epsilon: conflicts with another key". Writes at most
+// capacity - 1 characters and a terminating zero; returns the length
+// written. An unknown key gives "segment 0, field 200".
+std::size_t describe_field_detail(std::uint16_t detail, char* out, std::size_t capacity);
 
 }  // namespace vf

@@ -54,7 +54,7 @@ FixtureConfig shared_from_header(const protocol::WireTaskHeader& h, Real period_
 }
 
 Reply field_nack(const ConfigProblem& p) {
-  return Reply::nack(NackReason::FieldInvalid, field_detail(p.segment, p.field));
+  return Reply::nack(NackReason::FieldInvalid, field_detail(p.segment, p.field, !p.out_of_range));
 }
 
 }  // namespace
@@ -197,7 +197,11 @@ Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s) {
     }
   }
   if (needs_path && path_.segment_count() == 0) return Reply::nack(NackReason::TaskInvalid, 0);
-  const ConfigProblem problem = check_fixture_config(c);
+  ConfigProblem problem = check_fixture_config(c);
+  // A one-segment task's own keys are those of its segment 0 on the wire.
+  if (!problem.ok() && problem.segment < 0 && header_.segment_count == 1 && check_shared_fields(c).ok()) {
+    problem.segment = 0;
+  }
   if (!problem.ok()) return field_nack(problem);
   committed_ = c;
   committed_id_ = header_.task_id;

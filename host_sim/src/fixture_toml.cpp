@@ -8,22 +8,33 @@
 namespace vfsim {
 namespace {
 
+// A parameter of the table (vf/parameters.hpp), checked against its row.
+vf::Real real(const TomlReader& r, const toml::table& t, const std::string& where, const char* key,
+              vf::ParamKey row) {
+  return static_cast<vf::Real>(r.param(t, where, key, row));
+}
+
+vf::Real real_or(const TomlReader& r, const toml::table& t, const std::string& where, const char* key,
+                 vf::ParamKey row, vf::Real fallback) {
+  return static_cast<vf::Real>(r.param_or(t, where, key, row, fallback));
+}
+
 void read_admittance(const TomlReader& r, vf::FixtureConfig& cfg) {
   const toml::table* t = r.table(r.root(), "admittance", "[admittance]", true);
   r.check_keys(*t, "[admittance]", {"c", "c_tau"});
-  cfg.admittance.c = static_cast<vf::Real>(r.number_in(*t, "[admittance]", "c", 0, 1e6, true));
-  cfg.admittance.c_tau = static_cast<vf::Real>(r.number_in(*t, "[admittance]", "c_tau", 0, 1));
+  cfg.admittance.c = real(r, *t, "[admittance]", "c", vf::ParamKey::C);
+  cfg.admittance.c_tau = real(r, *t, "[admittance]", "c_tau", vf::ParamKey::CTau);
 }
 
 void read_scaling(const TomlReader& r, vf::FixtureConfig& cfg) {
   const toml::table* t = r.table(r.root(), "scaling", "[scaling]", false);
   if (t == nullptr) return;  // k_f = 1 and no clamp
   r.check_keys(*t, "[scaling]", {"s1", "s2", "kappa", "v_max"});
-  cfg.scaling.s1 = static_cast<vf::Real>(r.number_in(*t, "[scaling]", "s1", 0, 1e6, true));
-  cfg.scaling.s2 = static_cast<vf::Real>(r.number_in(*t, "[scaling]", "s2", 0, 1e9));
-  cfg.scaling.kappa = static_cast<vf::Real>(r.number_in(*t, "[scaling]", "kappa", 0, 1e3));
+  cfg.scaling.s1 = real(r, *t, "[scaling]", "s1", vf::ParamKey::S1);
+  cfg.scaling.s2 = real(r, *t, "[scaling]", "s2", vf::ParamKey::S2);
+  cfg.scaling.kappa = real(r, *t, "[scaling]", "kappa", vf::ParamKey::Kappa);
   if (r.has(*t, "v_max"))
-    cfg.scaling.v_max = static_cast<vf::Real>(r.number_in(*t, "[scaling]", "v_max", 0, 1e3, true));
+    cfg.scaling.v_max = real(r, *t, "[scaling]", "v_max", vf::ParamKey::VMax);
 }
 
 void read_polyline(const TomlReader& r, const toml::table& t, const char* where, FixtureFile& file) {
@@ -43,24 +54,9 @@ void read_polyline(const TomlReader& r, const toml::table& t, const char* where,
 
 // ---- The fixtures of issue 3 (docs/fixture-format.md) ----
 
-vf::Real real_in(const TomlReader& r, const toml::table& t, const std::string& where,
-                 const char* key, double lo, double hi, bool lo_open = false, bool hi_open = false) {
-  return static_cast<vf::Real>(r.number_in(t, where, key, lo, hi, lo_open, hi_open));
-}
-
-vf::Real real_or(const TomlReader& r, const toml::table& t, const std::string& where,
-                 const char* key, double lo, double hi, vf::Real fallback, bool lo_open = false) {
-  if (!r.has(t, key)) return fallback;
-  return real_in(r, t, where, key, lo, hi, lo_open);
-}
-
 int shape_exponent(const TomlReader& r, const toml::table& t, const std::string& where) {
   if (!r.has(t, "n")) return 1;
-  const std::int64_t n = r.integer(t, where, "n");
-  if (n < 1 || n > vf::kMaxShapeExponent)
-    r.fail(t.get("n"), where, "n", "must be an integer in [1, " + std::to_string(vf::kMaxShapeExponent) +
-                                       "], got " + std::to_string(n));
-  return static_cast<int>(n);
+  return static_cast<int>(r.integer_param(t, where, "n", vf::ParamKey::ShapeN));
 }
 
 bool hard_wall(const TomlReader& r, const toml::table& t, const std::string& where) {
@@ -71,15 +67,15 @@ bool hard_wall(const TomlReader& r, const toml::table& t, const std::string& whe
 }
 
 void read_plane(const TomlReader& r, const toml::table& t, const std::string& where, vf::PlaneConfig& p) {
-  p.point = r.vec3(t, where, "point");
-  p.normal = r.vec3(t, where, "normal");
+  p.point = r.vec3_param(t, where, "point", vf::ParamKey::PlanePoint);
+  p.normal = r.vec3_param(t, where, "normal", vf::ParamKey::PlaneNormal);
   if (vf::unit_or_zero(p.normal).isZero())
     r.fail(t.get("normal"), where, "normal", "must not be the zero vector");
 }
 
 void read_tube(const TomlReader& r, const toml::table& t, const std::string& where, vf::TubeConfig& tube) {
-  tube.radius_m = real_in(r, t, where, "radius", 0, 1, true);
-  tube.epsilon_m = real_in(r, t, where, "epsilon", 0, 1, true);
+  tube.radius_m = real(r, t, where, "radius", vf::ParamKey::TubeRadius);
+  tube.epsilon_m = real(r, t, where, "epsilon", vf::ParamKey::Epsilon);
   if (tube.epsilon_m > tube.radius_m)
     r.fail(t.get("epsilon"), where, "epsilon", "must not exceed radius (0 < epsilon <= r)");
   tube.n = shape_exponent(r, t, where);
@@ -88,11 +84,11 @@ void read_tube(const TomlReader& r, const toml::table& t, const std::string& whe
 
 void read_cone(const TomlReader& r, const toml::table& t, const std::string& where, vf::ConeConfig& cone,
                const vf::Vec3& target) {
-  cone.start = r.vec3(t, where, "start");
+  cone.start = r.vec3_param(t, where, "start", vf::ParamKey::ConeStart);
   if (vf::unit_or_zero(target - cone.start).isZero())
     r.fail(t.get("start"), where, "start", "must differ from target (the cone axis, eq. (22))");
-  cone.alpha_deg = real_in(r, t, where, "alpha_deg", 0, 90, true, true);
-  cone.epsilon_m = real_in(r, t, where, "epsilon", 0, 1, true);
+  cone.alpha_deg = real(r, t, where, "alpha_deg", vf::ParamKey::ConeAlphaDeg);
+  cone.epsilon_m = real(r, t, where, "epsilon", vf::ParamKey::Epsilon);
   cone.n = shape_exponent(r, t, where);
   cone.hard_wall = hard_wall(r, t, where);
 }
@@ -117,35 +113,32 @@ void read_positioning(const TomlReader& r, const toml::table& parent, const std:
   if (t == nullptr) return;
   r.check_keys(*t, where, {"sphere_radius", "scheme", "k_c", "k_v", "k_p", "reference_speed", "slow_radius",
                            "slow_floor", "slow_inside_sphere", "tolerance", "smoothing_samples", "control_period"});
-  p.sphere_radius_m = real_or(r, *t, where, "sphere_radius", 0, 1, 0);
+  p.sphere_radius_m = real_or(r, *t, where, "sphere_radius", vf::ParamKey::SphereRadius, 0);
   p.scheme = fine_scheme(r, *t, where);
-  p.k_c = real_or(r, *t, where, "k_c", 0, 1e6, p.k_c, true);
-  if (r.has(*t, "k_v")) p.k_v = r.vec3(*t, where, "k_v");
-  if (r.has(*t, "k_p")) p.k_p = r.vec3(*t, where, "k_p");
-  for (const char* key : {"k_v", "k_p"}) {
-    const vf::Vec3& k = std::string(key) == "k_v" ? p.k_v : p.k_p;
-    if (k.minCoeff() < 0) r.fail(t->get(key), where, key, "gains must be >= 0");
-  }
-  p.reference_speed_mps = real_or(r, *t, where, "reference_speed", 0, 10, 0);
-  p.slow_radius_m = real_or(r, *t, where, "slow_radius", 0, 10, 0);
-  p.slow_floor_mps = real_or(r, *t, where, "slow_floor", 0, 10, p.slow_floor_mps, true);
+  p.k_c = real_or(r, *t, where, "k_c", vf::ParamKey::KC, p.k_c);
+  if (r.has(*t, "k_v")) p.k_v = r.vec3_param(*t, where, "k_v", vf::ParamKey::KV);
+  if (r.has(*t, "k_p")) p.k_p = r.vec3_param(*t, where, "k_p", vf::ParamKey::KP);
+  p.reference_speed_mps = real_or(r, *t, where, "reference_speed", vf::ParamKey::ReferenceSpeed, 0);
+  p.slow_radius_m = real_or(r, *t, where, "slow_radius", vf::ParamKey::SlowRadius, 0);
+  p.slow_floor_mps = real_or(r, *t, where, "slow_floor", vf::ParamKey::SlowFloor, p.slow_floor_mps);
   p.slow_inside_sphere = r.boolean_or(*t, where, "slow_inside_sphere", p.slow_inside_sphere);
   if (p.slow_radius_m > 0 && !(cfg.scaling.v_max < vf::kInfinity))
     r.fail(t->get("slow_radius"), where, "slow_radius", "needs [scaling].v_max: the speed it reduces from");
-  p.tolerance_m = real_or(r, *t, where, "tolerance", 0, 1, 0);
+  p.tolerance_m = real_or(r, *t, where, "tolerance", vf::ParamKey::Tolerance, 0);
   if (r.has(*t, "smoothing_samples")) {
-    const std::int64_t n = r.integer(*t, where, "smoothing_samples");
-    if (n < 0 || n > 1000) r.fail(t->get("smoothing_samples"), where, "smoothing_samples", "must be in [0, 1000]");
-    p.smoothing_samples = static_cast<std::uint16_t>(n);
+    p.smoothing_samples =
+        static_cast<std::uint16_t>(r.integer_param(*t, where, "smoothing_samples", vf::ParamKey::SmoothingSamples));
   }
-  cfg.control_period_s = real_or(r, *t, where, "control_period", 0, 10, cfg.control_period_s, true);
+  cfg.control_period_s = real_or(r, *t, where, "control_period", vf::ParamKey::ControlPeriod, cfg.control_period_s);
 }
 
 // Optional C1 rounding of the polyline's corners (vf/corner_smoothing.hpp).
 void round_polyline(const TomlReader& r, const toml::table& t, const std::string& where, FixtureFile& file) {
   if (!r.has(t, "corner_radius")) return;
-  const vf::CornerRounding rounding{real_in(r, t, where, "corner_radius", 0, 1, true),
-                                    real_or(r, t, where, "corner_tolerance", 0, 1, 1e-6F, true)};
+  const vf::CornerRounding rounding{
+      static_cast<vf::Real>(r.number_in(t, where, "corner_radius", 0, 1, true)),
+      r.has(t, "corner_tolerance") ? static_cast<vf::Real>(r.number_in(t, where, "corner_tolerance", 0, 1, true))
+                                   : 1e-6F};
   auto in = std::make_unique<vf::PathBuffer<>>();
   auto out = std::make_unique<vf::PathBuffer<>>();
   for (const vf::Vec3& p : file.points) (void)in->append(p);
@@ -198,7 +191,7 @@ void read_task(const TomlReader& r, FixtureFile& file) {
     const std::string where = "[[task.segment]] #" + std::to_string(i);
     vf::TaskSegment& seg = cfg.task.segments[i];
     seg.kind = segment_kind(r, t, where);
-    seg.c_tau = real_or(r, t, where, "c_tau", 0, 1, cfg.admittance.c_tau);
+    seg.c_tau = real_or(r, t, where, "c_tau", vf::ParamKey::CTau, cfg.admittance.c_tau);
     const std::initializer_list<std::string_view> common = {"kind", "c_tau", "switch", "switch_radius",
                                                              "switch_center", "switch_s"};
     std::vector<std::string_view> allowed(common);
@@ -227,10 +220,10 @@ void read_task(const TomlReader& r, FixtureFile& file) {
                                        " segment (allowed here: " + names + ")");
       }
     }
-    if (seg.kind != vf::FixtureKind::Target) seg.k_d = real_in(r, t, where, "k_d", 0, 1e9);
+    if (seg.kind != vf::FixtureKind::Target) seg.k_d = real(r, t, where, "k_d", vf::ParamKey::KD);
     if (vf::uses_path(seg.kind)) needs_path = true;
     if (seg.kind == vf::FixtureKind::Target || seg.kind == vf::FixtureKind::Cone)
-      seg.target = r.vec3(t, where, "target");
+      seg.target = r.vec3_param(t, where, "target", vf::ParamKey::Target);
     if (seg.kind == vf::FixtureKind::Plane) read_plane(r, t, where, seg.plane);
     if (seg.kind == vf::FixtureKind::Tube) read_tube(r, t, where, seg.tube);
     if (seg.kind == vf::FixtureKind::Cone) {
@@ -248,18 +241,18 @@ void read_task(const TomlReader& r, FixtureFile& file) {
       read_positioning(r, t, where, seg.positioning, cfg);
     seg.advance.kind = advance_kind(r, t, where);
     if (seg.advance.kind == vf::AdvanceKind::Sphere) {
-      seg.advance.radius_m = real_in(r, t, where, "switch_radius", 0, 10, true);
+      seg.advance.radius_m = real(r, t, where, "switch_radius", vf::ParamKey::SwitchRadius);
       if (r.has(t, "switch_center")) {
-        seg.advance.center = r.vec3(t, where, "switch_center");
+        seg.advance.center = r.vec3_param(t, where, "switch_center", vf::ParamKey::SwitchCenter);
       } else {
         // II-B3: the sphere about the target that comes next.
         const toml::table* next = i + 1 < segments->size() ? segments->get(i + 1)->as_table() : nullptr;
         if (next == nullptr || !next->contains("target"))
           r.fail(&t, where, "switch_center", "missing: give it, or follow with a segment that has a target");
-        seg.advance.center = r.vec3(*next, "[[task.segment]] #" + std::to_string(i + 1), "target");
+        seg.advance.center = r.vec3_param(*next, "[[task.segment]] #" + std::to_string(i + 1), "target", vf::ParamKey::Target);
       }
     } else if (seg.advance.kind == vf::AdvanceKind::ArcLength) {
-      seg.advance.s_m = real_in(r, t, where, "switch_s", 0, 1e3);
+      seg.advance.s_m = real(r, t, where, "switch_s", vf::ParamKey::SwitchS);
     }
     for (const char* k : {"switch_radius", "switch_center"})
       if (seg.advance.kind != vf::AdvanceKind::Sphere && r.has(t, k))
@@ -287,39 +280,38 @@ void read_fixture(const TomlReader& r, FixtureFile& file) {
   } else if (kind == "target") {
     r.check_keys(*t, where, {"kind", "target", "positioning"});
     cfg.kind = vf::FixtureKind::Target;
-    cfg.target = r.vec3(*t, where, "target");
+    cfg.target = r.vec3_param(*t, where, "target", vf::ParamKey::Target);
     read_positioning(r, *t, where, cfg.positioning, cfg);
   } else if (kind == "curve") {
     r.check_keys(*t, where, {"kind", "points", "k_d"});
     cfg.kind = vf::FixtureKind::Curve;
-    cfg.k_d = static_cast<vf::Real>(r.number_in(*t, where, "k_d", 0, 1e9));
+    cfg.k_d = real(r, *t, where, "k_d", vf::ParamKey::KD);
     read_polyline(r, *t, where, file);
   } else if (kind == "plane") {
     r.check_keys(*t, where, {"kind", "point", "normal", "k_d"});
     cfg.kind = vf::FixtureKind::Plane;
-    cfg.k_d = static_cast<vf::Real>(r.number_in(*t, where, "k_d", 0, 1e9));
+    cfg.k_d = real(r, *t, where, "k_d", vf::ParamKey::KD);
     read_plane(r, *t, where, cfg.plane);
   } else if (kind == "tube") {
     r.check_keys(*t, where, {"kind", "points", "k_d", "radius", "epsilon", "n", "hard_wall", "corner_radius", "corner_tolerance"});
     cfg.kind = vf::FixtureKind::Tube;
-    cfg.k_d = static_cast<vf::Real>(r.number_in(*t, where, "k_d", 0, 1e9));
+    cfg.k_d = real(r, *t, where, "k_d", vf::ParamKey::KD);
     read_tube(r, *t, where, cfg.tube);
     read_polyline(r, *t, where, file);
     round_polyline(r, *t, where, file);
   } else if (kind == "cone") {
     r.check_keys(*t, where, {"kind", "start", "target", "alpha_deg", "epsilon", "n", "hard_wall", "k_d", "positioning"});
     cfg.kind = vf::FixtureKind::Cone;
-    cfg.k_d = static_cast<vf::Real>(r.number_in(*t, where, "k_d", 0, 1e9));
-    cfg.target = r.vec3(*t, where, "target");
+    cfg.k_d = real(r, *t, where, "k_d", vf::ParamKey::KD);
+    cfg.target = r.vec3_param(*t, where, "target", vf::ParamKey::Target);
     read_cone(r, *t, where, cfg.cone, cfg.target);
     read_positioning(r, *t, where, cfg.positioning, cfg);
   } else if (kind == "task") {
     r.check_keys(*t, where, {"kind", "points", "blend_samples", "corner_radius", "corner_tolerance"});
     cfg.kind = vf::FixtureKind::Task;
     if (r.has(*t, "blend_samples")) {
-      const std::int64_t n = r.integer(*t, where, "blend_samples");
-      if (n < 0 || n > 1000) r.fail(t->get("blend_samples"), where, "blend_samples", "must be in [0, 1000]");
-      cfg.task.blend_samples = static_cast<std::uint16_t>(n);
+      cfg.task.blend_samples =
+          static_cast<std::uint16_t>(r.integer_param(*t, where, "blend_samples", vf::ParamKey::BlendSamples));
     }
     read_task(r, file);
   } else {

@@ -1,5 +1,6 @@
 #include "toml_reader.hpp"
 
+#include <cfloat>
 #include <cmath>
 #include <sstream>
 
@@ -78,7 +79,57 @@ double TomlReader::number(const toml::table& t, std::string_view where, std::str
     fail(n, where, key, "expected a number, got " + type_name(*n));
   }
   if (!std::isfinite(value)) fail(n, where, key, "must be finite (got " + std::to_string(value) + ")");
+  check_single(n, where, key, value);
   return value;
+}
+
+void TomlReader::check_single(const toml::node* at, std::string_view where, std::string_view key, double v) const {
+  if (!(std::fabs(v) <= static_cast<double>(FLT_MAX))) {
+    std::ostringstream msg;
+    msg << "value " << v << " does not fit single precision (|x| <= " << FLT_MAX << ")";
+    fail(at, where, key, msg.str());
+  }
+}
+
+double TomlReader::param(const toml::table& t, std::string_view where, std::string_view key,
+                         vf::ParamKey row) const {
+  const double v = number(t, where, key);
+  const vf::ParamInfo& p = vf::param_info(row);
+  if (!vf::param_ok(p, static_cast<vf::Real>(v))) {
+    std::ostringstream msg;
+    msg << "value " << v << " is out of range: " << p.name << " " << p.problem;
+    fail(t.get(key), where, key, msg.str());
+  }
+  return v;
+}
+
+double TomlReader::param_or(const toml::table& t, std::string_view where, std::string_view key,
+                            vf::ParamKey row, double fallback) const {
+  return t.contains(key) ? param(t, where, key, row) : fallback;
+}
+
+std::int64_t TomlReader::integer_param(const toml::table& t, std::string_view where, std::string_view key,
+                                       vf::ParamKey row) const {
+  const std::int64_t v = integer(t, where, key);
+  const vf::ParamInfo& p = vf::param_info(row);
+  if (v < static_cast<std::int64_t>(p.min) || v > static_cast<std::int64_t>(p.max)) {
+    fail(t.get(key), where, key, "value " + std::to_string(v) + " is out of range: " + p.name + " " + p.problem);
+  }
+  return v;
+}
+
+vf::Vec3 TomlReader::vec3_param(const toml::table& t, std::string_view where, std::string_view key,
+                                vf::ParamKey row) const {
+  const vf::Vec3 v = vec3(t, where, key);
+  const vf::ParamInfo& p = vf::param_info(row);
+  for (int i = 0; i < 3; ++i) {
+    if (!vf::param_ok(p, v(i))) {
+      std::ostringstream msg;
+      msg << "element " << i << " = " << v(i) << " is out of range: " << p.name << " " << p.problem;
+      fail(t.get(key), where, key, msg.str());
+    }
+  }
+  return v;
 }
 
 double TomlReader::number_or(const toml::table& t, std::string_view where, std::string_view key,
@@ -147,6 +198,7 @@ vf::Vec3 read_vector(const TomlReader& r, const toml::node& n, std::string_view 
       r.fail(&e, where, key, "element " + std::to_string(i) + " is " + type_name(e) + ", expected a number");
     }
     if (!std::isfinite(x)) r.fail(&e, where, key, "element " + std::to_string(i) + " is not finite");
+    r.check_single(&e, where, key + "[" + std::to_string(i) + "]", x);
     v(static_cast<Eigen::Index>(i)) = static_cast<vf::Real>(x);
   }
   return v;

@@ -11,6 +11,7 @@ namespace {
 vf::Vec3 to_core(const Vec3d& v) { return v.cast<vf::Real>(); }
 Vec3d from_core(const vf::Vec3& v) { return v.cast<double>(); }
 vf::Real real(double x) { return static_cast<vf::Real>(x); }
+vf::Real limit(double x) { return x >= kNoLimit ? vf::kInfinity : real(x); }
 }  // namespace
 
 namespace {
@@ -32,7 +33,7 @@ vf::PositioningConfig positioning_config(const ControllerConfig& c) {
 vf::FixtureConfig make_fixture_config(const ControllerConfig& cfg) {
   vf::FixtureConfig f;
   f.admittance = vf::Admittance{real(cfg.c), real(cfg.c_tau)};
-  f.scaling = vf::Scaling{real(cfg.s1), real(cfg.s2), real(cfg.kappa), real(cfg.v_max)};
+  f.scaling = vf::Scaling{real(cfg.s1), real(cfg.s2), limit(cfg.kappa), limit(cfg.v_max)};
   f.k_d = real(cfg.k_d);
   f.target = to_core(cfg.target);
   f.tube.radius_m = real(cfg.tube_radius_m);

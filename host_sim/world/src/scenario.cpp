@@ -18,6 +18,25 @@ void opt(const TomlReader& r, const toml::table& t, std::string_view where, std:
   if (r.has(t, key)) field = r.number_in(t, where, key, lo, hi, lo_open, false);
 }
 
+// Reads an optional parameter of the core into `field`, checking it against
+// its row of the parameter table (vf/parameters.hpp).
+void opt_param(const TomlReader& r, const toml::table& t, std::string_view where, std::string_view key,
+               vf::ParamKey row, double& field) {
+  if (r.has(t, key)) field = r.param(t, where, key, row);
+}
+
+void opt_param(const TomlReader& r, const toml::table& t, std::string_view where, std::string_view key,
+               vf::ParamKey row, int& field) {
+  if (r.has(t, key)) field = static_cast<int>(r.integer_param(t, where, key, row));
+}
+
+// A position [x, y] of the plane, each coordinate in its row's range.
+Vec3d position(const TomlReader& r, const toml::table& t, std::string_view where, std::string_view key,
+               vf::ParamKey row) {
+  const vf::Vec3 p = r.vec3_param(t, where, key, row);
+  return Vec3d(static_cast<double>(p.x()), static_cast<double>(p.y()), 0.0);
+}
+
 void opt_positive(const TomlReader& r, const toml::table& t, std::string_view where,
                   std::string_view key, double& field) {
   opt(r, t, where, key, field, 0.0, kInf, true);
@@ -141,67 +160,57 @@ void read_controller(const TomlReader& r, Scenario& s) {
               : kind == "cone" ? FixtureChoice::Cone
               : kind == "curve_then_target" ? FixtureChoice::CurveThenTarget
                                             : FixtureChoice::TubeThenCone;
-  opt_positive(r, *t, w, "tube_radius_m", c.tube_radius_m);
-  opt_positive(r, *t, w, "epsilon_m", c.epsilon_m);
-  if (r.has(*t, "shape_n")) {
-    const std::int64_t n = r.integer(*t, w, "shape_n");
-    if (n < 1 || n > 16) r.fail(t->get("shape_n"), w, "shape_n", "must be in [1, 16]");
-    c.shape_n = static_cast<int>(n);
-  }
-  opt(r, *t, w, "cone_alpha_deg", c.cone_alpha_deg, 0.0, 90.0, true);
+  opt_param(r, *t, w, "tube_radius_m", vf::ParamKey::TubeRadius, c.tube_radius_m);
+  opt_param(r, *t, w, "epsilon_m", vf::ParamKey::Epsilon, c.epsilon_m);
+  opt_param(r, *t, w, "shape_n", vf::ParamKey::ShapeN, c.shape_n);
+  opt_param(r, *t, w, "cone_alpha_deg", vf::ParamKey::ConeAlphaDeg, c.cone_alpha_deg);
   c.cone_start = Vec3d(s.task.start_m.x(), s.task.start_m.y(), 0.0);
   if (r.has(*t, "cone_start_m")) {
-    const Vec2d p = vec2(r, *t, w, "cone_start_m");
-    c.cone_start = Vec3d(p.x(), p.y(), 0.0);
+    c.cone_start = position(r, *t, w, "cone_start_m", vf::ParamKey::ConeStart);
   }
-  opt_positive(r, *t, w, "switch_radius_m", c.switch_radius_m);
+  opt_param(r, *t, w, "switch_radius_m", vf::ParamKey::SwitchRadius, c.switch_radius_m);
   if (const toml::table* pt = r.table(*t, "positioning", "[controller.positioning]", false)) {
     const char* wp = "[controller.positioning]";
     r.check_keys(*pt, wp, {"sphere_radius_m", "scheme", "k_c", "reference_speed_m_per_s", "slow_radius_m",
                            "slow_floor_m_per_s", "slow_inside_sphere", "smoothing_samples"});
     PositioningChoice& p = c.positioning;
-    opt_nonnegative(r, *pt, wp, "sphere_radius_m", p.sphere_radius_m);
+    opt_param(r, *pt, wp, "sphere_radius_m", vf::ParamKey::SphereRadius, p.sphere_radius_m);
     const std::string scheme = choice(r, *pt, wp, "scheme", {"free", "hard", "velocity", "acceleration"}, "hard");
     p.scheme = scheme == "free" ? vf::FineScheme::Free
                : scheme == "hard" ? vf::FineScheme::Hard
                : scheme == "velocity" ? vf::FineScheme::Velocity
                                       : vf::FineScheme::Acceleration;
-    opt_positive(r, *pt, wp, "k_c", p.k_c);
-    opt_nonnegative(r, *pt, wp, "reference_speed_m_per_s", p.reference_speed_m_per_s);
-    opt_nonnegative(r, *pt, wp, "slow_radius_m", p.slow_radius_m);
-    opt_positive(r, *pt, wp, "slow_floor_m_per_s", p.slow_floor_m_per_s);
+    opt_param(r, *pt, wp, "k_c", vf::ParamKey::KC, p.k_c);
+    opt_param(r, *pt, wp, "reference_speed_m_per_s", vf::ParamKey::ReferenceSpeed, p.reference_speed_m_per_s);
+    opt_param(r, *pt, wp, "slow_radius_m", vf::ParamKey::SlowRadius, p.slow_radius_m);
+    opt_param(r, *pt, wp, "slow_floor_m_per_s", vf::ParamKey::SlowFloor, p.slow_floor_m_per_s);
     p.slow_inside_sphere = r.boolean_or(*pt, wp, "slow_inside_sphere", p.slow_inside_sphere);
-    if (r.has(*pt, "smoothing_samples")) {
-      const std::int64_t n = r.integer(*pt, wp, "smoothing_samples");
-      if (n < 0 || n > 1000) r.fail(pt->get("smoothing_samples"), wp, "smoothing_samples", "must be in [0, 1000]");
-      p.smoothing_samples = static_cast<int>(n);
-    }
+    opt_param(r, *pt, wp, "smoothing_samples", vf::ParamKey::SmoothingSamples, p.smoothing_samples);
   }
   const bool needs_target = c.fixture == FixtureChoice::Target || c.fixture == FixtureChoice::Cone ||
                             c.fixture == FixtureChoice::CurveThenTarget || c.fixture == FixtureChoice::TubeThenCone;
-  opt_positive(r, *t, w, "c", c.c);
-  opt(r, *t, w, "c_tau", c.c_tau, 0.0, 1.0);
-  opt_nonnegative(r, *t, w, "k_d", c.k_d);
-  opt_positive(r, *t, w, "s1", c.s1);
-  opt_nonnegative(r, *t, w, "s2_s_per_m", c.s2);
-  opt_nonnegative(r, *t, w, "kappa_m_per_s", c.kappa);
-  opt_positive(r, *t, w, "v_max_m_per_s", c.v_max);
+  opt_param(r, *t, w, "c", vf::ParamKey::C, c.c);
+  opt_param(r, *t, w, "c_tau", vf::ParamKey::CTau, c.c_tau);
+  opt_param(r, *t, w, "k_d", vf::ParamKey::KD, c.k_d);
+  opt_param(r, *t, w, "s1", vf::ParamKey::S1, c.s1);
+  opt_param(r, *t, w, "s2_s_per_m", vf::ParamKey::S2, c.s2);
+  opt_param(r, *t, w, "kappa_m_per_s", vf::ParamKey::Kappa, c.kappa);
+  opt_param(r, *t, w, "v_max_m_per_s", vf::ParamKey::VMax, c.v_max);
   if (r.has(*t, "target_m")) {
-    const Vec2d p = vec2(r, *t, w, "target_m");
-    c.target = Vec3d(p.x(), p.y(), 0);
+    c.target = position(r, *t, w, "target_m", vf::ParamKey::Target);
   } else if (s.task.kind == TaskSpec::Kind::Position) {
     c.target = Vec3d(s.task.target_m.x(), s.task.target_m.y(), 0);
   }
   if (needs_target && s.task.kind != TaskSpec::Kind::Position && !r.has(*t, "target_m"))
     r.fail(t, w, "target_m", "the \"" + kind + "\" fixture needs target_m (or a \"position\" task)");
   opt_positive(r, *t, w, "reached_tolerance_m", c.reached_tolerance_m);
-  opt_positive(r, *t, w, "vision_timeout_s", c.vision_timeout_s);
+  opt_param(r, *t, w, "vision_timeout_s", vf::ParamKey::VisionTimeoutS, c.vision_timeout_s);
   c.vision_compensated = choice(r, *t, w, "vision_prediction", {"paper", "compensated"}, "paper") == "compensated";
   if (const toml::table* sv = r.table(*t, "servo", "[controller.servo]", false)) {
     const char* ws = "[controller.servo]";
     r.check_keys(*sv, ws, {"k_p_N_per_m", "k_v_N_s_per_m", "velocity_filter_hz"});
-    opt_positive(r, *sv, ws, "k_p_N_per_m", c.servo.k_p_N_per_m);
-    opt_nonnegative(r, *sv, ws, "k_v_N_s_per_m", c.servo.k_v_N_s_per_m);
+    opt_param(r, *sv, ws, "k_p_N_per_m", vf::ParamKey::ServoKp, c.servo.k_p_N_per_m);
+    opt_param(r, *sv, ws, "k_v_N_s_per_m", vf::ParamKey::ServoKv, c.servo.k_v_N_s_per_m);
     opt_positive(r, *sv, ws, "velocity_filter_hz", c.servo.velocity_filter_hz);
   }
 }
@@ -444,13 +453,15 @@ namespace {
 // initialisation order to worry about).
 struct SweepKey {
   const char* key;
-  double lo, hi;
+  double lo, hi;  // unless `row` is a parameter of the core: then its row's range
   double& (*field)(Scenario&);
+  vf::ParamKey row = vf::ParamKey::Kind;
 };
 constexpr SweepKey kSweepKeys[] = {
-    {"controller.c_tau", 0.0, 1.0, [](Scenario& s) -> double& { return s.controller.c_tau; }},
-    {"controller.k_d", 0.0, 1e9, [](Scenario& s) -> double& { return s.controller.k_d; }},
-    {"controller.v_max_m_per_s", 1e-9, 1e9, [](Scenario& s) -> double& { return s.controller.v_max; }},
+    {"controller.c_tau", 0.0, 0.0, [](Scenario& s) -> double& { return s.controller.c_tau; }, vf::ParamKey::CTau},
+    {"controller.k_d", 0.0, 0.0, [](Scenario& s) -> double& { return s.controller.k_d; }, vf::ParamKey::KD},
+    {"controller.v_max_m_per_s", 0.0, 0.0, [](Scenario& s) -> double& { return s.controller.v_max; },
+     vf::ParamKey::VMax},
     {"operator.preferred_speed_m_per_s", 1e-9, 1e9,
      [](Scenario& s) -> double& { return s.op.human.preferred_speed_m_per_s; }},
     {"camera.point_noise_px", 0.0, 100.0, [](Scenario& s) -> double& { return s.camera.point_noise_px; }},
@@ -469,7 +480,14 @@ std::vector<std::string> sweepable_keys() {
 void apply_sweep(Scenario& s, const std::string& key, double value, const std::string& where) {
   for (const auto& k : kSweepKeys) {
     if (key != k.key) continue;
-    if (!(value >= k.lo && value <= k.hi)) {
+    if (k.row != vf::ParamKey::Kind) {
+      const vf::ParamInfo& p = vf::param_info(k.row);
+      if (!(std::fabs(value) <= 3.4e38) || !vf::param_ok(p, static_cast<vf::Real>(value))) {
+        std::ostringstream msg;
+        msg << where << ": value " << value << " for " << key << " is out of range: " << p.name << " " << p.problem;
+        throw ConfigError(msg.str());
+      }
+    } else if (!(value >= k.lo && value <= k.hi)) {
       std::ostringstream msg;
       msg << where << ": value " << value << " for " << key << " is out of range [" << k.lo << ", " << k.hi << "]";
       throw ConfigError(msg.str());

@@ -54,6 +54,9 @@ enum class ControlLoop : std::uint8_t {
   Interim,  // the world's stand-in: vfcore's fixture step plus a simple servo
 };
 
+// kappa and v_max at or above this: no knee, no clamp (the core's infinity).
+constexpr double kNoLimit = 1e9;
+
 struct ControllerConfig {
   ControlLoop loop = ControlLoop::Runtime;
   FixtureChoice fixture = FixtureChoice::CurveVision;
@@ -62,8 +65,8 @@ struct ControllerConfig {
   double k_d = 1000.0;            // 1/m
   double s1 = 1.0;
   double s2 = 0.0;                // s/m
-  double kappa = 1e9;             // m/s
-  double v_max = 1e9;             // m/s
+  double kappa = kNoLimit;        // m/s
+  double v_max = kNoLimit;        // m/s
   Vec3d target = Vec3d::Zero();   // m
   double reached_tolerance_m = 5e-6;
   // Path-based fixtures (Tube, tasks): the path in the base frame, and tubes and cones.

@@ -19,6 +19,13 @@ std::string type_name(const toml::node& n) {
   }
 }
 
+// "[0, 1]", "(0, 10] (m/s)/N": a row's range and unit.
+std::string range_text(const vf::ParamInfo& p) {
+  std::string s = p.range;
+  if (std::string(p.unit) != "1") s += std::string(" ") + p.unit;
+  return s;
+}
+
 }  // namespace
 
 TomlReader::TomlReader(std::string path) : path_(std::move(path)) {
@@ -97,7 +104,7 @@ double TomlReader::param(const toml::table& t, std::string_view where, std::stri
   const vf::ParamInfo& p = vf::param_info(row);
   if (!vf::param_ok(p, static_cast<vf::Real>(v))) {
     std::ostringstream msg;
-    msg << "value " << v << " is out of range: " << p.name << " " << p.problem;
+    msg << "value " << v << " is out of range " << range_text(p);
     fail(t.get(key), where, key, msg.str());
   }
   return v;
@@ -113,7 +120,7 @@ std::int64_t TomlReader::integer_param(const toml::table& t, std::string_view wh
   const std::int64_t v = integer(t, where, key);
   const vf::ParamInfo& p = vf::param_info(row);
   if (v < static_cast<std::int64_t>(p.min) || v > static_cast<std::int64_t>(p.max)) {
-    fail(t.get(key), where, key, "value " + std::to_string(v) + " is out of range: " + p.name + " " + p.problem);
+    fail(t.get(key), where, key, "value " + std::to_string(v) + " is out of range " + range_text(p));
   }
   return v;
 }
@@ -125,7 +132,7 @@ vf::Vec3 TomlReader::vec3_param(const toml::table& t, std::string_view where, st
   for (int i = 0; i < 3; ++i) {
     if (!vf::param_ok(p, v(i))) {
       std::ostringstream msg;
-      msg << "element " << i << " = " << v(i) << " is out of range: " << p.name << " " << p.problem;
+      msg << "element " << i << " = " << v(i) << " is out of range " << range_text(p);
       fail(t.get(key), where, key, msg.str());
     }
   }

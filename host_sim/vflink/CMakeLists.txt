@@ -5,7 +5,7 @@ if(NOT TARGET vfboard_host)
   message(STATUS "vflink: not built (it needs the host board's link drivers, VF_BOARD=host)")
   return()
 endif()
-add_library(vflink_lib STATIC link.cpp)
+add_library(vflink_lib STATIC link.cpp param_args.cpp)
 target_include_directories(vflink_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vflink_lib PUBLIC vfcore vfruntime vfboard_host PRIVATE vf_warnings)
 

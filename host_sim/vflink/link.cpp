@@ -2,6 +2,7 @@
 
 #include "vf/board/host/link_device.hpp"
 #include "vf/guidance.hpp"
+#include "vf/parameters.hpp"
 #include "vf/runtime/controller.hpp"
 
 #include <cerrno>
@@ -48,8 +49,14 @@ std::string Answer::text() const {
     case Kind::LinkDown: return "link down";
     case Kind::Nack: break;
   }
-  return std::string("nack ") + vf::protocol::nack_reason_name(nack.reason) + " (detail " +
-         std::to_string(nack.detail) + ")";
+  std::string t = std::string("nack ") + vf::protocol::nack_reason_name(nack.reason) + " (detail " +
+                  std::to_string(nack.detail) + ")";
+  if (nack.reason == static_cast<std::uint8_t>(vf::protocol::NackReason::FieldInvalid)) {
+    char field[160];
+    vf::describe_field_detail(nack.detail, field, sizeof field);
+    t += std::string(": ") + field;
+  }
+  return t;
 }
 
 Link::~Link() {

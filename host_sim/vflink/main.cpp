@@ -5,6 +5,7 @@
 //   vflink upload /dev/pts/3 --kind curve --path sine.csv --c 0.005 --c-tau 0.3 --k-d 300
 //   vflink measure /dev/pts/3 --point 0.01 0 0 --tangent 1 0 0
 #include "link.hpp"
+#include "param_args.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -50,16 +51,6 @@ bool parse_command(const std::string& name, CommandCode* code) {
   else if (name == "clear-fault") *code = CommandCode::ClearFault;
   else return false;
   return true;
-}
-
-bool param_id(const std::string& name, std::uint8_t* id) {
-  for (unsigned i = 1; i < 256; ++i) {
-    if (name == param_name(static_cast<std::uint8_t>(i))) {
-      *id = static_cast<std::uint8_t>(i);
-      return true;
-    }
-  }
-  return false;
 }
 
 bool parse_kind(const std::string& name, WireFixtureKind* kind) {
@@ -194,17 +185,16 @@ int main(int argc, char** argv) {
   if (param->parsed()) {
     ParamSet m;
     for (const std::string& a : assignments) {
-      const std::size_t eq = a.find('=');
-      std::uint8_t id = 0;
-      if (eq == std::string::npos || !param_id(a.substr(0, eq), &id)) {
-        std::fprintf(stderr, "vflink param: '%s' is not name=value with a known name\n", a.c_str());
-        return 2;
-      }
       if (m.count >= kMaxParamsPerMessage) {
         std::fprintf(stderr, "vflink param: at most %zu at once\n", kMaxParamsPerMessage);
         return 2;
       }
-      m.entries[m.count++] = {id, std::stof(a.substr(eq + 1))};
+      const std::string problem = vflink::parse_param_assignment(a, &m.entries[m.count]);
+      if (!problem.empty()) {
+        std::fprintf(stderr, "vflink param: %s\n", problem.c_str());
+        return 2;
+      }
+      ++m.count;
     }
     if (const int rc = open_or_fail(link, parc)) return rc;
     return report("param", link.request(m, parc.timeout_ms));

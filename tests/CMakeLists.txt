@@ -81,6 +81,14 @@ endif()
 if(TARGET vflink_lib)
   vf_add_suite(test_vflink test_vflink.cpp)
   target_link_libraries(test_vflink PRIVATE vflink_lib)
+  vf_add_suite(test_vflink_param test_vflink_param.cpp)
+  target_link_libraries(test_vflink_param PRIVATE vflink_lib)
+endif()
+if(TARGET vflink)
+  # `vflink param` refuses a bad assignment with exit 2 before it opens the link.
+  add_test(NAME vflink_param_usage_errors
+    COMMAND ${CMAKE_COMMAND} -DVFLINK=$<TARGET_FILE:vflink>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_vflink_param.cmake)
 endif()
 
 # Safety supervision (issue 8): supervisor, loop, injectors and fault scenarios.

@@ -76,7 +76,8 @@ if(TARGET vfsim_world)
   # The parameter table through the fixture-file and scenario readers.
   vf_add_suite(test_parameters_toml test_parameters_toml.cpp)
   target_link_libraries(test_parameters_toml PRIVATE vfsim_world)
-  target_compile_definitions(test_parameters_toml PRIVATE VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  target_compile_definitions(test_parameters_toml PRIVATE
+    VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
 if(TARGET vflink_lib)
   vf_add_suite(test_vflink test_vflink.cpp)

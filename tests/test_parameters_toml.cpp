@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -221,7 +222,103 @@ std::string scenario_error(const std::string& extra) {
   return "";
 }
 
+// ---- The docs' tables ----
+
+std::string read_doc(const char* name) {
+  std::ifstream in(std::string(VF_SOURCE_DIR) + "/docs/" + name);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string range_cell(const ParamInfo& p) {
+  std::string s = p.type == ParamType::Vector ? std::string("each coordinate in ") + p.range : std::string(p.range);
+  if (p.type == ParamType::Integer) s += ", integer";
+  if (p.type == ParamType::RealOrInfinity) s += " or infinity";
+  return s;
+}
+
+// The generated block between the markers of a doc.
+std::string block(const std::string& doc) {
+  const std::string begin = "<!-- parameter table begin -->\n";
+  const std::size_t a = doc.find(begin);
+  const std::size_t b = doc.find("<!-- parameter table end -->");
+  if (a == std::string::npos || b == std::string::npos || b < a) return "(no markers)";
+  return doc.substr(a + begin.size(), b - a - begin.size());
+}
+
+// Compares a doc's block with what the table gives; on a difference, writes
+// the expected block next to the test (to paste into the doc) and fails.
+void check_block(const char* doc, const std::string& expected) {
+  const std::string found = block(read_doc(doc));
+  if (found == expected) return;
+  const std::string path = write_temp(std::string(doc) + ".expected", expected);
+  FAIL((std::string("docs/") + doc + ": the parameter table differs from the table; expected block in " + path)
+           .c_str());
+}
+
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string c;
+  std::getline(ss, c, '|');
+  while (std::getline(ss, c, '|')) {
+    c.erase(0, c.find_first_not_of(' '));
+    c.erase(c.find_last_not_of(' ') + 1);
+    out.push_back(c);
+  }
+  return out;
+}
+
 }  // namespace
+
+TEST_GROUP(ParametersDocs){};
+
+TEST(ParametersDocs, testThatFixtureFormatListsEveryFixtureRowAsTheTableHasIt) {
+  std::string expected = "| id | key | unit | range |\n| --- | --- | --- | --- |\n";
+  for (std::size_t i = 0; i < vf::param_count(); ++i) {
+    const ParamInfo& p = vf::param_at(i);
+    const unsigned id = static_cast<unsigned>(p.key);
+    const bool fixture = (id >= 1 && id <= 7) || (id >= 32 && id < 64);
+    if (!fixture) continue;
+    expected += "| " + std::to_string(id) + " | `" + p.name + "` | " + p.unit + " | " + range_cell(p) + " |\n";
+  }
+  check_block("fixture-format.md", expected);
+}
+
+TEST(ParametersDocs, testThatScenarioFormatListsEveryControllerKeyWithItsRow) {
+  std::string expected = "| key | row | unit | range |\n| --- | --- | --- | --- |\n";
+  for (const ScenarioKey& k : kScenarioKeys) {
+    const ParamInfo& p = vf::param_info(k.row);
+    expected += std::string("| `") + k.key + "` | `" + p.name + "` | " + p.unit + " | " + range_cell(p) + " |\n";
+  }
+  check_block("scenario-format.md", expected);
+}
+
+TEST(ParametersDocs, testThatTheProtocolsParamSetTableIsTheTables) {
+  const std::string doc = read_doc("protocol.md");
+  const std::size_t at = doc.find("| id | name | unit | range | while running |");
+  CHECK_TRUE(at != std::string::npos);
+  std::stringstream ss(doc.substr(at));
+  std::string line;
+  std::getline(ss, line);
+  std::getline(ss, line);  // | --- |
+  std::size_t rows = 0;
+  while (std::getline(ss, line) && line.rfind("| ", 0) == 0) {
+    const std::vector<std::string> c = cells(line);
+    CHECK_TRUE_TEXT(c.size() >= 5, line.c_str());
+    const ParamInfo* p = vf::settable_param(static_cast<std::uint8_t>(std::stoi(c[0])));
+    CHECK_TRUE_TEXT(p != nullptr, line.c_str());
+    STRCMP_EQUAL_TEXT(p->name, c[1].c_str(), line.c_str());
+    STRCMP_EQUAL_TEXT(p->unit, c[2].c_str(), line.c_str());
+    STRCMP_EQUAL_TEXT(p->range, c[3].c_str(), line.c_str());
+    CHECK_EQUAL_TEXT(p->live == vf::Live::Always, c[4] == "yes", line.c_str());
+    ++rows;
+  }
+  std::size_t settable = 0;
+  for (std::size_t i = 0; i < vf::param_count(); ++i) settable += vf::param_at(i).live != vf::Live::NotSettable;
+  CHECK_EQUAL(settable, rows);
+}
 
 TEST_GROUP(ParametersToml){};
 

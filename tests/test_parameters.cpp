@@ -566,3 +566,19 @@ TEST(Parameters, testThatAConflictBetweenKeysIsNackedWithTheRelationFlag) {
   describe_field_detail(field_detail(3, ParamKey::C), text, 8);
   STRCMP_EQUAL("segment", text);  // cut at the capacity
 }
+
+TEST(Parameters, testThatANegativeKappaOrVMaxOnTheWireIsInfinity) {
+  Rig& r = rig();
+  for (const ParamKey k : {ParamKey::Kappa, ParamKey::VMax}) {
+    ParamSet m;
+    m.count = 1;
+    m.entries[0] = {static_cast<std::uint8_t>(k), -1};
+    CHECK_TRUE(r.controller.set_params(m).ok);
+  }
+  CHECK_EQUAL(kInf, r.controller.fixture_config().scaling.kappa);
+  CHECK_EQUAL(kInf, r.controller.fixture_config().scaling.v_max);
+  WireTask t = base_wire(FixtureKind::Curve, Shape::Single, ParamKey::VMax);
+  t.header.kappa = -1;
+  t.header.v_max = -1;
+  CHECK_TRUE(upload(r.controller, t).ok);
+}

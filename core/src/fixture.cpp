@@ -96,8 +96,6 @@ FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Sca
   return out;
 }
 
-namespace {
-
 TaskSegment single_segment(const FixtureConfig& c) {
   TaskSegment seg;
   seg.kind = c.kind;
@@ -111,8 +109,6 @@ TaskSegment single_segment(const FixtureConfig& c) {
   seg.positioning = c.positioning;
   return seg;
 }
-
-}  // namespace
 
 VirtualFixture::VirtualFixture(const FixtureConfig& config, const Path* path,
                                ClosestPointTracker* tracker)

@@ -138,20 +138,6 @@ void check_task(Check& c, const FixtureConfig& cfg) {
   }
 }
 
-// A single fixture as the one segment it is: the same keys as in a task.
-TaskSegment as_segment(const FixtureConfig& cfg) {
-  TaskSegment s;
-  s.kind = cfg.kind;
-  s.c_tau = cfg.admittance.c_tau;
-  s.k_d = cfg.k_d;
-  s.target = cfg.target;
-  s.plane = cfg.plane;
-  s.tube = cfg.tube;
-  s.cone = cfg.cone;
-  s.positioning = cfg.positioning;
-  return s;
-}
-
 }  // namespace
 
 ConfigProblem check_fixture_config(const FixtureConfig& cfg) {
@@ -164,7 +150,7 @@ ConfigProblem check_fixture_config(const FixtureConfig& cfg) {
     case FixtureKind::Plane:
     case FixtureKind::Tube:
     case FixtureKind::Cone:
-      check_segment_fields(c, as_segment(cfg), cfg.scaling);
+      check_segment_fields(c, single_segment(cfg), cfg.scaling);
       if (cfg.kind == FixtureKind::Cone && cfg.cone.from_tube)
         c.fail(ParamKey::FromTube, "applies to a cone segment of a task only");
       break;

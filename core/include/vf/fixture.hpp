@@ -46,6 +46,9 @@ ConfigProblem check_fixture_config(const FixtureConfig& config);
 ConfigProblem check_segment(const TaskSegment& segment, int index, const Scaling& scaling);
 ConfigProblem check_shared_fields(const FixtureConfig& config);
 
+// A single fixture (Target, Curve, Plane, Tube, Cone) as the one segment it is.
+TaskSegment single_segment(const FixtureConfig& config);
+
 // A fixture and its state (the closest-point tracker, the fine-positioning
 // scheme, the task). The path and tracker are owned by the caller; the fixture
 // holds no heap and no globals. A configuration that check_fixture_config

@@ -117,3 +117,7 @@ if(TARGET vf_hil)
   vf_add_suite(test_hil_server test_hil_server.cpp)
   target_link_libraries(test_hil_server PRIVATE vf_hil)
 endif()
+# Passivity as a property: seeded random tasks, parameters and measurements
+# through the Controller (tests/support/passivity_cases.hpp).
+vf_add_suite(test_passivity test_passivity.cpp)
+target_link_libraries(test_passivity PRIVATE vfruntime)

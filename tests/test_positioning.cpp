@@ -134,6 +134,43 @@ TEST(Positioning, testThatSwitchSmoothingSpreadsTheVelocityJumpOverNSamples) {
   }
 }
 
+// The blend from the velocity before the switch answers the previous push.
+// When the push reverses at the switch, free and hard must still not command
+// against it (docs/fuzzing.md, "Passivity"); a push that keeps its direction
+// gets the blend of II-B2 unchanged.
+TEST(Positioning, testThatSwitchSmoothingNeverOpposesAReversedPushInFreeAndHard) {
+  const std::uint16_t n = 5;
+  for (const vf::FineScheme scheme : {vf::FineScheme::Free, vf::FineScheme::Hard}) {
+    vf::FixtureConfig cfg = table6_config(scheme, 1.0F);
+    cfg.positioning.smoothing_samples = n;
+    cfg.positioning.slow_radius_m = 0;  // the blend alone, without the reduction
+    vf::VirtualFixture fixture(cfg, nullptr, nullptr);
+    const Vec3 outside = kTarget + Vec3(0.00101F, 0, 0);
+    const Vec3 inside = kTarget + Vec3(0.00099F, 0, 0);
+    const Vec3 v_before = fixture.step({outside, Vec3(-2, 0.5F, 0)}).v;
+    CHECK_TRUE(v_before.x() < -0.005F);
+    const Vec3 pull(2, -0.5F, 0.1F);  // reversed at the switch
+    for (int k = 1; k <= n + 1; ++k) {
+      const vf::FixtureOutput out = fixture.step({inside, pull});
+      CHECK_TRUE(out.mode == vf::Mode::FineFree || out.mode == vf::Mode::FineHard);
+      // Rounding is of the size of the terms: the velocity before the switch.
+      CHECK_TRUE(out.v.dot(pull) >= -1e-5F * v_before.norm() * pull.norm());
+    }
+    // Same direction: the blend is v + w (v_before - v), as before.
+    vf::VirtualFixture same(cfg, nullptr, nullptr);
+    const Vec3 push(-2, 0.5F, 0);
+    const Vec3 v0 = same.step({outside, push}).v;
+    const vf::FixtureOutput first = same.step({inside, push});
+    vf::FixtureConfig unsmoothed = cfg;
+    unsmoothed.positioning.smoothing_samples = 0;
+    vf::VirtualFixture plain(unsmoothed, nullptr, nullptr);
+    (void)plain.step({outside, push});
+    const Vec3 v_plain = plain.step({inside, push}).v;
+    const float w = static_cast<float>(n) / static_cast<float>(n + 1);
+    CHECK_TRUE((first.v - (v_plain + w * (v0 - v_plain))).norm() == 0.0F);
+  }
+}
+
 TEST(Positioning, testThatMaximumSpeedFallsLinearlyToFloorNearTarget) {
   vf::PositioningConfig p;
   p.slow_radius_m = 0.01F;

@@ -152,6 +152,52 @@ TEST(Tube, testThatHardTubeOutsideNeverMovesFurtherOut) {
   CHECK_TRUE(outside > 5000);
 }
 
+// The hard-wall rule keeps eq. (6)'s passivity: outside a hard tube no tick
+// commands against the push (docs/fuzzing.md, "Passivity"), and where simply
+// removing the outward part did not oppose the push, that is still the
+// answer, bit for bit. Removing it alone opposed a push that is mostly
+// outward at the outside of a corner (the tangential part left over runs
+// against the push's own tangential part): there the tool now holds still
+// or slides along the edge where both bounds meet.
+TEST(Tube, testThatHardTubeOutsideNeverOpposesThePush) {
+  // A zigzag of right-angled corners, and tool positions about them.
+  vf::PathBuffer<8> path;
+  for (int k = 0; k < 8; ++k) (void)path.append(Vec3(0.005F * static_cast<float>(k), k % 2 == 0 ? 0.0F : 0.005F, 0));
+  vf::ClosestPointTrackerBuffer<8> tracker;
+  const float r = 0.0017F;
+  vf::VirtualFixture fixture(tube_config(r, 0.000425F, 1, 300, 0.0F), &path, &tracker);
+  vf_test::Rng rng(23);
+  int outside = 0;
+  int corrected = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3 x = path.vertex(1 + static_cast<std::size_t>(i % 6)) + rng.vec3(-0.004F, 0.004F);
+    const Vec3 f = rng.vec3(-3, 3);
+    tracker.reset();
+    const vf::FixtureOutput out = fixture.step({x, f});
+    const vf::ClosestPoint cp = vf::closest_point_global(path, x);
+    const Vec3 e = cp.point - x;
+    if (e.norm() <= r) continue;
+    ++outside;
+    const float scale = kC * f.norm();  // the size of eq. (6)'s terms
+    CHECK_TRUE(out.v.dot(f) >= -1e-5F * scale * f.norm());
+    // The old rule, for comparison: v without its outward part.
+    const Vec3 outward = -e / e.norm();
+    const Vec3 u = out.direction;
+    if (u.dot(f) < 0) continue;
+    const Vec3 v6 = kC * u * u.dot(f);
+    const float out_part = v6.dot(outward);
+    const Vec3 removed = out_part > 0 ? Vec3(v6 - out_part * outward) : v6;
+    if (removed.dot(f) >= 0) {
+      CHECK_TRUE((out.v - removed).norm() <= 1e-6F * scale);
+    } else {
+      ++corrected;
+      CHECK_TRUE(out.v.dot(outward) <= 1e-6F * scale);
+    }
+  }
+  CHECK_TRUE(outside > 5000);
+  CHECK_TRUE(corrected > 10);
+}
+
 // Why the hard-wall rule exists: eq. (6) with delta_tu of eq. (20), taken
 // literally, moves the tool straight out under a pure outward push
 // (signum(f . delta_p) = 0 leaves delta = k_d e_t, and D f = f). The

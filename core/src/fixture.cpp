@@ -1,5 +1,7 @@
 #include "vf/fixture.hpp"
 
+#include <Eigen/Geometry>
+
 namespace vf {
 
 const char* mode_name(Mode m) {
@@ -60,15 +62,23 @@ Guidance curve_guidance(const ClosestPoint& cp, const Vec3& x_a, const Vec3& f, 
 namespace {
 
 // Hard walls (docs/fixture-format.md): outside a hard tube or cone no force
-// may move the tool further out. Eq. (6) with c_tau = 0 gives
-// v = c u (u . f); when u . f < 0 that runs along -delta, which carries the
-// -k_d e part outward, so such a push holds still instead. What is left of
-// an outward component (the outside of a polyline corner, a cone's
-// -delta_t) is removed.
+// may move the tool further out, and no command may oppose the push. Eq. (6)
+// with c_tau = 0 gives v = c u (u . f); when u . f < 0 that runs along
+// -delta, which carries the -k_d e part outward, so such a push holds still
+// instead. What is left of an outward component (the outside of a polyline
+// corner, a cone's -delta_t) is removed: v goes to the nearest velocity that
+// neither leaves (v . outward <= 0) nor opposes f (v . f >= 0). That is v
+// without its outward part when this does not oppose f; otherwise (v itself
+// does not oppose f, eq. (6) being passive) the nearest point of the line
+// where both bounds meet, along outward x f.
 Vec3 hard_wall(const Vec3& v, const Vec3& u, const Vec3& f, const Vec3& outward) {
   if (u.dot(f) < Real(0)) return Vec3::Zero();
   const Real out = v.dot(outward);
-  return out > Real(0) ? Vec3(v - out * outward) : v;
+  if (!(out > Real(0))) return v;
+  const Vec3 along_wall = v - out * outward;
+  if (!(along_wall.dot(f) < Real(0))) return along_wall;
+  const Vec3 edge = unit_or_zero(outward.cross(f));
+  return edge * edge.dot(v);
 }
 
 }  // namespace

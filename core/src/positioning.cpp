@@ -30,6 +30,14 @@ Real reduced_speed_limit(const PositioningConfig& p, Real v_max, Real distance_m
   return floor + (v_max - floor) * (distance_m / p.slow_radius_m);
 }
 
+Vec3 without_opposition(const Vec3& v, const Vec3& f) {
+  const Real against = v.dot(f);
+  if (!(against < Real(0))) return v;
+  // The nearest velocity with v . f = 0: the part of v orthogonal to f.
+  const Vec3 u = unit_or_zero(f);
+  return v - u * u.dot(v);
+}
+
 void FinePositioner::reset() { *this = FinePositioner(); }
 
 void FinePositioner::engage(const PositioningTick& tick, const FixtureInput& in) {
@@ -129,6 +137,9 @@ FixtureOutput FinePositioner::step(const PositioningTick& tick, const Guidance& 
     const Real w = Real(smoothing_left_) / Real(p.smoothing_samples + 1);
     out.v = out.v + w * (v_entry_ - out.v);
     --smoothing_left_;
+    // The velocity before the switch answered the previous push; for free
+    // and hard (the user's schemes) the blend may not oppose this one.
+    if (p.scheme != FineScheme::Velocity) out.v = without_opposition(out.v, in.f);
   }
   return out;
 }

@@ -31,7 +31,9 @@
 //   (docs/fixture-format.md, "The velocity reduction inside S").
 // - For free, hard and velocity, the command at the switch is blended from the
 //   last velocity before it over `smoothing_samples` ticks (II-B2): the k-th
-//   tick after the switch uses v + (1 - k/(N+1)) (v_before - v).
+//   tick after the switch uses v + (1 - k/(N+1)) (v_before - v). For free and
+//   hard, a blend that would oppose the push (it reversed at the switch)
+//   loses its component against the push (without_opposition).
 // - The scheme stays engaged until the tool leaves S by kExitFactor (the free
 //   scheme lets the user leave); then the approach applies again.
 // - Within `tolerance_m` of x_t the target is reached: v = 0 from then on
@@ -100,6 +102,10 @@ class FinePositioner {
   Real entry_distance_m_ = 0;
   std::uint16_t smoothing_left_ = 0;
 };
+
+// v without its component against f (v itself when v . f >= 0): the
+// nearest velocity that does not oppose the push.
+Vec3 without_opposition(const Vec3& v, const Vec3& f);
 
 // The speed limit of the velocity reduction at distance d from the target.
 Real reduced_speed_limit(const PositioningConfig& p, Real v_max, Real distance_m);

@@ -17,6 +17,7 @@ endfunction()
 vf_add_fuzzer(fuzz_protocol)   # the frame decoder on raw bytes
 vf_add_fuzzer(fuzz_payloads)   # frames with valid CRCs: every payload decoder, round trips
 vf_add_fuzzer(fuzz_requests)   # task, parameter, command, measurement decoders into the Controller
+vf_add_fuzzer(fuzz_passivity)  # random tasks, ParamSets, measurements, pushes: every tick passive
 
 # Writes the seed corpus (committed under corpus/) from real messages.
 add_executable(fuzz_seed_corpus seed_corpus.cpp)

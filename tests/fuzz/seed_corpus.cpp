@@ -184,5 +184,12 @@ int main(int argc, char** argv) {
   record(camera_first, 2, payload(s.start));
   record(camera_first, 3, payload(s.measurement));
   write(dir + "/requests/camera", camera_first);
+  // Passivity cases (fuzz_passivity): byte 0 bit 0 allows out-of-range
+  // draws; 8 more bytes seed the draws. Four in range, four not.
+  for (std::uint8_t index = 0; index < 8; ++index) {
+    Bytes input{static_cast<std::uint8_t>(index < 4 ? 0 : 1)};
+    for (std::uint8_t byte = 0; byte < 8; ++byte) input.push_back(static_cast<std::uint8_t>(0x9E * (index + 1) + 0x37 * byte));
+    write(dir + "/passivity/case" + std::to_string(index), input);
+  }
   return 0;
 }

@@ -60,8 +60,8 @@ TEST(Passivity, ValidParametersNeverOpposeThePush) {
   // The cases must mostly reach the ticks they are about.
   CHECK_TRUE(t.uploaded > t.cases / 3);
   CHECK_TRUE(t.ticks_running > 300U * t.cases / 4);
-  // Every mode the property is about was run (3,000 cases: 1,533 uploads,
-  // 276,262 running ticks; the rarest, reached, 107 ticks).
+  // Every mode the property is about was run (reached, the rarest, for
+  // about a hundred ticks).
   using vf::Mode;
   for (const Mode m : {Mode::Isotropic, Mode::Target, Mode::Curve, Mode::Degenerate, Mode::Plane, Mode::Tube,
                        Mode::Cone, Mode::FineFree, Mode::FineHard, Mode::Reached}) {

@@ -345,9 +345,11 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
       // Toward the first segment's target now and then, to reach it.
       const std::uint32_t kind = d.pick(10);
       const vf::Vec3 aim = vf::Vec3(segments[0].target[0], segments[0].target[1], segments[0].target[2]) - x;
+      const float aim_n = d.in(0.2F, 3.0F);
+      const vf::Vec3 wobble = d.vec3(0.3F);
       push = kind == 0   ? vf::Vec3(vf::Vec3::Zero())
              : kind == 1 ? vf::Vec3(-push)
-             : kind < 5  ? vf::Vec3(vf::unit_or_zero(aim) * d.in(0.2F, 3.0F) + d.vec3(0.3F))
+             : kind < 5  ? vf::Vec3(vf::unit_or_zero(aim) * aim_n + wobble)
                          : d.vec3(3.0F);
       push_left = 1 + d.pick(60);
       drift = d.percent(30) ? d.vec3(3e-5F) : vf::Vec3(vf::Vec3::Zero());

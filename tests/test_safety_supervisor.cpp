@@ -316,14 +316,21 @@ TEST(SafetySupervisor, testThatTheWorkspaceWallOnlyLetsTheToolBackIn) {
 TEST(SafetySupervisor, testThatIsotropicSlowIsBoundedAndAlongTheForce) {
   Harness h;
   const Vec3 f(3, 4, 0);
-  const Vec3 v = h.sup.safe_command(Reaction::IsotropicSlow, f, 0.005F);
+  const Real no_v_max = vf::kInfinity;
+  const Vec3 v = h.sup.safe_command(Reaction::IsotropicSlow, f, 0.005F, no_v_max);
   DOUBLES_EQUAL(0.001, static_cast<double>(v.norm()), 1e-7);
   DOUBLES_EQUAL(0.6, static_cast<double>(v.x() / v.norm()), 1e-6);
-  CHECK_TRUE(h.sup.safe_command(Reaction::Hold, f, 0.005F).isZero());
-  const Vec3 weak = h.sup.safe_command(Reaction::IsotropicSlow, Vec3(0.01F, 0, 0), 0.005F);
+  CHECK_TRUE(h.sup.safe_command(Reaction::Hold, f, 0.005F, no_v_max).isZero());
+  const Vec3 weak = h.sup.safe_command(Reaction::IsotropicSlow, Vec3(0.01F, 0, 0), 0.005F, no_v_max);
   DOUBLES_EQUAL(0.00005, static_cast<double>(weak.x()), 1e-10);  // below the bound: c f itself
   const Vec3 nan_force(std::numeric_limits<Real>::quiet_NaN(), 0, 0);
-  CHECK_TRUE(h.sup.safe_command(Reaction::IsotropicSlow, nan_force, 0.005F).isZero());
+  CHECK_TRUE(h.sup.safe_command(Reaction::IsotropicSlow, nan_force, 0.005F, no_v_max).isZero());
+  // A fixture v_max below slow_speed_mps bounds the safe mode too.
+  const Vec3 capped = h.sup.safe_command(Reaction::IsotropicSlow, f, 0.005F, 0.0004F);
+  DOUBLES_EQUAL(0.0004, static_cast<double>(capped.norm()), 1e-9);
+  DOUBLES_EQUAL(0.6, static_cast<double>(capped.x() / capped.norm()), 1e-6);
+  // Above it, slow_speed_mps alone.
+  DOUBLES_EQUAL(0.001, static_cast<double>(h.sup.safe_command(Reaction::IsotropicSlow, f, 0.005F, 0.01F).norm()), 1e-7);
 }
 
 TEST(SafetySupervisor, testThatVisionStalenessFollowsTheMeasuredFrameRate) {

@@ -254,6 +254,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
   config.sensing.tare_samples = 2;
   config.sensing.force_cutoff_hz = d.in(5.0F, 100.0F);
   config.param_ramp_s = d.percent(30) ? 0.0F : d.in(0.001F, 0.2F);
+  if (d.percent(50)) config.safety.vision_safe_mode = vf::safety::VisionSafeMode::IsotropicSlow;
   (void)rig.controller.configure(config);
   std::string history;
 

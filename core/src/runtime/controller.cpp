@@ -229,13 +229,14 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
   const bool running = s.run_state == RunState::Running;
   const Real c = fixture_.config().admittance.c;
+  const Real v_max = fixture_.config().scaling.v_max;
   s.fixture = FixtureOutput();
   if (running) {
     const FixtureInput in{sensed.x_m, sensed.f_n};
     s.fixture = config_.vision_mode == VisionMode::Paper ? paper_step(in, sensed.v_mps) : fixture_.step(in);
     // Stale (or no) vision: the fixture's safe mode, stop or isotropic-slow.
     if (vision_used && s.vision_stale) {
-      s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c);
+      s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c, v_max);
     }
     // Non-finite, velocity and acceleration limits, the workspace wall.
     s.fixture.v = supervisor_.filter_command(s.fixture.v, sensed.x_m);
@@ -246,7 +247,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   const safety::Reaction reaction = supervisor_.reaction();
   const bool holding = s.run_state == RunState::Fault && reaction != safety::Reaction::Disable &&
                        (running || s.motors_enabled);
-  if (holding) s.fixture.v = supervisor_.safe_command(reaction, sensed.f_n, c);
+  if (holding) s.fixture.v = supervisor_.safe_command(reaction, sensed.f_n, c, v_max);
   Vec3 duty = Vec3::Zero();
   bool drive = s.run_state == RunState::Running || holding;
   if (drive) {

@@ -353,12 +353,14 @@ Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m) {
   return v;
 }
 
-Vec3 Supervisor::safe_command(Reaction r, const Vec3& f_n, Real c) const {
+Vec3 Supervisor::safe_command(Reaction r, const Vec3& f_n, Real c, Real v_max_mps) const {
   if (r != Reaction::IsotropicSlow || !is_computable(f_n) || !is_computable(c)) return Vec3::Zero();
   Vec3 v = c * f_n;
   const Real speed = v.norm();
   if (!is_computable(speed)) return Vec3::Zero();
-  if (speed > config_.slow_speed_mps) v *= config_.slow_speed_mps / speed;
+  // The user's v_max holds in the safe mode too.
+  const Real limit = v_max_mps < config_.slow_speed_mps ? v_max_mps : config_.slow_speed_mps;
+  if (speed > limit) v *= limit / speed;
   return v;
 }
 

@@ -136,8 +136,9 @@ class Supervisor {
   // workspace boundary without its outward components.
   Vec3 filter_command(const Vec3& v_mps, const Vec3& x_m);
   // The command of a safe reaction: isotropic slow (v = c f, |v| at most
-  // slow_speed_mps) for Reaction::IsotropicSlow, zero for anything else.
-  Vec3 safe_command(Reaction r, const Vec3& f_n, Real c) const;
+  // slow_speed_mps and the fixture's v_max_mps, whichever is lower) for
+  // Reaction::IsotropicSlow, zero for anything else.
+  Vec3 safe_command(Reaction r, const Vec3& f_n, Real c, Real v_max_mps) const;
   // The fixture's safe mode while vision is stale (SafetyConfig).
   Reaction vision_reaction() const;
   // Non-finite duty, following error.

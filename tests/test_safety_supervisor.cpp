@@ -67,7 +67,7 @@ struct Harness {
     sup.check_devices(in.encoder_status, codes, 6, in.force_status, driving);
     sup.check_sensed(in.sensed);
     if (in.vision_used) (void)sup.check_vision(true, vision_received_us, now_us, 0.1F);
-    (void)sup.filter_command(in.v_cmd, in.sensed.x_m);
+    (void)sup.filter_command(in.v_cmd, in.sensed.x_m, in.sensed.f_n);
     sup.check_servo(in.servo, in.sensed.x_m);
     sup.end_tick();
   }
@@ -304,11 +304,15 @@ TEST(SafetySupervisor, testThatTheWorkspaceWallOnlyLetsTheToolBackIn) {
   CHECK_EQUAL(fault_bit(Fault::WorkspaceExit), h.sup.latched());
   h.step();
   CHECK_TRUE(h.sup.request_clear());  // the position is fresh and finite: no deadlock outside
-  const Vec3 out = h.sup.filter_command(Vec3(0.001F, 0.001F, 0), h.in.sensed.x_m);
+  const Vec3 out = h.sup.filter_command(Vec3(0.001F, 0.001F, 0), h.in.sensed.x_m, Vec3(1, 1, 0));
   CHECK_EQUAL(0.0F, out.x());    // further out: removed
   CHECK_EQUAL(0.001F, out.y());  // along the wall: kept
-  const Vec3 back = h.sup.filter_command(Vec3(-0.001F, 0, 0), h.in.sensed.x_m);
+  const Vec3 back = h.sup.filter_command(Vec3(-0.001F, 0, 0), h.in.sensed.x_m, Vec3(-1, 0, 0));
   CHECK_EQUAL(-0.001F, back.x());
+  // A hard fixture's command along (1, -0.5, 0) for a push (1, 1, 0): without
+  // its outward x it would run against the push's y. It holds still.
+  const Vec3 against = h.sup.filter_command(Vec3(0.001F, -0.0005F, 0), h.in.sensed.x_m, Vec3(1, 1, 0));
+  CHECK_TRUE(against.isZero());
   h.step();
   CHECK_EQUAL(0U, h.sup.latched());  // outside but no new exit
 }

@@ -239,7 +239,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
       s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c, v_max);
     }
     // Non-finite, velocity and acceleration limits, the workspace wall.
-    s.fixture.v = supervisor_.filter_command(s.fixture.v, sensed.x_m);
+    s.fixture.v = supervisor_.filter_command(s.fixture.v, sensed.x_m, sensed.f_n);
     if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
   }
   // A latched fault: hold (zero velocity, or isotropic slow) with the servo

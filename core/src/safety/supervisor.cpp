@@ -319,7 +319,7 @@ bool Supervisor::check_vision(bool valid, std::uint64_t received_us, std::uint64
   return vision_stale_;
 }
 
-Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m) {
+Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n) {
   for (int i = 0; i < 3; ++i) {
     if (!is_computable(v_mps(i))) {
       detect(Fault::NonFinite, static_cast<std::uint8_t>(kWhereCommand | i), v_mps(i));
@@ -349,6 +349,9 @@ Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m) {
       if (x_m(i) > config_.workspace_max_m(i) && v(i) > 0) v(i) = 0;
       if (x_m(i) < config_.workspace_min_m(i) && v(i) < 0) v(i) = 0;
     }
+    // What is left of an anisotropic command can run against the push
+    // (the part removed was the one along it): hold still instead.
+    if (v.dot(f_n) < 0) return Vec3::Zero();
   }
   return v;
 }

@@ -134,7 +134,9 @@ class Supervisor {
   // Checks the fixture's command (non-finite, velocity, acceleration) and
   // returns what may be executed: zero when a check failed, and at the
   // workspace boundary without its outward components.
-  Vec3 filter_command(const Vec3& v_mps, const Vec3& x_m);
+  // f_n is the force the fixture was given: a wall-filtered command that
+  // would oppose it holds still instead (docs/fuzzing.md, "Passivity").
+  Vec3 filter_command(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n);
   // The command of a safe reaction: isotropic slow (v = c f, |v| at most
   // slow_speed_mps and the fixture's v_max_mps, whichever is lower) for
   // Reaction::IsotropicSlow, zero for anything else.

@@ -319,7 +319,7 @@ bool Supervisor::check_vision(bool valid, std::uint64_t received_us, std::uint64
   return vision_stale_;
 }
 
-Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m) {
+Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n) {
   for (int i = 0; i < 3; ++i) {
     if (!is_computable(v_mps(i))) {
       detect(Fault::NonFinite, static_cast<std::uint8_t>(kWhereCommand | i), v_mps(i));
@@ -349,16 +349,21 @@ Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m) {
       if (x_m(i) > config_.workspace_max_m(i) && v(i) > 0) v(i) = 0;
       if (x_m(i) < config_.workspace_min_m(i) && v(i) < 0) v(i) = 0;
     }
+    // What is left of an anisotropic command can run against the push
+    // (the part removed was the one along it): hold still instead.
+    if (v.dot(f_n) < 0) return Vec3::Zero();
   }
   return v;
 }
 
-Vec3 Supervisor::safe_command(Reaction r, const Vec3& f_n, Real c) const {
+Vec3 Supervisor::safe_command(Reaction r, const Vec3& f_n, Real c, Real v_max_mps) const {
   if (r != Reaction::IsotropicSlow || !is_computable(f_n) || !is_computable(c)) return Vec3::Zero();
   Vec3 v = c * f_n;
   const Real speed = v.norm();
   if (!is_computable(speed)) return Vec3::Zero();
-  if (speed > config_.slow_speed_mps) v *= config_.slow_speed_mps / speed;
+  // The user's v_max holds in the safe mode too.
+  const Real limit = v_max_mps < config_.slow_speed_mps ? v_max_mps : config_.slow_speed_mps;
+  if (speed > limit) v *= limit / speed;
   return v;
 }
 

@@ -3,11 +3,13 @@
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 
+# The input parsers the tools and the fuzz harnesses share (vfsim_csv, vflink_input, vftrack_input).
+include(line_parsers.cmake)
+
 # The parts of vfsim that tests link too.
 add_library(vfsim_law STATIC
   src/toml_reader.cpp
   src/fixture_toml.cpp
-  src/csv.cpp
   src/law_command.cpp
   src/field_command.cpp
 )
@@ -15,7 +17,7 @@ add_library(vfsim_law STATIC
 set_source_files_properties(src/field_command.cpp PROPERTIES
   COMPILE_DEFINITIONS VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(vfsim_law PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(vfsim_law PUBLIC vfcore tomlplusplus::tomlplusplus PRIVATE vf_warnings)
+target_link_libraries(vfsim_law PUBLIC vfcore vfsim_csv tomlplusplus::tomlplusplus PRIVATE vf_warnings)
 
 add_executable(vfsim src/vfsim_main.cpp)
 target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_warnings)

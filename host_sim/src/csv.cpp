@@ -55,12 +55,8 @@ std::vector<std::vector<vf::Real>> read_numeric_csv(std::istream& in, const std:
     std::vector<vf::Real> row(header.size());
     for (std::size_t i = 0; i < fields.size(); ++i) {
       const std::string f = trim(fields[i]);
-      float value = 0;
-      const char* first = f.data();
-      const char* last = f.data() + f.size();
-      if (!f.empty() && *first == '+') ++first;
-      const auto res = std::from_chars(first, last, value);
-      if (f.empty() || res.ec != std::errc() || res.ptr != last)
+      vf::Real value = 0;
+      if (!parse_real(f, &value))
         throw CsvError(at + "field " + header[i] + ": \"" + f + "\" is not a number");
       if (!std::isfinite(value))
         throw CsvError(at + "field " + header[i] + ": \"" + f + "\" is not finite");
@@ -69,6 +65,17 @@ std::vector<std::vector<vf::Real>> read_numeric_csv(std::istream& in, const std:
     rows.push_back(row);
   }
   return rows;
+}
+
+bool parse_real(const std::string& field, vf::Real* value) {
+  const char* first = field.data();
+  const char* last = field.data() + field.size();
+  if (!field.empty() && *first == '+') {
+    ++first;
+    if (first != last && *first == '-') return false;  // "+-1"
+  }
+  const auto res = std::from_chars(first, last, *value);
+  return !field.empty() && res.ec == std::errc() && res.ptr == last;
 }
 
 std::string format_real(vf::Real x) {

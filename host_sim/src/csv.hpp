@@ -20,6 +20,11 @@ class CsvError : public std::runtime_error {
 std::vector<std::vector<vf::Real>> read_numeric_csv(std::istream& in, const std::string& name,
                                                     const std::vector<std::string>& header);
 
+// A whole field (no spaces) as a float, with an optional leading '+'. False
+// when it is not a number or overflows single precision; "nan" and "inf"
+// are read (the caller decides about them).
+bool parse_real(const std::string& field, vf::Real* value);
+
 // Shortest text that reads back to the same float.
 std::string format_real(vf::Real x);
 

@@ -4,6 +4,7 @@
 #include "vf/guidance.hpp"
 #include "vf/runtime/controller.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -123,6 +124,16 @@ std::vector<Frame> Link::receive(int timeout_ms) {
   return frames;
 }
 
+void Link::drain(std::vector<Frame>* others) {
+  // Bounded (a peer that writes faster than this reads cannot hold it up):
+  // at most this many batches, each up to one 4 KiB read.
+  for (int batch = 0; batch < 1024; ++batch) {
+    std::vector<Frame> frames = receive(0);
+    if (frames.empty()) return;
+    if (others != nullptr) others->insert(others->end(), frames.begin(), frames.end());
+  }
+}
+
 Answer Link::down_answer() const {
   Answer a;
   a.kind = Answer::Kind::LinkDown;
@@ -171,6 +182,53 @@ Answer upload_task(Link& link, const vf::protocol::TaskPlan& plan, int timeout_m
     return a;
   }
   return a;
+}
+
+std::string Flushed::describe() const {
+  if (telemetry == 0) return "";
+  char b[96];
+  std::snprintf(b, sizeof b, " (telemetry t=%.3f..%.3f s)", static_cast<double>(oldest_us) * 1e-6,
+                static_cast<double>(newest_us) * 1e-6);
+  return b;
+}
+
+Flushed flush_stale(Link& link, int window_ms) {
+  Flushed out;
+  std::vector<Frame> frames;
+  link.drain(&frames);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(window_ms);
+  for (int left = remaining_ms(deadline); left > 0 && link.up(); left = remaining_ms(deadline)) {
+    std::vector<Frame> more = link.receive(left);
+    frames.insert(frames.end(), more.begin(), more.end());
+  }
+  for (const Frame& f : frames) {
+    ++out.frames;
+    vf::protocol::Telemetry t;
+    if (!f.as(t)) continue;
+    out.oldest_us = out.telemetry == 0 ? t.time_us : std::min(out.oldest_us, t.time_us);
+    out.newest_us = out.telemetry == 0 ? t.time_us : std::max(out.newest_us, t.time_us);
+    ++out.telemetry;
+  }
+  return out;
+}
+
+std::string FrameAge::observe(const Frame& f, std::chrono::steady_clock::time_point received) {
+  vf::protocol::Telemetry t;
+  if (!f.as(t)) return "";
+  double age_s = 0;
+  if (have_) {
+    const double since_s = std::chrono::duration<double>(received - newest_at_).count();
+    age_s = static_cast<double>(newest_us_) * 1e-6 + since_s - static_cast<double>(t.time_us) * 1e-6;
+  }
+  if (!have_ || age_s < 0) {
+    have_ = true;
+    newest_us_ = t.time_us;
+    newest_at_ = received;
+    age_s = 0;
+  }
+  char b[48];
+  std::snprintf(b, sizeof b, "age=%.3fs ", age_s);
+  return b;
 }
 
 std::string describe(const Frame& f) {

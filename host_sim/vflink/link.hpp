@@ -4,6 +4,7 @@
 // with the protocol's one implementation (vf/protocol).
 #include "vf/protocol/messages.hpp"
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -53,14 +54,40 @@ class Link {
     const std::size_t n = encoder_.encode(m, wire, sizeof wire);
     return n != 0 && write_all(wire, n);
   }
-  // Sends m and waits up to timeout_ms for the Ack or Nack that answers it.
-  // Frames that arrive meanwhile go to `others` (if given).
+  // Sends m and waits up to timeout_ms for the Ack or Nack that answers it
+  // (matched by acked id and sequence), sending the same frame again, with
+  // the same sequence, up to resends() more times when no answer comes. What
+  // had already arrived before the request is read first (to `others`), so a
+  // backlog of buffered telemetry neither delays the answer nor passes for
+  // it. The firmware answers a resend of its last request with the same
+  // answer and does not apply it again (vf::runtime::HostLink), so a command
+  // whose answer was lost is reported as applied, once. Frames that arrive
+  // meanwhile go to `others` (if given).
   template <class M>
   Answer request(const M& m, int timeout_ms, std::vector<Frame>* others = nullptr) {
+    std::uint8_t wire[vf::protocol::kMaxWireFrame];
     const std::uint16_t seq = encoder_.next_sequence();
-    if (!send(m)) return down_answer();
-    return wait_answer(static_cast<std::uint8_t>(M::kId), seq, timeout_ms, others);
+    const std::size_t n = encoder_.encode(m, wire, sizeof wire);
+    if (n == 0) return down_answer();
+    drain(others);
+    Answer a;
+    for (int attempt = 0; attempt <= resends_; ++attempt) {
+      if (!write_all(wire, n)) return down_answer();
+      a = wait_answer(static_cast<std::uint8_t>(M::kId), seq, timeout_ms, others);
+      if (a.kind != Answer::Kind::Timeout) return a;
+      ++resent_;
+    }
+    return a;
   }
+  // Reads and hands to `others` (or drops) everything that has arrived.
+  void drain(std::vector<Frame>* others);
+  // The sequence number of the next frame sent.
+  void set_next_sequence(std::uint16_t s) { encoder_.set_next_sequence(s); }
+  // How many times request() sends a frame again (0 by default).
+  void set_resends(int n) { resends_ = n < 0 ? 0 : n; }
+  int resends() const { return resends_; }
+  // Requests sent again because no answer came in time.
+  std::uint32_t resent() const { return resent_; }
   // Frames received within timeout_ms (returns as soon as one batch arrived;
   // an empty result means the time ran out).
   std::vector<Frame> receive(int timeout_ms);
@@ -74,6 +101,8 @@ class Link {
   Answer down_answer() const;
 
   int fd_ = -1;
+  int resends_ = 0;
+  std::uint32_t resent_ = 0;
   int keep_open_ = -1;
   bool down_ = false;
   std::string error_;
@@ -87,6 +116,36 @@ class Link {
 // refusal; `failed_part` then names it (e.g. "segment 0", "vertices 32").
 Answer upload_task(Link& link, const vf::protocol::TaskPlan& plan, int timeout_ms,
                    std::string* failed_part);
+
+// What flush_stale() dropped: how many frames, and the span of firmware
+// time of the Telemetry among them.
+struct Flushed {
+  std::size_t frames = 0;
+  std::size_t telemetry = 0;
+  std::uint64_t oldest_us = 0;
+  std::uint64_t newest_us = 0;
+  // " (telemetry t=A..B s)", or "" with no Telemetry.
+  std::string describe() const;
+};
+// Reads and drops what the link delivers during the first window_ms after
+// the call (and at least what had already arrived): the peer's buffered
+// backlog, seconds old when nothing read the link.
+Flushed flush_stale(Link& link, int window_ms);
+
+// The age of each Telemetry frame as it is received: the firmware's clock
+// now, estimated as the newest time_us received plus the wall time since it
+// arrived, minus the frame's own time_us. A backlog of older frames behind a
+// newer one shows its true age.
+class FrameAge {
+ public:
+  // "age=0.012s " for a Telemetry frame, "" for any other.
+  std::string observe(const Frame& f, std::chrono::steady_clock::time_point received);
+
+ private:
+  bool have_ = false;
+  std::uint64_t newest_us_ = 0;
+  std::chrono::steady_clock::time_point newest_at_{};
+};
 
 // One line of text for any frame (Telemetry in full, the others by field).
 std::string describe(const Frame& f);

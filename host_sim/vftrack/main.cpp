@@ -7,6 +7,8 @@
 //   vftrack unix:/tmp/vf.sock --scenario host_sim/scenarios/macro_1mm_s.toml
 //   vftrack /dev/ttyACM0 --baud 921600 --replay measurements.csv
 // docs/vftrack.md documents the options, the replay CSV and the timing.
+#include "cli_exit.hpp"
+#include "input.hpp"
 #include "link.hpp"
 #include "toml_reader.hpp"
 #include "vfsim/world/camera.hpp"
@@ -19,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -50,37 +53,38 @@ struct Options {
   bool world_stdin = false;  // lock-step: the camera's time and tool tip come on stdin
 };
 
-// --world-stdin (docs/vftrack.md, "Lock-step"): the line the simulator writes
-// before each Telemetry, "TICK T_S TIP_X TIP_Y TIP_Z" (any strtod form; vfsim
-// writes hex floats, so the doubles arrive exactly). The camera then looks at
-// the world's tool tip at the world's time, which the controller's Telemetry
-// cannot carry (its position is the sensed one, in float).
-struct WorldView {
-  std::uint32_t tick = 0;
-  double t_s = 0;
-  Vec3d tip_m = Vec3d::Zero();
-};
+// --world-stdin (docs/vftrack.md, "Lock-step"): before each Telemetry the
+// simulator writes "TICK T_S TIP_X TIP_Y TIP_Z" (vftrack::parse_world_line;
+// vfsim writes hex floats, so the doubles arrive exactly). The camera then
+// looks at the world's tool tip at the world's time, which the controller's
+// Telemetry cannot carry (its position is the sensed one, in float).
 
-// False at the end of stdin (the simulator is gone); throws on a bad line.
-bool read_world_view(WorldView& w) {
-  char line[256];
-  if (std::fgets(line, sizeof line, stdin) == nullptr) return false;
-  char* p = line;
-  char* end = nullptr;
-  const unsigned long tick = std::strtoul(p, &end, 10);
-  bool ok = end != p;
-  double v[4] = {0, 0, 0, 0};
-  for (double& x : v) {
-    p = end;
-    x = std::strtod(p, &end);
-    ok = ok && end != p && std::isfinite(x);
+// The camera's clock (docs/vftrack.md, "Time"): the Telemetry's time,
+// counted from the moment the camera last started. A step back, or a step
+// forward over more than kMaxCatchUpFrames frame periods, is a jump of the
+// controller's clock (a restart, a bad time stamp): the camera starts again
+// there, as one switched on at that moment, with its frames in flight lost.
+// So one Telemetry costs at most kMaxCatchUpFrames captures whatever its time.
+class CameraClock {
+ public:
+  static constexpr double kMaxCatchUpFrames = 1000;
+
+  // The camera's time for the controller's t_s; *restart says that the
+  // camera must start again first.
+  double camera_time(double t_s, double frame_rate_hz, bool* restart) {
+    const double step_s = t_s - last_s_;
+    *restart = !(step_s >= 0) || step_s * frame_rate_hz > kMaxCatchUpFrames;
+    if (*restart) epoch_s_ = t_s;
+    last_s_ = t_s;
+    return t_s - epoch_s_;
   }
-  if (!ok) throw std::invalid_argument(std::string("--world-stdin: bad line '") + line + "' (want TICK T_S X Y Z)");
-  w.tick = static_cast<std::uint32_t>(tick);
-  w.t_s = v[0];
-  w.tip_m = Vec3d(v[1], v[2], v[3]);
-  return true;
-}
+  // The controller's time of the camera's time 0.
+  double epoch_s() const { return epoch_s_; }
+
+ private:
+  double last_s_ = 0;
+  double epoch_s_ = 0;
+};
 
 // "line:x0,y0,x1,y1" or "sine:amplitude,wavelength,x_start,x_end[,y_offset]", metres.
 vfsim::world::PathSpec parse_path_spec(const std::string& spec) {
@@ -132,12 +136,12 @@ vfsim::world::PathSpec parse_path_spec(const std::string& spec) {
 // controller reported last: the measured offset then acts as e directly
 // (the paper's way, as the in-process world does).
 proto::TrackerMeasurement to_wire(const vfsim::world::TrackerMeasurement& m, const vfsim::world::Camera& camera,
-                                  const Vec3d& tool_m) {
+                                  const Vec3d& tool_m, double epoch_s) {
   const Vec2d point = tool_m.head<2>() + camera.offset_from_image(m.point_px);
   const Vec2d tangent = camera.direction_from_image(m.tangent).normalized();
   proto::TrackerMeasurement w;
   w.sequence = m.sequence;
-  w.capture_time_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, m.capture_time_s) * 1e6));
+  w.capture_time_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, m.capture_time_s + epoch_s) * 1e6));
   w.frame = static_cast<std::uint8_t>(proto::MeasurementFrame::Base);
   w.point[0] = static_cast<float>(point.x());
   w.point[1] = static_cast<float>(point.y());
@@ -191,6 +195,18 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
   const vfsim::world::Curve& path = model.path;
   const vfsim::world::PathSpec& path_spec = model.path_spec;
   vfsim::world::Camera camera(model.camera, model.seed);
+  CameraClock clock;
+
+  // Lock-step (docs/vftrack.md): "nothing this time" is an Ack of the Telemetry.
+  auto answer_nothing = [&](const vflink::Frame& f) {
+    if (!o.lock_step) return true;
+    proto::Ack nothing;
+    nothing.acked_id = static_cast<std::uint8_t>(proto::MessageId::Telemetry);
+    nothing.acked_sequence = f.sequence;
+    if (link.send(nothing)) return true;
+    std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
+    return false;
+  };
 
   long sent = 0;
   auto last_telemetry = std::chrono::steady_clock::now();
@@ -206,47 +222,58 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
       proto::Telemetry t;
       if (!f.as(t)) continue;
       any = true;
-      const Vec3d tool(static_cast<double>(t.x_m[0]), static_cast<double>(t.x_m[1]), static_cast<double>(t.x_m[2]));
-      if (!tool.allFinite()) {
-        std::fprintf(stderr, "vftrack: telemetry tick %u reports a non-finite tool position; ignored\n",
-                     static_cast<unsigned>(t.tick));
-        continue;
-      }
       // The camera's clock is the controller's: captures and latency follow
       // the telemetry time stamps, so a run is deterministic for a seed.
       double t_s = static_cast<double>(t.time_us) * 1e-6;
+      const Vec3d tool(static_cast<double>(t.x_m[0]), static_cast<double>(t.x_m[1]), static_cast<double>(t.x_m[2]));
       Vec3d seen = tool;
+      bool usable = true;
       if (o.world_stdin) {
-        WorldView w;
-        if (!read_world_view(w)) {
+        std::string line;
+        if (!vftrack::read_line(stdin, &line)) {
           if (!o.quiet) std::fprintf(stderr, "vftrack: stdin closed after %ld measurements\n", sent);
           return 0;
         }
-        if (w.tick != t.tick) {
+        vftrack::WorldLine w;
+        const std::string error = vftrack::parse_world_line(line, &w);
+        if (!error.empty()) {
+          std::fprintf(stderr, "vftrack: --world-stdin line for tick %u: %s; no measurement\n",
+                       static_cast<unsigned>(t.tick), error.c_str());
+          usable = false;
+        } else if (w.tick != t.tick) {
           std::fprintf(stderr, "vftrack: the --world-stdin line is for tick %u, the Telemetry for tick %u\n",
                        static_cast<unsigned>(w.tick), static_cast<unsigned>(t.tick));
           return 1;
+        } else {
+          t_s = w.t_s;
+          seen = Vec3d(w.tip_m[0], w.tip_m[1], w.tip_m[2]);
         }
-        t_s = w.t_s;
-        seen = w.tip_m;
       }
-      vfsim::world::TrackerMeasurement m;
-      const bool arrived = camera.update(t_s, seen, path, path_spec.width_m, &m);
-      // A dropped frame, or the path out of the image: a real tracker reports nothing.
-      if (!arrived || !m.path_visible) {
-        if (o.lock_step) {
-          // Lock-step (docs/vftrack.md): "nothing this time" is an Ack of the Telemetry.
-          proto::Ack nothing;
-          nothing.acked_id = static_cast<std::uint8_t>(proto::MessageId::Telemetry);
-          nothing.acked_sequence = f.sequence;
-          if (!link.send(nothing)) {
-            std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
-            return 1;
-          }
-        }
+      if (usable && !tool.allFinite()) {
+        std::fprintf(stderr, "vftrack: telemetry tick %u reports a non-finite tool position; no measurement\n",
+                     static_cast<unsigned>(t.tick));
+        usable = false;
+      }
+      if (!usable) {
+        if (!answer_nothing(f)) return 1;
         continue;
       }
-      if (!link.send(to_wire(m, camera, tool))) {
+      bool restart = false;
+      const double camera_t_s = clock.camera_time(t_s, camera.params().frame_rate_hz, &restart);
+      if (restart) {
+        camera = vfsim::world::Camera(model.camera, model.seed);
+        if (!o.quiet)
+          std::fprintf(stderr, "vftrack: the clock jumped to %.6g s at tick %u; the camera starts again there\n", t_s,
+                       static_cast<unsigned>(t.tick));
+      }
+      vfsim::world::TrackerMeasurement m;
+      const bool arrived = camera.update(camera_t_s, seen, path, path_spec.width_m, &m);
+      // A dropped frame, or the path out of the image: a real tracker reports nothing.
+      if (!arrived || !m.path_visible) {
+        if (!answer_nothing(f)) return 1;
+        continue;
+      }
+      if (!link.send(to_wire(m, camera, tool, clock.epoch_s()))) {
         std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
         return 1;
       }
@@ -370,7 +397,7 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("device", o.device, "/dev/tty..., /dev/pts/N, unix:PATH, unix-listen:PATH, tcp:HOST:PORT, tcp-listen:PORT, pty")
       ->required();
-  app.add_option("--baud", o.baud, "baud rate of a tty")->capture_default_str();
+  app.add_option("--baud", o.baud, "baud rate of a tty")->capture_default_str()->check(vflink::integer_in(1, 100000000));
   auto* scenario = app.add_option("--scenario", o.scenario, "a scenario file: its [path] and [camera]")
                        ->check(CLI::ExistingFile);
   auto* path = app.add_option("--path", o.path, "line:x0,y0,x1,y1 or sine:amplitude,wavelength,x_start,x_end[,y_offset] (m)");
@@ -378,15 +405,18 @@ int main(int argc, char** argv) {
                   ->check(CLI::ExistingFile);
   scenario->excludes(path)->excludes(rep);
   path->excludes(rep);
-  auto* seed = app.add_option("--seed", o.seed, "camera noise seed (default: the scenario's, else 1)");
-  app.add_option("--frame-rate-hz", o.frame_rate_hz, "override the camera's frame rate")->check(CLI::PositiveNumber);
-  app.add_option("--latency-s", o.latency_s, "override the camera's latency")->check(CLI::NonNegativeNumber);
+  auto* seed = app.add_option("--seed", o.seed, "camera noise seed (default: the scenario's, else 1)")
+                   ->check(vflink::integer_in(0, std::numeric_limits<long long>::max()));
+  app.add_option("--frame-rate-hz", o.frame_rate_hz, "override the camera's frame rate")
+      ->check(vflink::number_in(1e-3, 1e4));
+  app.add_option("--latency-s", o.latency_s, "override the camera's latency")->check(vflink::number_in(0, 10));
   app.add_flag("--no-noise", o.no_noise, "no sub-pixel, tangent or edge noise and no dropouts");
-  app.add_option("--frames", o.frames, "stop after this many measurements (0: never)")->check(CLI::NonNegativeNumber);
+  app.add_option("--frames", o.frames, "stop after this many measurements (0: never)")
+      ->check(vflink::integer_in(0, 1000000000000LL));
   app.add_option("--idle-timeout-ms", o.idle_timeout_ms, "fail when no Telemetry arrives for this long (0: wait forever)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(vflink::integer_in(0, 86400000));
   app.add_option("--speed", o.speed, "replay pace: 1 real time, 2 twice as fast, 0 as fast as possible")
-      ->check(CLI::NonNegativeNumber)
+      ->check(vflink::number_in(0, 1e6))
       ->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no summary on stderr");
   app.add_flag("--lock-step", o.lock_step,
@@ -395,7 +425,7 @@ int main(int argc, char** argv) {
   app.add_flag("--world-stdin", o.world_stdin,
                "lock-step: before each Telemetry read 'TICK T_S X Y Z' on stdin, the camera's time and the true tool tip")
       ->needs("--lock-step");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = vflink::parse_command_line(app, argc, argv); rc >= 0) return rc;
   o.seed_given = seed->count() > 0;
   if (o.scenario.empty() && o.path.empty() && o.replay.empty()) {
     std::fprintf(stderr, "vftrack: give one of --scenario FILE, --path SPEC or --replay FILE.csv\n");

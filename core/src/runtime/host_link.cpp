@@ -1,5 +1,6 @@
 #include "vf/runtime/host_link.hpp"
 
+#include "vf/protocol/crc16.hpp"
 #include "vf/protocol/saturating.hpp"
 
 namespace vf::runtime {
@@ -98,35 +99,56 @@ void HostLink::reply(const protocol::FrameView& frame, const Reply& r) {
   send(nack);
 }
 
-void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) {
-  (void)rx_sequence_.observe(frame.sequence);
+Reply HostLink::apply_request(const protocol::FrameView& frame) {
   const Reply malformed = Reply::nack(NackReason::Malformed);
   switch (static_cast<MessageId>(frame.id)) {
     case MessageId::Command: {
       protocol::Command m;
-      reply(frame, protocol::decode_message(frame, m) ? controller_.command(m.command) : malformed);
-      return;
+      return protocol::decode_message(frame, m) ? controller_.command(m.command) : malformed;
     }
     case MessageId::ParamSet: {
       protocol::ParamSet m;
-      reply(frame, protocol::decode_message(frame, m) ? controller_.set_params(m) : malformed);
-      return;
+      return protocol::decode_message(frame, m) ? controller_.set_params(m) : malformed;
     }
     case MessageId::TaskUpload: {
       protocol::TaskUpload m;
-      reply(frame, protocol::decode_message(frame, m) ? controller_.task(m) : malformed);
+      return protocol::decode_message(frame, m) ? controller_.task(m) : malformed;
+    }
+    case MessageId::CameraCalibration: {
+      protocol::CameraCalibration m;
+      return protocol::decode_message(frame, m) ? controller_.camera(m) : malformed;
+    }
+    default: break;
+  }
+  return Reply::nack(NackReason::NotAccepted, frame.id);
+}
+
+void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) {
+  (void)rx_sequence_.observe(frame.sequence);
+  switch (static_cast<MessageId>(frame.id)) {
+    case MessageId::Command:
+    case MessageId::ParamSet:
+    case MessageId::TaskUpload:
+    case MessageId::CameraCalibration: {
+      const std::uint16_t crc = protocol::crc16(frame.payload, frame.payload_size);
+      AnsweredRequest& last = last_request_;
+      if (last.valid && last.id == frame.id && last.sequence == frame.sequence &&
+          last.payload_size == frame.payload_size && last.payload_crc == crc) {
+        saturating_add(counters_.repeats_answered);
+        reply(frame, last.reply);
+        return;
+      }
+      const Reply r = apply_request(frame);
+      last = AnsweredRequest{true, frame.id, frame.sequence, frame.payload_size, crc, r};
+      reply(frame, r);
       return;
     }
     case MessageId::TrackerMeasurement: {
       // Measurements stream at the camera rate: only a refusal is answered.
       protocol::TrackerMeasurement m;
-      const Reply r = protocol::decode_message(frame, m) ? controller_.measurement(m, now_us) : malformed;
+      const Reply r = protocol::decode_message(frame, m) ? controller_.measurement(m, now_us)
+                                                         : Reply::nack(NackReason::Malformed);
       if (!r.ok) reply(frame, r);
-      return;
-    }
-    case MessageId::CameraCalibration: {
-      protocol::CameraCalibration m;
-      reply(frame, protocol::decode_message(frame, m) ? controller_.camera(m) : malformed);
       return;
     }
     case MessageId::Ack:

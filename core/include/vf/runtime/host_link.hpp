@@ -6,6 +6,9 @@
 // Bounded work per tick: at most kMaxBytesPerPoll bytes are read, and frames
 // go out through a fixed queue (a frame that does not fit is dropped whole,
 // never sent in part).
+// A request (Command, ParamSet, TaskUpload, CameraCalibration) that arrives
+// again with the id, sequence and payload of the last one answered is a
+// resend of it: it gets that answer again and is not applied a second time.
 #include "vf/hal/serial_port.hpp"
 #include "vf/protocol/frame.hpp"
 #include "vf/protocol/messages.hpp"
@@ -18,6 +21,7 @@ struct LinkCounters {
   std::uint32_t tx_dropped = 0;     // frames that did not fit the queue
   std::uint32_t nacks_sent = 0;
   std::uint32_t telemetry_sent = 0;
+  std::uint32_t repeats_answered = 0;  // resent requests answered again, not applied again
 };
 
 protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dropped);
@@ -44,6 +48,18 @@ class HostLink {
  private:
   void dispatch(const protocol::FrameView& frame, std::uint64_t now_us);
   void reply(const protocol::FrameView& frame, const Reply& r);
+  // The Controller's answer to a request frame (decoded and applied).
+  Reply apply_request(const protocol::FrameView& frame);
+
+  // The last request answered, to recognise a resend of it.
+  struct AnsweredRequest {
+    bool valid = false;
+    std::uint8_t id = 0;
+    std::uint16_t sequence = 0;
+    std::size_t payload_size = 0;
+    std::uint16_t payload_crc = 0;
+    Reply reply;
+  };
   template <class M>
   void send(const M& m);
   void flush(hal::SerialPort& port);
@@ -55,6 +71,7 @@ class HostLink {
   std::uint8_t queue_[kTxQueueBytes] = {};
   std::size_t queue_size_ = 0;
   std::uint32_t decimation_count_ = 0;
+  AnsweredRequest last_request_;
   LinkCounters counters_;
 };
 

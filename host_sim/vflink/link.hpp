@@ -82,6 +82,7 @@ class Link {
   // Reads and hands to `others` (or drops) everything that has arrived.
   void drain(std::vector<Frame>* others);
   // The sequence number of the next frame sent.
+  std::uint16_t next_sequence() const { return encoder_.next_sequence(); }
   void set_next_sequence(std::uint16_t s) { encoder_.set_next_sequence(s); }
   // How many times request() sends a frame again (0 by default).
   void set_resends(int n) { resends_ = n < 0 ? 0 : n; }

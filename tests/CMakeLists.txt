@@ -74,7 +74,10 @@ if(TARGET vfsim_world)
 endif()
 if(TARGET vflink_lib)
   vf_add_suite(test_vflink test_vflink.cpp)
-  target_link_libraries(test_vflink PRIVATE vflink_lib)
+  target_link_libraries(test_vflink PRIVATE vflink_lib vflink_input)
+  # It also runs the vflink executable on bad input.
+  target_compile_definitions(test_vflink PRIVATE VFLINK_EXE="$<TARGET_FILE:vflink>")
+  add_dependencies(test_vflink vflink)
 endif()
 
 # Safety supervision (issue 8): supervisor, loop, injectors and fault scenarios.

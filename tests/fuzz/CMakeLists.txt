@@ -18,6 +18,16 @@ vf_add_fuzzer(fuzz_protocol)   # the frame decoder on raw bytes
 vf_add_fuzzer(fuzz_payloads)   # frames with valid CRCs: every payload decoder, round trips
 vf_add_fuzzer(fuzz_requests)   # task, parameter, command, measurement decoders into the Controller
 
+# The host tools' line parsers: the libraries vflink and vftrack link
+# (host_sim/line_parsers.cmake, included here when the tools are not built).
+if(NOT TARGET vflink_input)
+  include(${PROJECT_SOURCE_DIR}/host_sim/line_parsers.cmake)
+endif()
+vf_add_fuzzer(fuzz_vflink_lines)   # option numbers, path CSV, task size
+target_link_libraries(fuzz_vflink_lines PRIVATE vflink_input)
+vf_add_fuzzer(fuzz_vftrack_lines)  # --world-stdin lines
+target_link_libraries(fuzz_vftrack_lines PRIVATE vftrack_input)
+
 # Writes the seed corpus (committed under corpus/) from real messages.
 add_executable(fuzz_seed_corpus seed_corpus.cpp)
 target_link_libraries(fuzz_seed_corpus PRIVATE vfcore vf_warnings)

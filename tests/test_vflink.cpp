@@ -397,3 +397,45 @@ TEST(Vflink, testThatTheInputParsersAcceptGoodInputExactly) {
   CHECK_EQUAL(0.5F, path[0][0]);
   CHECK_EQUAL(5.0F, path[1][2]);
 }
+
+// monitor: the backlog from before it started is dropped (and counted), and
+// each Telemetry shows its age, so seconds-old frames cannot pass for now.
+TEST(Vflink, testThatTheMonitorFlushesTheBacklogAndShowsEachFramesAge) {
+  int fds[2];
+  CHECK_EQUAL(0, socketpair(AF_UNIX, SOCK_STREAM, 0, fds));
+  vflink::Link link;
+  link.adopt(fds[0]);
+  vflink::Link peer;
+  peer.adopt(fds[1]);
+  for (std::uint32_t k = 0; k < 20; ++k) {
+    Telemetry t;
+    t.tick = k;
+    t.time_us = 1000000ULL + 10000ULL * k;  // 1.00 .. 1.19 s
+    CHECK(peer.send(t));
+  }
+  const vflink::Flushed stale = vflink::flush_stale(link, 20);
+  LONGS_EQUAL(20, stale.frames);
+  LONGS_EQUAL(20, stale.telemetry);
+  LONGS_EQUAL(1000000, static_cast<long>(stale.oldest_us));
+  LONGS_EQUAL(1190000, static_cast<long>(stale.newest_us));
+  CHECK(link.receive(20).empty());
+
+  vflink::FrameAge age;
+  const auto now = std::chrono::steady_clock::now();
+  auto frame_at = [](std::uint64_t time_us) {
+    Telemetry t;
+    t.time_us = time_us;
+    std::uint8_t wire[kMaxWireFrame];
+    MessageEncoder e;
+    const std::size_t n = e.encode(t, wire, sizeof wire);
+    FrameDecoder d;
+    for (std::size_t i = 0; i + 1 < n; ++i) (void)d.push(wire[i]);
+    CHECK(d.push(wire[n - 1]));
+    const FrameView& v = d.frame();
+    return vflink::Frame{v.id, v.sequence, std::vector<std::uint8_t>(v.payload, v.payload + v.payload_size)};
+  };
+  CHECK_EQUAL(std::string("age=0.000s "), age.observe(frame_at(10000000), now));
+  // A frame from 4 s earlier, received 1 s later: 5 s old.
+  CHECK_EQUAL(std::string("age=5.000s "), age.observe(frame_at(6000000), now + std::chrono::seconds(1)));
+  CHECK_EQUAL(std::string(""), age.observe(vflink::Frame{static_cast<std::uint8_t>(MessageId::Ack), 0, {}}, now));
+}

@@ -35,6 +35,19 @@ inline CLI::Validator integer_in(long long min, long long max) {
       "INT in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
 }
 
+// A CLI11 check that admits only a decimal integer in [0, 2^64).
+inline CLI::Validator unsigned_64() {
+  return CLI::Validator(
+      [](std::string& text) {
+        unsigned long long v = 0;
+        const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size())
+          return "'" + text + "' is not a decimal integer in [0, 2^64)";
+        return std::string();
+      },
+      "UINT64");
+}
+
 // A CLI11 check that admits only a whole finite number in [min, max], so
 // "nan", "inf", "1e400" and "0.5abc" are usage errors.
 inline CLI::Validator number_in(double min, double max) {

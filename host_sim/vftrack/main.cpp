@@ -21,7 +21,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -406,7 +405,7 @@ int main(int argc, char** argv) {
   scenario->excludes(path)->excludes(rep);
   path->excludes(rep);
   auto* seed = app.add_option("--seed", o.seed, "camera noise seed (default: the scenario's, else 1)")
-                   ->check(vflink::integer_in(0, std::numeric_limits<long long>::max()));
+                   ->check(vflink::unsigned_64());
   app.add_option("--frame-rate-hz", o.frame_rate_hz, "override the camera's frame rate")
       ->check(vflink::number_in(1e-3, 1e4));
   app.add_option("--latency-s", o.latency_s, "override the camera's latency")->check(vflink::number_in(0, 10));

@@ -80,17 +80,29 @@ class DeviceThread {
   std::thread thread_;
 };
 
+// A socketpair: `link` adopts one end, the other is returned.
+int adopt_socketpair(vflink::Link& link) {
+  int fds[2] = {-1, -1};
+  CHECK_EQUAL(0, socketpair(AF_UNIX, SOCK_STREAM, 0, fds));
+  link.adopt(fds[0]);
+  return fds[1];
+}
+
+Command command_of(CommandCode code) {
+  Command c;
+  c.command = static_cast<std::uint8_t>(code);
+  return c;
+}
+
 }  // namespace
 
 TEST_GROUP(Vflink){};
 
 TEST(Vflink, testThatATaskUploadedWithVflinkRunsAndTelemetryComesBackDecoded) {
-  int fds[2];
-  CHECK_EQUAL(0, socketpair(AF_UNIX, SOCK_STREAM, 0, fds));
   vflink::Link link;
-  link.adopt(fds[0]);
+  const int device_fd = adopt_socketpair(link);
   // Allocated before the thread starts, so CppUTest's leak check sees it freed.
-  auto device = std::make_unique<DeviceThread>(fds[1]);
+  auto device = std::make_unique<DeviceThread>(device_fd);
 
   // A straight path along x, 64 vertices over 63 mm.
   const std::size_t n = 64;
@@ -156,17 +168,13 @@ TEST(Vflink, testThatATaskUploadedWithVflinkRunsAndTelemetryComesBackDecoded) {
 // time-out, as vflink does; the runtime answers the resend without applying
 // it again (the test below).
 TEST(Vflink, testThatARequestAfterABacklogOfTelemetryIsAnsweredAsApplied) {
-  int fds[2];
-  CHECK_EQUAL(0, socketpair(AF_UNIX, SOCK_STREAM, 0, fds));
   vflink::Link link;
-  link.adopt(fds[0]);
+  const int device_fd = adopt_socketpair(link);
   link.set_resends(2);
-  auto device = std::make_unique<DeviceThread>(fds[1], 1);
+  auto device = std::make_unique<DeviceThread>(device_fd, 1);
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // nobody reads: the backlog builds up
-  Command stop;
-  stop.command = static_cast<std::uint8_t>(CommandCode::Stop);
   std::vector<vflink::Frame> others;
-  const vflink::Answer a = link.request(stop, 300, &others);
+  const vflink::Answer a = link.request(command_of(CommandCode::Stop), 300, &others);
   CHECK_TEXT(a.ok(), a.text().c_str());
   CHECK_TEXT(others.size() > 100, ("a backlog of only " + std::to_string(others.size()) + " frames").c_str());
   device.reset();
@@ -175,16 +183,14 @@ TEST(Vflink, testThatARequestAfterABacklogOfTelemetryIsAnsweredAsApplied) {
 // A request with no answer in time is sent again, byte for byte (the same
 // sequence), and the answer to the copy counts.
 TEST(Vflink, testThatARequestWithoutAnswerIsResentWithTheSameSequence) {
-  int fds[2];
-  CHECK_EQUAL(0, socketpair(AF_UNIX, SOCK_STREAM, 0, fds));
   vflink::Link link;
-  link.adopt(fds[0]);
+  const int peer_fd = adopt_socketpair(link);
   link.set_resends(2);
   link.set_next_sequence(40000);
   std::vector<std::uint16_t> seen;  // sequences of the requests the peer got
   std::thread peer([&] {
     vflink::Link p;
-    p.adopt(fds[1]);
+    p.adopt(peer_fd);
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
     while (seen.size() < 2 && std::chrono::steady_clock::now() < until) {
       for (const vflink::Frame& f : p.receive(100)) {
@@ -198,9 +204,7 @@ TEST(Vflink, testThatARequestWithoutAnswerIsResentWithTheSameSequence) {
       if (!p.up()) return;
     }
   });
-  Command stop;
-  stop.command = static_cast<std::uint8_t>(CommandCode::Stop);
-  const vflink::Answer a = link.request(stop, 200);
+  const vflink::Answer a = link.request(command_of(CommandCode::Stop), 200);
   peer.join();
   CHECK_TEXT(a.ok(), a.text().c_str());
   LONGS_EQUAL(1, link.resent());
@@ -401,12 +405,9 @@ TEST(Vflink, testThatTheInputParsersAcceptGoodInputExactly) {
 // monitor: the backlog from before it started is dropped (and counted), and
 // each Telemetry shows its age, so seconds-old frames cannot pass for now.
 TEST(Vflink, testThatTheMonitorFlushesTheBacklogAndShowsEachFramesAge) {
-  int fds[2];
-  CHECK_EQUAL(0, socketpair(AF_UNIX, SOCK_STREAM, 0, fds));
   vflink::Link link;
-  link.adopt(fds[0]);
   vflink::Link peer;
-  peer.adopt(fds[1]);
+  peer.adopt(adopt_socketpair(link));
   for (std::uint32_t k = 0; k < 20; ++k) {
     Telemetry t;
     t.tick = k;

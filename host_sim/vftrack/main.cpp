@@ -74,15 +74,21 @@ class CameraClock {
     const double step_s = t_s - last_s_;
     *restart = !(step_s >= 0) || step_s * frame_rate_hz > kMaxCatchUpFrames;
     if (*restart) epoch_s_ = t_s;
+    jumped_ = *restart && seen_;
+    seen_ = true;
     last_s_ = t_s;
     return t_s - epoch_s_;
   }
+  // The last restart was a jump (not the first Telemetry's time far from 0).
+  bool jumped() const { return jumped_; }
   // The controller's time of the camera's time 0.
   double epoch_s() const { return epoch_s_; }
 
  private:
   double last_s_ = 0;
   double epoch_s_ = 0;
+  bool seen_ = false;
+  bool jumped_ = false;
 };
 
 // "line:x0,y0,x1,y1" or "sine:amplitude,wavelength,x_start,x_end[,y_offset]", metres.
@@ -262,7 +268,8 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
       if (restart) {
         camera = vfsim::world::Camera(model.camera, model.seed);
         if (!o.quiet)
-          std::fprintf(stderr, "vftrack: the clock jumped to %.6g s at tick %u; the camera starts again there\n", t_s,
+          std::fprintf(stderr, "vftrack: %s %.6g s at tick %u; the camera starts there\n",
+                       clock.jumped() ? "the clock jumped to" : "the first Telemetry is at", t_s,
                        static_cast<unsigned>(t.tick));
       }
       vfsim::world::TrackerMeasurement m;

@@ -81,11 +81,14 @@ if(TARGET vfsim_world)
 endif()
 if(TARGET vflink_lib)
   vf_add_suite(test_vflink test_vflink.cpp)
-  target_link_libraries(test_vflink PRIVATE vflink_lib)
+  target_link_libraries(test_vflink PRIVATE vflink_lib vflink_input)
   vf_add_suite(test_vflink_param test_vflink_param.cpp)
   target_link_libraries(test_vflink_param PRIVATE vflink_lib)
 endif()
 if(TARGET vflink)
+  # test_vflink also runs the vflink executable on bad input.
+  target_compile_definitions(test_vflink PRIVATE VFLINK_EXE="$<TARGET_FILE:vflink>")
+  add_dependencies(test_vflink vflink)
   # `vflink param` refuses a bad assignment with exit 2 before it opens the link.
   add_test(NAME vflink_param_usage_errors
     COMMAND ${CMAKE_COMMAND} -DVFLINK=$<TARGET_FILE:vflink>

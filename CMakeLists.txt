@@ -20,6 +20,12 @@ target_compile_options(vf_warnings INTERFACE
 
 include(CTest)
 
+# The host tools' command-line parsing (usage errors exit 2): host_sim/cli.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_library(vf_cli INTERFACE)
+  target_include_directories(vf_cli INTERFACE ${PROJECT_SOURCE_DIR}/host_sim/cli/include)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(hal)
 add_subdirectory(boards)

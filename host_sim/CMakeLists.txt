@@ -15,14 +15,14 @@ add_library(vfsim_law STATIC
 set_source_files_properties(src/field_command.cpp PROPERTIES
   COMPILE_DEFINITIONS VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(vfsim_law PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(vfsim_law PUBLIC vfcore tomlplusplus::tomlplusplus PRIVATE vf_warnings)
+target_link_libraries(vfsim_law PUBLIC vfcore tomlplusplus::tomlplusplus PRIVATE vf_cli vf_warnings)
 
 add_executable(vfsim src/vfsim_main.cpp)
-target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_warnings)
+target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_cli vf_warnings)
 
 # Host benchmark (not a test): ns per tick.
 add_executable(vfbench src/bench_main.cpp)
-target_link_libraries(vfbench PRIVATE vfcore CLI11::CLI11 vf_warnings)
+target_link_libraries(vfbench PRIVATE vfcore CLI11::CLI11 vf_cli vf_warnings)
 
 # The simulated world and scenarios (issue 5): `vfsim run` and `vfsim paper`.
 add_subdirectory(world)

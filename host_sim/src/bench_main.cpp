@@ -3,7 +3,7 @@
 //   build/host/host_sim/vfbench [--ticks N] [--repeats R]
 #include "vf/fixture.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   int repeats = 5;
   app.add_option("--ticks", ticks, "Ticks per run")->check(CLI::PositiveNumber);
   app.add_option("--repeats", repeats, "Runs per case (the median is reported)")->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
 
   std::printf("%-22s %12s  %s\n", "case", "ns/tick", "notes");
   {

@@ -3,6 +3,7 @@
 #include "csv.hpp"
 #include "fixture_toml.hpp"
 
+#include "vf/cli_parse.hpp"
 #include "vf/cone.hpp"
 
 #include <Eigen/Geometry>
@@ -101,6 +102,31 @@ int run_field(const std::string& fixture_path, const std::string& out_path, cons
   } catch (const ConfigError& e) {
     err << "vfsim field: " << e.what() << "\n";
     return 2;
+  }
+  // Every number is used in single precision: NaN would draw "isotropic
+  // everywhere", and a value past FLT_MAX becomes infinite.
+  auto unusable = [&](const char* option, double x) {
+    if (vf::cli::fits_single_precision(x)) return false;
+    err << "vfsim field: " << option << " must be a finite number within single precision (|x| <= 3.4e38), got " << x
+        << "\n";
+    return true;
+  };
+  if (unusable("--z", options.z_m)) return 2;
+  if (options.have_box)
+    for (double x : options.box)
+      if (unusable("--box", x)) return 2;
+  if (options.have_push) {
+    for (double x : options.push)
+      if (unusable("--push", x)) return 2;
+    const vf::Vec3 push(static_cast<vf::Real>(options.push[0]), static_cast<vf::Real>(options.push[1]),
+                        static_cast<vf::Real>(options.push[2]));
+    // The rings are pushes of the same size: a zero push has no rings, and
+    // one whose squared norm overflows has no size.
+    if (!std::isfinite(push.squaredNorm()) || !(push.squaredNorm() > 0)) {
+      err << "vfsim field: --push must be non-zero and below 1e19 N, got " << options.push[0] << " "
+          << options.push[1] << " " << options.push[2] << "\n";
+      return 2;
+    }
   }
   if (options.grid < 2 || options.grid > 400) {
     err << "vfsim field: --grid must be in [2, 400], got " << options.grid << "\n";

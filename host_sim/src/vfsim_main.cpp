@@ -10,7 +10,7 @@
 #include "vfsim/world/tracker_process.hpp"
 #include "vfsim/world/hil.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <algorithm>
 #include <fstream>
@@ -39,9 +39,13 @@ int main(int argc, char** argv) {
   field->add_option("fixture", field_fixture, "Fixture file (TOML, SI units)")->required();
   field->add_option("--out", field_out, "Picture (.png, .svg, .pdf) or, ending in .csv, the data only")->required();
   field->add_option("--grid", field_options.grid, "Grid points per side (default 41)");
-  field->add_option("--z", field_options.z_m, "The slice, m (default 0)");
-  field->add_option("--box", field_box, "x_min x_max y_min y_max, m (default: the geometry)")->expected(4);
-  field->add_option("--push", field_push, "fx fy fz, N (default 1 N along +x, or toward the target)")->expected(3);
+  field->add_option("--z", field_options.z_m, "The slice, m (default 0)")->check(vf::cli::finite_real());
+  field->add_option("--box", field_box, "x_min x_max y_min y_max, m (default: the geometry)")
+      ->expected(4)
+      ->check(vf::cli::finite_real());
+  field->add_option("--push", field_push, "fx fy fz, N (default 1 N along +x, or toward the target)")
+      ->expected(3)
+      ->check(vf::cli::finite_real());
   field->add_option("--python", field_options.python, "Python with matplotlib (default /usr/bin/python3)");
 
   std::string run_scenario;
@@ -98,7 +102,9 @@ int main(int argc, char** argv) {
   hil->add_option("--mode", hil_mode, "lock-step (deterministic) or free-running (the firmware's own clock)")
       ->check(CLI::IsMember({"lock-step", "free-running"}))
       ->capture_default_str();
-  hil->add_option("--timeout", hil_options.timeout_s, "longest wait for the firmware, s")->capture_default_str();
+  hil->add_option("--timeout", hil_options.timeout_s, "longest wait for the firmware, s")
+      ->check(vf::cli::finite_real() & CLI::PositiveNumber)
+      ->capture_default_str();
   std::string hil_tracker = "inline";
   std::string hil_vftrack;
   hil->add_option("--tracker", hil_tracker,
@@ -110,7 +116,7 @@ int main(int argc, char** argv) {
                   "fault injection: flip a byte of this tick's HilSensing frame (its CRC fails)");
   hil->add_flag("--no-plots", hil_no_plots, "Skip the PNG plots");
 
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
 
   if (hil->parsed()) {
     hil_options.mode = hil_mode == "free-running" ? vf::protocol::HilMode::FreeRunning : vf::protocol::HilMode::LockStep;

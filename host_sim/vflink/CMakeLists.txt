@@ -10,8 +10,8 @@ target_include_directories(vflink_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vflink_lib PUBLIC vfcore vfruntime vfboard_host PRIVATE vf_warnings)
 
 add_executable(vflink main.cpp)
-target_link_libraries(vflink PRIVATE vflink_lib CLI11::CLI11 vf_warnings)
+target_link_libraries(vflink PRIVATE vflink_lib CLI11::CLI11 vf_cli vf_warnings)
 
 # Host ns per full runtime tick (a benchmark, not a test).
 add_executable(vfbench_runtime bench_runtime.cpp)
-target_link_libraries(vfbench_runtime PRIVATE vfruntime CLI11::CLI11 vf_warnings)
+target_link_libraries(vfbench_runtime PRIVATE vfruntime CLI11::CLI11 vf_cli vf_warnings)

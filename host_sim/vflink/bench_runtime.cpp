@@ -11,7 +11,7 @@
 #include "vf/protocol/messages.hpp"
 #include "vf/runtime/runtime.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <algorithm>
 #include <ctime>
@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
   int repeats = 5;
   app.add_option("--ticks", ticks, "Ticks per run")->check(CLI::PositiveNumber);
   app.add_option("--repeats", repeats, "Runs per case (the median is reported)")->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
   const Case cases[] = {
       {"tick none (isotropic)", vf::FixtureKind::None, 64, vf::runtime::VisionMode::Off},
       {"tick target", vf::FixtureKind::Target, 64, vf::runtime::VisionMode::Off},

@@ -6,7 +6,7 @@
 //   vflink measure /dev/pts/3 --point 0.01 0 0 --tangent 1 0 0
 #include "link.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <cstdio>
 #include <fstream>
@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
   measure->add_option("--half-width", half_width, "tube half-width (negative: none)");
   measure->add_option("--sequence", msg_seq, "tracker frame number");
 
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
   vflink::Link link;
 
   if (monitor->parsed()) {

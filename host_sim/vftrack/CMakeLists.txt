@@ -8,7 +8,7 @@ if(NOT TARGET vflink_lib)
   return()
 endif()
 add_executable(vftrack main.cpp)
-target_link_libraries(vftrack PRIVATE vflink_lib vfsim_world CLI11::CLI11 vf_warnings)
+target_link_libraries(vftrack PRIVATE vflink_lib vfsim_world CLI11::CLI11 vf_cli vf_warnings)
 
 # End to end over a pty: tests/test_vftrack.cpp runs the vftrack executable.
 # Registered here, not in tests/, because it needs the executable's target.

@@ -12,7 +12,7 @@
 #include "vfsim/world/camera.hpp"
 #include "vfsim/world/scenario.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -395,7 +395,7 @@ int main(int argc, char** argv) {
   app.add_flag("--world-stdin", o.world_stdin,
                "lock-step: before each Telemetry read 'TICK T_S X Y Z' on stdin, the camera's time and the true tool tip")
       ->needs("--lock-step");
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
   o.seed_given = seed->count() > 0;
   if (o.scenario.empty() && o.path.empty() && o.replay.empty()) {
     std::fprintf(stderr, "vftrack: give one of --scenario FILE, --path SPEC or --replay FILE.csv\n");

@@ -31,9 +31,9 @@ target_compile_definitions(vfsim_world PRIVATE
 
 # Simulated seconds per wall second of the Table I study (docs/benchmarks.md).
 add_executable(vfsim_world_bench src/bench_world_main.cpp)
-target_link_libraries(vfsim_world_bench PRIVATE vfsim_world CLI11::CLI11 vf_warnings)
+target_link_libraries(vfsim_world_bench PRIVATE vfsim_world CLI11::CLI11 vf_cli vf_warnings)
 
 # The same run/paper commands as a stand-alone tool.
 add_executable(vfsim_world_tool src/world_run_main.cpp)
 set_target_properties(vfsim_world_tool PROPERTIES OUTPUT_NAME vfsim_world)
-target_link_libraries(vfsim_world_tool PRIVATE vfsim_world CLI11::CLI11 vf_warnings)
+target_link_libraries(vfsim_world_tool PRIVATE vfsim_world CLI11::CLI11 vf_cli vf_warnings)

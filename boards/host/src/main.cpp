@@ -11,7 +11,7 @@
 #include "vf/board/host/link_device.hpp"
 #include "vf/runtime/runtime.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <csignal>
 #include <cstdio>
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   app.add_option("--hil", hil_spec,
                  "HIL link (same forms as --link): encoders, force and motors are a simulated world's, "
                  "configured and ticked over it (docs/hil.md)");
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
 
   hb::OpenedLink link = hb::open_link(link_spec, baud);
   if (link.fd < 0) {

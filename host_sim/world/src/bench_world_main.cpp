@@ -3,7 +3,7 @@
 #include "toml_reader.hpp"
 #include "vfsim/world/runner.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <ctime>
 #include <iostream>
@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   int threads = 1;
   app.add_option("scenario", scenario, "Scenario file")->required();
   app.add_option("--threads", threads, "Worker threads (the benchmark figure is for 1)");
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
   try {
     const vfsim::world::Scenario s = vfsim::world::load_scenario(scenario);
     vfsim::world::RunOptions opt;

@@ -1,6 +1,8 @@
 #include "vfsim/world/commands.hpp"
 
+#include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runner.hpp"
+#include "vfsim/world/stats.hpp"
 #include "vfsim/world/scenario.hpp"
 
 #include <cmath>
@@ -24,19 +26,15 @@ const char* const kScenarios[] = {"baseline_macro_1mms.toml", "baseline_macro_10
 // error of the tip to the printed path (mean, max), and the task time.
 const char* const kMetrics[] = {"mean_error_px", "max_error_px", "true_mean_error_px", "true_max_error_m", "time_s"};
 
-std::string fmt(double x, int precision) {
-  if (!std::isfinite(x)) return "-";
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(precision) << x;
-  return o.str();
-}
+std::string fmt(double x, int precision) { return format_metric(x, precision); }
 
 double metric_mean(const ConditionResult& c, const std::string& name) {
   if (name == "true_max_error_m") {
     // Not among the study means: average the runs here.
-    double sum = 0;
-    for (const RunResult& r : c.runs) sum += r.metrics.true_max_error_m;
-    return c.runs.empty() ? std::nan("") : sum / static_cast<double>(c.runs.size());
+    std::vector<double> runs;
+    for (const RunResult& r : c.runs)
+      if (std::isfinite(r.metrics.true_max_error_m)) runs.push_back(r.metrics.true_max_error_m);
+    return mean(runs);
   }
   const auto it = c.mean.find(name);
   return it == c.mean.end() ? std::nan("") : it->second;

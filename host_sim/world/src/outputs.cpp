@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -29,21 +28,27 @@ std::string json_string(const std::string& s) {
   return o + "\"";
 }
 
-void write_trace_csv(const std::string& file, const StudyResult& study) {
-  std::ofstream f(file);
+std::string format_metric(double x, int fixed_digits) {
+  if (!std::isfinite(x)) return "n/a";
+  std::ostringstream o;
+  if (fixed_digits >= 0) o << std::fixed << std::setprecision(fixed_digits);
+  o << x;
+  return o.str();
+}
+
+void write_trace_header(std::ostream& f) {
   f << "condition,subject,trial,t_s,tip_x_m,tip_y_m,enc_x_m,enc_y_m,f_hand_x_N,f_hand_y_N,f_meas_x_N,f_meas_y_N,"
        "v_cmd_x_m_s,v_cmd_y_m_s,v_x_m_s,v_y_m_s,duty_x,duty_y,vision_error_px,true_error_m,path_x_m,path_y_m,"
        "half_width_px,c_tau_eff,mode,faults,phase\n";
-  f << std::setprecision(9);
-  for (const ConditionResult& c : study.conditions)
-    for (const RunResult& r : c.runs)
-      for (const TraceRow& t : r.trace)
-        f << (c.label.empty() ? "-" : c.label) << ',' << r.subject << ',' << r.trial << ',' << t.t_s << ','
-          << t.tip_x_m << ',' << t.tip_y_m << ',' << t.enc_x_m << ',' << t.enc_y_m << ',' << t.f_hand_x_N << ','
-          << t.f_hand_y_N << ',' << t.f_meas_x_N << ',' << t.f_meas_y_N << ',' << t.v_cmd_x_m_s << ','
-          << t.v_cmd_y_m_s << ',' << t.v_x_m_s << ',' << t.v_y_m_s << ',' << t.duty_x << ',' << t.duty_y << ','
-          << t.vision_error_px << ',' << t.true_error_m << ',' << t.path_x_m << ',' << t.path_y_m << ','
-          << t.half_width_px << ',' << t.c_tau_eff << ',' << t.mode << ',' << t.faults << ',' << t.phase << '\n';
+}
+
+void write_trace_row(std::ostream& f, const std::string& condition, int subject, int trial, const TraceRow& t) {
+  f << (condition.empty() ? "-" : condition) << ',' << subject << ',' << trial << ',' << t.t_s << ','
+      << t.tip_x_m << ',' << t.tip_y_m << ',' << t.enc_x_m << ',' << t.enc_y_m << ',' << t.f_hand_x_N << ','
+      << t.f_hand_y_N << ',' << t.f_meas_x_N << ',' << t.f_meas_y_N << ',' << t.v_cmd_x_m_s << ','
+      << t.v_cmd_y_m_s << ',' << t.v_x_m_s << ',' << t.v_y_m_s << ',' << t.duty_x << ',' << t.duty_y << ','
+      << t.vision_error_px << ',' << t.true_error_m << ',' << t.path_x_m << ',' << t.path_y_m << ','
+      << t.half_width_px << ',' << t.c_tau_eff << ',' << t.mode << ',' << t.faults << ',' << t.phase << '\n';
 }
 
 namespace {
@@ -101,8 +106,10 @@ void write_summary_json(std::ostream& out, const Scenario& s, const StudyResult&
     std::int64_t exits = 0;
     for (const auto& r : c.runs) exits += r.metrics.exits;
     out << exits << ", \"max_obstacle_intrusion_m\": ";
-    double intr = 0;
-    for (const auto& r : c.runs) intr = std::max(intr, r.metrics.obstacle_intrusion_m);
+    double intr = std::nan("");  // null with no obstacle
+    for (const auto& r : c.runs)
+      if (std::isfinite(r.metrics.obstacle_intrusion_m) && !(intr >= r.metrics.obstacle_intrusion_m))
+        intr = r.metrics.obstacle_intrusion_m;
     out << num(intr) << "}" << (i + 1 < study.conditions.size() ? "," : "") << "\n";
   }
   out << "  ],\n  \"ttests\": [\n";

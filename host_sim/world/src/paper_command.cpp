@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -25,12 +26,7 @@ struct Experiment {
   std::string dir;
 };
 
-std::string fmt(double x, int precision = 3) {
-  if (!std::isfinite(x)) return "-";
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(precision) << x;
-  return o.str();
-}
+std::string fmt(double x, int precision = 3) { return format_metric(x, precision); }
 
 // The metrics a scenario's paper rows compare, in a fixed order.
 std::vector<std::string> compared_metrics(const Scenario& s) {
@@ -109,7 +105,8 @@ void ordering(std::ostream& out, const Experiment& e, const char* bullet) {
     std::vector<Cell> cells;
     for (const PaperRow& pr : e.scenario.paper) {
       const ConditionResult* c = find_condition(e.study, pr.condition);
-      if (pr.metrics.count(m) == 0 || c == nullptr || c->mean.count(m) == 0) continue;
+      // A condition with no data for the metric has no place in the order.
+      if (pr.metrics.count(m) == 0 || c == nullptr || c->mean.count(m) == 0 || !std::isfinite(c->mean.at(m))) continue;
       cells.push_back({pr.condition.empty() ? "-" : pr.condition, pr.metrics.at(m), c->mean.at(m)});
     }
     if (cells.size() < 2) continue;
@@ -156,11 +153,33 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
       return 2;
     }
   }
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec) {
-    err << "vfsim paper: cannot create " << out_dir << ": " << ec.message() << "\n";
-    return 2;
+  // Each scenario's name is its directory and its key in results.json.
+  std::map<std::string, std::string> file_of_name;
+  for (const Experiment& e : exps) {
+    const auto [it, fresh] = file_of_name.emplace(e.scenario.name, e.scenario.file);
+    if (!fresh) {
+      err << "vfsim paper: " << e.scenario.file << ": [scenario] name = \"" << e.scenario.name
+          << "\" is also the name of " << it->second << " (each needs its own directory and results.json key)\n";
+      return 2;
+    }
+    if (const std::string problem = trace_size_problem(e.scenario); !problem.empty()) {
+      err << "vfsim paper: " << problem << "\n";
+      return 2;
+    }
   }
+  for (Experiment& e : exps) {
+    e.dir = out_dir + "/" + e.scenario.name;
+    std::filesystem::create_directories(e.dir, ec);
+    if (ec) {
+      err << "vfsim paper: cannot create " << e.dir << ": " << ec.message() << "\n";
+      return 2;
+    }
+  }
+  auto run_options = [](const Experiment& e) {
+    RunOptions o;
+    o.trace_csv = e.dir + "/trace.csv";
+    return o;
+  };
   const int cores = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const bool bar = opt.progress && isatty(STDERR_FILENO) != 0;
   // Studies spread their runs over the cores; the single runs share a pool.
@@ -176,13 +195,13 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
   };
   for (auto& e : exps)
     if (e.scenario.study.active()) {
-      e.study = run_study(e.scenario, RunOptions{}, cores);
+      e.study = run_study(e.scenario, run_options(e), cores);
       report_progress(e.scenario.name);
     }
   auto worker = [&]() {
     for (std::size_t i = next++; i < exps.size(); i = next++) {
       if (exps[i].scenario.study.active()) continue;
-      exps[i].study = run_study(exps[i].scenario, RunOptions{}, 1);
+      exps[i].study = run_study(exps[i].scenario, run_options(exps[i]), 1);
       report_progress(exps[i].scenario.name);
     }
   };
@@ -192,9 +211,6 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
 
   int failed_runs = 0;
   for (auto& e : exps) {
-    e.dir = out_dir + "/" + e.scenario.name;
-    std::filesystem::create_directories(e.dir, ec);
-    write_trace_csv(e.dir + "/trace.csv", e.study);
     std::ofstream f(e.dir + "/summary.json");
     write_summary_json(f, e.scenario, e.study);
     for (const auto& c : e.study.conditions)

@@ -24,6 +24,11 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     err << command << ": " << e.what() << "\n";
     return 2;
   }
+  // Refused before anything is written.
+  if (const std::string problem = trace_size_problem(s); !problem.empty()) {
+    err << command << ": " << problem << "\n";
+    return 2;
+  }
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
@@ -63,8 +68,10 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     };
     run_options.keep_partial_on_error = true;
     run_threads = 1;
-    catch_interrupts();
   }
+  // Ctrl-C ends each run where it is, with its trace and summary written.
+  catch_interrupts();
+  run_options.trace_csv = out_dir + "/trace.csv";
   StudyResult study;
   try {
     study = run_study(s, run_options, run_threads, progress);
@@ -76,7 +83,6 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     err << command << ": " << e.what() << "\n";
     return 2;
   }
-  write_trace_csv(out_dir + "/trace.csv", study);
   {
     std::ofstream f(out_dir + "/summary.json");
     write_summary_json(f, s, study);
@@ -91,15 +97,16 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
               << " subject " << r.subject << " trial " << r.trial << " failed after " << r.metrics.time_s
               << " s: " << r.metrics.failure << " (trace written up to that point)\n";
       }
-  if (s.output.plots && opt.plots) {
+  if (interrupted()) err << command << ": interrupted: " << out_dir << " has the trace and summary up to then\n";
+  if (s.output.plots && opt.plots && !interrupted()) {
     std::string why;
     if (!render_plots(out_dir, &why)) err << command << ": " << why << "\n";
   }
   out << s.name << ": " << study.simulated_s << " simulated s in " << study.wall_s << " wall s\n";
   for (const auto& c : study.conditions) {
     out << "  " << (c.label.empty() ? "run" : s.study.sweep_key + " = " + c.label) << ": mean error "
-        << c.mean.at("mean_error_px") << " px, time " << c.mean.at("time_s") << " s";
-    if (s.task.kind == TaskSpec::Kind::Avoid) out << ", avoidance " << c.mean.at("avoidance_time_s") << " s";
+        << format_metric(c.mean.at("mean_error_px")) << " px, time " << format_metric(c.mean.at("time_s")) << " s";
+    if (s.task.kind == TaskSpec::Kind::Avoid) out << ", avoidance " << format_metric(c.mean.at("avoidance_time_s")) << " s";
     out << "\n";
   }
   out << "  wrote " << out_dir << "/trace.csv, summary.json\n";

@@ -1,6 +1,8 @@
 #include "vfsim/world/runner.hpp"
 
 #include "toml_reader.hpp"
+#include "vfsim/world/child_process.hpp"
+#include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
 #include "vfsim/world/stats.hpp"
@@ -10,6 +12,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -59,7 +66,154 @@ LearnedGain learned_gain(const ControllerConfig& c) {
 constexpr double kReversalSpeed_m_per_s = 2e-6;
 constexpr double kReversalWindow_s = 0.25;
 
+// The task's vision errors in tick order (NaN: no measurement of the path
+// yet), for the mean over the second half of the task, whose start is known
+// only when the run ends. Past one chunk they go to an unnamed temporary
+// file, so that a long run does not hold them in memory.
+class VisionErrorLog {
+ public:
+  // False when the temporary file cannot be made or written.
+  bool push(float error_px) {
+    chunk_.push_back(error_px);
+    ++size_;
+    return chunk_.size() < kChunk || spill();
+  }
+  std::int64_t size() const { return size_; }
+  // Calls visit(error_px) for each error from index `first` on, in order;
+  // false when the temporary file cannot be read.
+  template <class Visit>
+  bool visit_from(std::int64_t first, Visit visit) {
+    if (first < spilled_) {
+      if (std::fseek(file_.get(), static_cast<long>(first) * static_cast<long>(sizeof(float)), SEEK_SET) != 0)
+        return false;
+      std::vector<float> buffer(kChunk);
+      for (std::int64_t left = spilled_ - first; left > 0;) {
+        const auto n = static_cast<std::size_t>(std::min<std::int64_t>(left, static_cast<std::int64_t>(kChunk)));
+        if (std::fread(buffer.data(), sizeof(float), n, file_.get()) != n) return false;
+        for (std::size_t i = 0; i < n; ++i) visit(buffer[i]);
+        left -= static_cast<std::int64_t>(n);
+      }
+    }
+    for (auto i = static_cast<std::size_t>(std::max<std::int64_t>(0, first - spilled_)); i < chunk_.size(); ++i)
+      visit(chunk_[i]);
+    return true;
+  }
+
+ private:
+  bool spill() {
+    if (!file_) file_.reset(std::tmpfile());
+    if (!file_ || std::fwrite(chunk_.data(), sizeof(float), chunk_.size(), file_.get()) != chunk_.size()) return false;
+    spilled_ += static_cast<std::int64_t>(chunk_.size());
+    chunk_.clear();
+    return true;
+  }
+  static constexpr std::size_t kChunk = std::size_t{1} << 16;  // 256 KiB of floats
+  struct Close {
+    void operator()(std::FILE* f) const { (void)std::fclose(f); }
+  };
+  std::vector<float> chunk_;
+  std::unique_ptr<std::FILE, Close> file_;
+  std::int64_t size_ = 0;
+  std::int64_t spilled_ = 0;
+};
+
+// The mean vision error away from motor reversals (+-kReversalWindow_s
+// around one), over the task's ticks in order. A tick is settled once no
+// reversal still to come can be within the window of it, so only the
+// window's ticks and reversals are held.
+class ReversalFreeMean {
+ public:
+  explicit ReversalFreeMean(double dt)
+      : dt_(dt), delay_ticks_(static_cast<std::int64_t>(std::ceil(kReversalWindow_s / dt)) + 2) {}
+  void add_reversal(double t_task) { reversals_.push_back(t_task); }
+  // The error of task tick `index` (ticks come in order, after their reversals).
+  void add_tick(std::int64_t index, float error_px) {
+    pending_.push_back({index, error_px});
+    while (!pending_.empty() && index - pending_.front().index >= delay_ticks_) settle();
+  }
+  // Settles the rest (every reversal is known) and returns the mean, or NaN
+  // when every tick was near a reversal.
+  double finish() {
+    while (!pending_.empty()) settle();
+    return n_ > 0 ? sum_ / static_cast<double>(n_) : std::nan("");
+  }
+
+ private:
+  struct Tick {
+    std::int64_t index;
+    float error_px;
+  };
+  void settle() {
+    const Tick tick = pending_.front();
+    pending_.pop_front();
+    const double ti = static_cast<double>(tick.index) * dt_;
+    while (!reversals_.empty() && reversals_.front() < ti - kReversalWindow_s) reversals_.pop_front();
+    const bool near = !reversals_.empty() && std::fabs(reversals_.front() - ti) <= kReversalWindow_s;
+    if (!near) {
+      if (!std::isnan(tick.error_px)) sum_ += static_cast<double>(tick.error_px);
+      ++n_;
+    }
+  }
+  double dt_;
+  std::int64_t delay_ticks_;
+  std::deque<double> reversals_;
+  std::deque<Tick> pending_;
+  double sum_ = 0;
+  std::int64_t n_ = 0;
+};
+
+std::string trace_part_path(const std::string& trace_csv, std::size_t job) {
+  return trace_csv + ".part" + std::to_string(job);
+}
+
+// The parts of a streamed trace, removed however the study ends.
+struct TraceParts {
+  std::string trace_csv;
+  std::size_t count = 0;
+  ~TraceParts() {
+    if (trace_csv.empty()) return;
+    std::error_code ec;
+    for (std::size_t j = 0; j < count; ++j) std::filesystem::remove(trace_part_path(trace_csv, j), ec);
+  }
+  // trace.csv: the header, then each run's rows in run order.
+  void join() const {
+    std::ofstream out(trace_csv, std::ios::binary);
+    write_trace_header(out);
+    for (std::size_t j = 0; j < count; ++j) {
+      std::ifstream part(trace_part_path(trace_csv, j), std::ios::binary);
+      if (part && part.peek() != std::ifstream::traits_type::eof()) out << part.rdbuf();
+    }
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + trace_csv);
+  }
+};
+
 }  // namespace
+
+std::uint64_t projected_trace_bytes(const Scenario& s) {
+  const double rows_per_run = std::ceil((s.tare_s + s.duration_s) * s.tick_hz);
+  double runs = 0;
+  if (s.output.trace != OutputSpec::Trace::None) {
+    const double conditions = s.study.sweep_key.empty() ? 1.0 : static_cast<double>(s.study.sweep_values.size());
+    runs = s.output.trace == OutputSpec::Trace::First
+               ? conditions
+               : conditions * static_cast<double>(s.study.subjects) * static_cast<double>(s.study.trials);
+  }
+  return static_cast<std::uint64_t>(std::min(runs * rows_per_run * static_cast<double>(kTraceRowBytes), 1e19));
+}
+
+std::string trace_size_problem(const Scenario& s) {
+  const std::uint64_t bytes = projected_trace_bytes(s);
+  if (bytes <= kMaxTraceBytes) return "";
+  std::ostringstream msg;
+  msg << s.file << ": [scenario] duration_s = " << s.duration_s << " (with tare_s = " << s.tare_s
+      << ", tick_hz = " << s.tick_hz << " and [output] trace = \""
+      << (s.output.trace == OutputSpec::Trace::All ? "all" : "first") << "\"): trace.csv could reach "
+      << std::setprecision(3) << static_cast<double>(bytes) / 1e9 << " GB, over the limit of "
+      << static_cast<double>(kMaxTraceBytes) / 1e9
+      << " GB; shorten duration_s, or set [output] trace = \"first\" or \"none\"";
+  return msg.str();
+}
 
 double RunMetrics::metric(const std::string& name) const {
   if (name == "mean_error_px") return mean_error_px;
@@ -147,6 +301,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
                                             derive_seed(s.seed, "trial", sub, tri));
   }
   const AutonomousDriver driver(s.op.autonomous_force_N);
+  if (s.task.kind == TaskSpec::Kind::Avoid) m.obstacle_intrusion_m = 0;  // the deepest, from outside
 
   const auto tare_ticks = static_cast<std::int64_t>(std::llround(s.tare_s / dt));
   const auto max_ticks = tare_ticks + static_cast<std::int64_t>(std::llround(s.duration_s / dt));
@@ -159,14 +314,14 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   std::size_t hint = path.empty() ? 0 : path.closest(start.head<2>()).segment;
   Sha256 hash;
 
-  // Accumulators over the task phase.
-  std::vector<float> vision_err_px;
-  std::vector<std::uint8_t> near_reversal;
-  vision_err_px.reserve(static_cast<std::size_t>(std::min<std::int64_t>(max_ticks, 2000000)));
-  double true_sum = 0;
+  // Accumulators over the task phase (bounded: a run may be long).
+  VisionErrorLog vision_err_px;
+  ReversalFreeMean reversal_free(dt);
+  double vision_sum = 0, vision_max = 0;
+  std::int64_t seen_ticks = 0;  // task ticks with a measurement of the path
+  double true_sum = 0, true_max = 0;
   std::int64_t task_ticks = 0;
   std::array<int, 2> last_dir{0, 0};
-  std::vector<double> reversal_times;
   double off_first = -1, off_last = -1;
   std::uint32_t prev_faults = 0;
   bool done = false;
@@ -174,6 +329,10 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
 
   for (std::int64_t k = 0; k < max_ticks && !done; ++k) {
     const double t = static_cast<double>(k) * dt;
+    if (interrupted()) {
+      m.failure = "interrupted at t = " + std::to_string(t) + " s";
+      break;
+    }
     const bool taring = k < tare_ticks;
     const double t_task = t - s.tare_s;
     const Vec3d tip = robot.tool_tip_m();
@@ -243,12 +402,22 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     }
     const double true_err = truth_is_target ? (tip_after.head<2>() - s.task.target_m).norm() : cp.distance_m;
     if (!taring) {
-      ++task_ticks;
+      const std::int64_t task_tick = task_ticks++;
+      // A tick with no measurement yet counts as 0 px in the means; with no
+      // measurement in the whole task they have no data (NaN).
       const double ve = have_latest ? latest.point_px.norm() : 0.0;
-      vision_err_px.push_back(static_cast<float>(ve));
-      m.max_error_px = std::max(m.max_error_px, ve);
+      const float ve_sample = have_latest ? static_cast<float>(ve) : std::nanf("");
+      if (!vision_err_px.push(ve_sample)) {
+        m.failure = "cannot write the temporary file of the vision errors";
+        break;
+      }
+      if (have_latest) {
+        ++seen_ticks;
+        vision_sum += static_cast<double>(ve_sample);
+      }
+      vision_max = std::max(vision_max, ve);
       true_sum += true_err;
-      m.true_max_error_m = std::max(m.true_max_error_m, true_err);
+      true_max = std::max(true_max, true_err);
       const bool tube_fixture = s.controller.fixture == FixtureChoice::Tube ||
                                 (s.controller.fixture == FixtureChoice::TubeThenCone && st.task_segment == 0);
       if (tube_fixture && tube_half_m > 0 && cp.distance_m > tube_half_m + 1e-6) ++m.exits;
@@ -267,10 +436,11 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
         const int dir = v > kReversalSpeed_m_per_s ? 1 : (v < -kReversalSpeed_m_per_s ? -1 : 0);
         if (dir != 0) {
           if (last_dir[static_cast<std::size_t>(i)] != 0 && dir != last_dir[static_cast<std::size_t>(i)])
-            reversal_times.push_back(t_task);
+            reversal_free.add_reversal(t_task);
           last_dir[static_cast<std::size_t>(i)] = dir;
         }
       }
+      reversal_free.add_tick(task_tick, ve_sample);
       if (s.task.kind == TaskSpec::Kind::Avoid) {
         const double to_center = (tip_after.head<2>() - s.task.obstacle.center).norm();
         m.obstacle_intrusion_m = std::max(m.obstacle_intrusion_m, s.task.obstacle.radius_m - to_center);
@@ -309,7 +479,15 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
                                row.duty_x, row.duty_y, row.vision_error_px, row.true_error_m};
         hash.update(nums, sizeof(nums));
       }
-      if (opt.record_trace) result.trace.push_back(row);
+      if (opt.record_trace && opt.trace_out != nullptr) {
+        write_trace_row(*opt.trace_out, opt.trace_condition, subject, trial, row);
+        if (!*opt.trace_out) {
+          m.failure = "cannot write the trace (disk full?)";
+          break;
+        }
+      } else if (opt.record_trace) {
+        result.trace.push_back(row);
+      }
     }
     if (!std::isfinite(tip_after.x()) || !std::isfinite(tip_after.y())) {
       m.failure = "the simulation diverged (non-finite tool position)";
@@ -326,28 +504,30 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     msg << "time limit of " << s.duration_s << " s reached before the task was done";
     m.failure = msg.str();
   }
-  if (task_ticks > 0) {
-    double sum = 0, sum_nr = 0;
-    std::int64_t n_nr = 0;
-    std::size_t r = 0;
-    for (std::size_t i = 0; i < vision_err_px.size(); ++i) {
-      sum += static_cast<double>(vision_err_px[i]);
-      const double ti = static_cast<double>(i) * dt;
-      while (r < reversal_times.size() && reversal_times[r] < ti - kReversalWindow_s) ++r;
-      const bool near = r < reversal_times.size() && std::fabs(reversal_times[r] - ti) <= kReversalWindow_s;
-      if (!near) {
-        sum_nr += static_cast<double>(vision_err_px[i]);
-        ++n_nr;
-      }
-    }
-    m.mean_error_px = sum / static_cast<double>(vision_err_px.size());
+  // A metric with no samples is NaN (null in summary.json, "n/a" printed).
+  const double no_data = std::nan("");
+  m.mean_error_px = m.max_error_px = m.mean_error_m = m.mean_error_px_no_reversals = no_data;
+  m.late_mean_error_px = m.true_mean_error_m = m.true_max_error_m = m.true_mean_error_px = no_data;
+  const double reversal_free_mean = reversal_free.finish();
+  if (seen_ticks > 0) {
+    m.mean_error_px = vision_sum / static_cast<double>(task_ticks);
+    m.max_error_px = vision_max;
+    const std::int64_t half = vision_err_px.size() / 2;
     double late = 0;
-    const std::size_t half = vision_err_px.size() / 2;
-    for (std::size_t i = half; i < vision_err_px.size(); ++i) late += static_cast<double>(vision_err_px[i]);
-    m.late_mean_error_px = late / static_cast<double>(vision_err_px.size() - half);
-    m.mean_error_px_no_reversals = n_nr > 0 ? sum_nr / static_cast<double>(n_nr) : m.mean_error_px;
+    std::int64_t late_seen = 0;
+    const bool read = vision_err_px.visit_from(half, [&](float e) {
+      if (std::isnan(e)) return;
+      late += static_cast<double>(e);
+      ++late_seen;
+    });
+    if (!read && m.failure.empty()) m.failure = "cannot read the temporary file of the vision errors";
+    if (late_seen > 0) m.late_mean_error_px = late / static_cast<double>(vision_err_px.size() - half);
+    m.mean_error_px_no_reversals = std::isnan(reversal_free_mean) ? m.mean_error_px : reversal_free_mean;
     m.mean_error_m = m.mean_error_px * s.camera.pixel_footprint_m;
+  }
+  if (task_ticks > 0) {
     m.true_mean_error_m = true_sum / static_cast<double>(task_ticks);
+    m.true_max_error_m = true_max;
     m.true_mean_error_px = m.true_mean_error_m / s.camera.pixel_footprint_m;
   }
   if (s.task.kind == TaskSpec::Kind::Avoid) {
@@ -385,6 +565,11 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
     for (int subj = 0; subj < s.study.subjects; ++subj)
       for (int tr = 0; tr < s.study.trials; ++tr) jobs.push_back({c, subj, tr});
   }
+  if (!opt.trace_csv.empty()) {
+    const std::string problem = trace_size_problem(s);
+    if (!problem.empty()) throw ConfigError(problem);
+  }
+  TraceParts parts{opt.trace_csv, opt.trace_csv.empty() ? 0 : jobs.size()};
   std::vector<RunResult> results(jobs.size());
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
@@ -399,6 +584,13 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
       if (s.output.trace == OutputSpec::Trace::None) o.record_trace = false;
       if (s.output.trace == OutputSpec::Trace::First && (jobs[j].subject != 0 || jobs[j].trial != 0))
         o.record_trace = false;
+      std::ofstream part;
+      if (o.record_trace && !opt.trace_csv.empty()) {
+        part.open(trace_part_path(opt.trace_csv, j), std::ios::binary);
+        part << std::setprecision(kTraceDigits);
+        o.trace_out = &part;
+        o.trace_condition = out.conditions[jobs[j].condition].label;
+      }
       // Same seed for every condition: each simulated subject meets every
       // condition with the same traits and the same noise draws.
       results[j] = run_once(sc, jobs[j].subject, jobs[j].trial, o);
@@ -419,6 +611,7 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
     for (auto& th : pool) th.join();
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!opt.trace_csv.empty()) parts.join();
 
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     out.simulated_s += results[j].metrics.time_s + s.tare_s;

@@ -45,11 +45,29 @@ std::string choice(const TomlReader& r, const toml::table& t, std::string_view w
   r.fail(t.get(key), where, key, "unknown value \"" + v + "\" (expected one of: " + list + ")");
 }
 
+// The name is the run's directory under --out and its key in results.json:
+// one path component, made of letters, digits, '_', '-' and '.', not
+// starting with '.' (so never "", ".", ".." or a hidden file).
+std::string name_problem(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name.size() > kMaxScenarioNameLength)
+    return "is " + std::to_string(name.size()) + " characters long (at most " +
+           std::to_string(kMaxScenarioNameLength) + ")";
+  if (name.front() == '.') return "must not start with '.' (it names a directory)";
+  for (const char ch : name) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' ||
+                    ch == '-' || ch == '.';
+    if (!ok) return "may hold only letters, digits, '_', '-' and '.' (it names a directory), not '" + std::string(1, ch) + "'";
+  }
+  return "";
+}
+
 void read_scenario_table(const TomlReader& r, Scenario& s) {
   const toml::table* t = r.table(r.root(), "scenario", "[scenario]", true);
   const char* w = "[scenario]";
   r.check_keys(*t, w, {"name", "description", "paper_section", "seed", "tick_hz", "duration_s", "tare_s"});
   s.name = r.string(*t, w, "name");
+  if (const std::string problem = name_problem(s.name); !problem.empty()) r.fail(t->get("name"), w, "name", problem);
   if (r.has(*t, "description")) s.description = r.string(*t, w, "description");
   if (r.has(*t, "paper_section")) s.paper_section = r.string(*t, w, "paper_section");
   if (r.has(*t, "seed")) {
@@ -58,8 +76,8 @@ void read_scenario_table(const TomlReader& r, Scenario& s) {
     s.seed = static_cast<std::uint64_t>(seed);
   }
   opt(r, *t, w, "tick_hz", s.tick_hz, 100.0, 10000.0);
-  opt_positive(r, *t, w, "duration_s", s.duration_s);
-  opt_nonnegative(r, *t, w, "tare_s", s.tare_s);
+  opt(r, *t, w, "duration_s", s.duration_s, 0.0, kMaxDuration_s, true);
+  opt(r, *t, w, "tare_s", s.tare_s, 0.0, kMaxTare_s);
 }
 
 void read_path(const TomlReader& r, Scenario& s) {

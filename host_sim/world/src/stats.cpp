@@ -5,14 +5,14 @@
 namespace vfsim::world {
 
 double mean(const std::vector<double>& x) {
-  if (x.empty()) return 0;
+  if (x.empty()) return std::nan("");
   double s = 0;
   for (double v : x) s += v;
   return s / static_cast<double>(x.size());
 }
 
 double sample_sd(const std::vector<double>& x) {
-  if (x.size() < 2) return 0;
+  if (x.size() < 2) return std::nan("");
   const double m = mean(x);
   double s = 0;
   for (double v : x) s += (v - m) * (v - m);

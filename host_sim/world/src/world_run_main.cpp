@@ -2,7 +2,7 @@
 // the same functions `vfsim run` and `vfsim paper` call.
 #include "vfsim/world/commands.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <iostream>
 
@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   paper->add_option("--scenarios", scenario_dir, "Scenario directory (default: host_sim/scenarios)");
   paper->add_option("--threads", threads, "Worker threads (default: one per core)");
   paper->add_flag("--no-plots", no_plots, "Skip the PNG plots");
-  CLI11_PARSE(app, argc, argv);
+  VF_CLI_PARSE(app, argc, argv)
   if (run->parsed()) {
     vfsim::world::RunCommandOptions o;
     o.threads = threads;

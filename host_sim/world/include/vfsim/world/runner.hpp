@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <iosfwd>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -33,25 +35,29 @@ struct TraceRow {
   int phase;                       // 0 tare, 1 task
 };
 
+// A metric with no samples (no task tick, no measurement of the path in the
+// whole task, no obstacle in the task) is NaN: null in summary.json and
+// results.json, "n/a" where printed.
 struct RunMetrics {
+  static constexpr double kNoData = std::numeric_limits<double>::quiet_NaN();
   double time_s = 0;               // task time (after the tare)
   bool completed = false;          // reached the end of the path / the target
   bool reached_target = false;
-  double mean_error_px = 0;        // vision error, as the paper measures it
-  double max_error_px = 0;
-  double mean_error_m = 0;         // the same in metres
-  double mean_error_px_no_reversals = 0;  // excluding +-0.25 s around motor reversals
-  double true_mean_error_m = 0;    // ground truth: tip to printed path
-  double true_max_error_m = 0;
-  double true_mean_error_px = 0;
+  double mean_error_px = kNoData;  // vision error, as the paper measures it (0 px before the first measurement)
+  double max_error_px = kNoData;
+  double mean_error_m = kNoData;   // the same in metres
+  double mean_error_px_no_reversals = kNoData;  // excluding +-0.25 s around motor reversals
+  double true_mean_error_m = kNoData;  // ground truth: tip to printed path
+  double true_max_error_m = kNoData;
+  double true_mean_error_px = kNoData;
   std::int64_t exits = 0;          // ticks > 1 um outside a hard tube (printed width) or hard cone
   std::int64_t faults = 0;         // fault onsets
   std::uint32_t fault_bits = 0;
-  double avoidance_time_s = 0;     // Table III
-  double path_time_s = 0;
-  double obstacle_intrusion_m = 0;
-  double time_after_switch_s = 0;  // Table VI: from entering S(rho) to the target (NaN if never)
-  double late_mean_error_px = 0;   // over the second half of the task (Fig. 8's "soon after")
+  double avoidance_time_s = kNoData;  // Table III (an "avoid" task only)
+  double path_time_s = kNoData;
+  double obstacle_intrusion_m = kNoData;
+  double time_after_switch_s = kNoData;  // Table VI: from entering S(rho) to the target
+  double late_mean_error_px = kNoData;   // over the second half of the task (Fig. 8's "soon after")
   std::int64_t ticks = 0;
   std::uint32_t frames = 0;
   std::uint32_t frames_dropped = 0;
@@ -73,7 +79,26 @@ struct RunOptions {
   // A run that stops on an error (a HIL target gone) ends with the failure
   // recorded and its trace kept, instead of throwing.
   bool keep_partial_on_error = false;
+  // run_study with record_trace: the study's trace.csv, written as the runs
+  // go (each run streams its rows to a part file beside it; the parts are
+  // joined in run order at the end), instead of RunResult::trace in memory.
+  // A study whose projected trace is over kMaxTraceBytes is refused.
+  std::string trace_csv;
+  // run_once with record_trace: the stream its rows go to (nullptr:
+  // RunResult::trace), with this in the condition column.
+  std::ostream* trace_out = nullptr;
+  std::string trace_condition;
 };
+
+// trace.csv: about 270 bytes a row in the shipped scenarios, 310 at most.
+constexpr std::uint64_t kTraceRowBytes = 320;
+constexpr std::uint64_t kMaxTraceBytes = 4'000'000'000;
+// The most bytes a scenario's trace.csv can take: every traced run going on
+// to its time limit (tare_s + duration_s, at tick_hz).
+std::uint64_t projected_trace_bytes(const Scenario& s);
+// "" when the projected trace is within kMaxTraceBytes, else why not, with
+// the keys to change.
+std::string trace_size_problem(const Scenario& s);
 
 struct RunResult {
   RunMetrics metrics;

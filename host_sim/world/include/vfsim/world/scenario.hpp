@@ -67,6 +67,12 @@ struct OutputSpec {
   bool plots = true;
 };
 
+// [scenario] limits (docs/scenario-format.md): one run is at most an hour of
+// task after at most a minute of tare; the name is one path component.
+constexpr double kMaxDuration_s = 3600;
+constexpr double kMaxTare_s = 60;
+constexpr std::size_t kMaxScenarioNameLength = 100;
+
 struct Scenario {
   std::string file;
   std::string name;
@@ -74,8 +80,8 @@ struct Scenario {
   std::string paper_section;
   std::uint64_t seed = 1;
   double tick_hz = 1000;
-  double duration_s = 120;   // time limit of one run
-  double tare_s = 0.1;       // hands off, force sensor tare, before the task starts
+  double duration_s = 120;   // time limit of one run, (0, kMaxDuration_s]
+  double tare_s = 0.1;       // hands off, force sensor tare, before the task starts; [0, kMaxTare_s]
   PathSpec path;
   TaskSpec task;
   RobotParams robot;

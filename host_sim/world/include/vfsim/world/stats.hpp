@@ -6,6 +6,7 @@
 
 namespace vfsim::world {
 
+// NaN for no samples (sample_sd: fewer than two).
 double mean(const std::vector<double>& x);
 double sample_sd(const std::vector<double>& x);
 

@@ -33,6 +33,11 @@ if(TARGET vfsim_law)
   target_link_libraries(test_law_cli PRIVATE vfsim_law)
   target_compile_definitions(test_law_cli PRIVATE
     VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  # vfsim field, the same way.
+  vf_add_suite(test_field_cli test_field_cli.cpp)
+  target_link_libraries(test_field_cli PRIVATE vfsim_law)
+  target_compile_definitions(test_field_cli PRIVATE
+    VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
 
 # The runtime behind the HAL and the protocol (issue 4).

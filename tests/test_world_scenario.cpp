@@ -154,3 +154,35 @@ TEST(WorldScenario, testThatATaskWithTheWrongKeysIsAnError) {
   CHECK(contains(err, "[task].obstacle_radius_m"));
   CHECK(contains(err, "only an \"avoid\" task"));
 }
+
+namespace {
+// kMinimal with its [scenario] name line replaced by `line` (and more keys).
+std::string with_scenario_line(const std::string& line) {
+  std::string text = kMinimal;
+  text.replace(text.find("name = \"t\""), 10, line);
+  return text;
+}
+}  // namespace
+
+TEST(WorldScenario, testThatTheDurationAndTareAreLimitedAtLoad) {
+  const std::string long_run = load_error(with_scenario_line("name = \"t\"\nduration_s = 1e9"));
+  CHECK_TEXT(contains(long_run, "[scenario].duration_s"), long_run.c_str());
+  CHECK_TEXT(contains(long_run, "out of range (0, 3600]"), long_run.c_str());
+  CHECK(contains(load_error(with_scenario_line("name = \"t\"\nduration_s = 0")), "[scenario].duration_s"));
+  STRCMP_EQUAL("", load_error(with_scenario_line("name = \"t\"\nduration_s = 3600")).c_str());
+  const std::string long_tare = load_error(with_scenario_line("name = \"t\"\ntare_s = 61"));
+  CHECK_TEXT(contains(long_tare, "[scenario].tare_s"), long_tare.c_str());
+  CHECK_TEXT(contains(long_tare, "out of range [0, 60]"), long_tare.c_str());
+  CHECK(contains(load_error(with_scenario_line("name = \"t\"\ntare_s = -0.1")), "[scenario].tare_s"));
+  STRCMP_EQUAL("", load_error(with_scenario_line("name = \"t\"\ntare_s = 0")).c_str());
+}
+
+TEST(WorldScenario, testThatTheNameMustBeOneSafePathComponent) {
+  for (const char* bad : {"../../x", "/", "", ".", "..", "a/b", ".hidden", "a\\\\b", "tab\\there"}) {
+    const std::string err = load_error(with_scenario_line(std::string("name = \"") + bad + "\""));
+    CHECK_TEXT(contains(err, "[scenario].name"), bad);
+    CHECK_TEXT(contains(err, "directory") || contains(err, "empty"), err.c_str());
+  }
+  CHECK(contains(load_error(with_scenario_line("name = \"" + std::string(101, 'a') + "\"")), "at most 100"));
+  STRCMP_EQUAL("", load_error(with_scenario_line("name = \"Table_1-v2.0\"")).c_str());
+}

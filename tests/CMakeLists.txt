@@ -77,6 +77,15 @@ if(TARGET vfsim_world)
       VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   endforeach()
 endif()
+# Usage errors exit 2 in every host tool with a command line.
+if(TARGET vfsim AND TARGET vflink AND TARGET vftrack AND TARGET vf_firmware_host)
+  add_test(NAME cli_usage_errors_exit_2
+    COMMAND ${CMAKE_COMMAND}
+      "-DTOOLS=$<TARGET_FILE:vfsim>;$<TARGET_FILE:vfbench>;$<TARGET_FILE:vflink>;$<TARGET_FILE:vftrack>;$<TARGET_FILE:vfsim_world_tool>;$<TARGET_FILE:vfsim_world_bench>;$<TARGET_FILE:vfbench_runtime>;$<TARGET_FILE:vf_firmware_host>"
+      -DVFSIM=$<TARGET_FILE:vfsim> -DFIXTURE=${PROJECT_SOURCE_DIR}/host_sim/examples/none.toml
+      -DTMP=${CMAKE_CURRENT_BINARY_DIR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_usage_exit_code.cmake)
+endif()
 # vfsim run and vfsim paper as commands; Ctrl-C on the vfsim executable.
 if(TARGET vfsim_world AND TARGET vfsim)
   vf_add_suite(test_run_command test_run_command.cpp)

@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lock-step", "free-running"}))
       ->capture_default_str();
   hil->add_option("--timeout", hil_options.timeout_s, "longest wait for the firmware, s")
-      ->check(vf::cli::finite_real() & CLI::PositiveNumber)
+      ->check(vf::cli::finite_real() & CLI::Range(0.001, 86400.0))
       ->capture_default_str();
   std::string hil_tracker = "inline";
   std::string hil_vftrack;

@@ -7,7 +7,10 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <array>
+#include <cmath>
 #include <string>
+#include <vector>
 
 using namespace vfsim::world;
 
@@ -121,4 +124,46 @@ TEST(WorldRunner, testThatTheRuntimeAndInterimLoopsTrackAlike) {
   CHECK(runtime.metrics.completed && interim.metrics.completed);
   DOUBLES_EQUAL(interim.metrics.mean_error_px, runtime.metrics.mean_error_px, 0.1);
   CHECK(interim.metrics.telemetry_sha256.empty());  // no host link in the stand-in
+}
+
+TEST(WorldRunner, testThatTheBoundedMetricStateGivesTheWholeRunsMeans) {
+  // 160 s at 1 kHz: more task ticks than the vision-error log keeps in
+  // memory (65,536), so its second half is read back from the temporary file.
+  const Scenario s = shipped("baseline_macro_1mms");
+  const RunResult r = run_once(s, 0, 0, RunOptions{});
+  CHECK(r.metrics.completed);
+  // The oracle: the metrics from the whole trace, in memory, in tick order.
+  std::vector<float> e;
+  std::vector<double> reversals;
+  std::array<int, 2> last{0, 0};
+  for (const TraceRow& t : r.trace) {
+    if (t.phase == 0) continue;
+    e.push_back(static_cast<float>(t.vision_error_px));
+    const double t_task = t.t_s - s.tare_s;
+    const double v[2] = {t.v_x_m_s, t.v_y_m_s};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const int dir = v[i] > 2e-6 ? 1 : (v[i] < -2e-6 ? -1 : 0);
+      if (dir == 0) continue;
+      if (last[i] != 0 && dir != last[i]) reversals.push_back(t_task);
+      last[i] = dir;
+    }
+  }
+  CHECK(e.size() > 65536 * 2);
+  CHECK(reversals.size() >= 2);  // the sine's crests and troughs
+  double sum = 0, late = 0, sum_nr = 0;
+  std::size_t n_nr = 0, k = 0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    sum += static_cast<double>(e[i]);
+    if (i >= e.size() / 2) late += static_cast<double>(e[i]);
+    const double ti = static_cast<double>(i) * (1.0 / s.tick_hz);
+    while (k < reversals.size() && reversals[k] < ti - 0.25) ++k;
+    if (!(k < reversals.size() && std::fabs(reversals[k] - ti) <= 0.25)) {
+      sum_nr += static_cast<double>(e[i]);
+      ++n_nr;
+    }
+  }
+  DOUBLES_EQUAL(sum / static_cast<double>(e.size()), r.metrics.mean_error_px, 0);
+  DOUBLES_EQUAL(late / static_cast<double>(e.size() - e.size() / 2), r.metrics.late_mean_error_px, 0);
+  CHECK(n_nr > 0 && n_nr < e.size());
+  DOUBLES_EQUAL(sum_nr / static_cast<double>(n_nr), r.metrics.mean_error_px_no_reversals, 0);
 }

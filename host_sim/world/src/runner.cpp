@@ -175,13 +175,19 @@ struct TraceParts {
     std::error_code ec;
     for (std::size_t j = 0; j < count; ++j) std::filesystem::remove(trace_part_path(trace_csv, j), ec);
   }
-  // trace.csv: the header, then each run's rows in run order.
+  // trace.csv: the header, then each run's rows in run order (each part
+  // removed once copied, so the disk holds about one trace at a time).
   void join() const {
     std::ofstream out(trace_csv, std::ios::binary);
     write_trace_header(out);
     for (std::size_t j = 0; j < count; ++j) {
-      std::ifstream part(trace_part_path(trace_csv, j), std::ios::binary);
-      if (part && part.peek() != std::ifstream::traits_type::eof()) out << part.rdbuf();
+      const std::string path = trace_part_path(trace_csv, j);
+      {
+        std::ifstream part(path, std::ios::binary);
+        if (part && part.peek() != std::ifstream::traits_type::eof()) out << part.rdbuf();
+      }
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
     }
     out.flush();
     if (!out) throw std::runtime_error("cannot write " + trace_csv);

@@ -9,6 +9,8 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -166,4 +168,24 @@ TEST(WorldRunner, testThatTheBoundedMetricStateGivesTheWholeRunsMeans) {
   DOUBLES_EQUAL(late / static_cast<double>(e.size() - e.size() / 2), r.metrics.late_mean_error_px, 0);
   CHECK(n_nr > 0 && n_nr < e.size());
   DOUBLES_EQUAL(sum_nr / static_cast<double>(n_nr), r.metrics.mean_error_px_no_reversals, 0);
+}
+
+TEST(WorldRunner, testThatAnErrorInOneRunOfAThreadedStudyIsThrownToTheCaller) {
+  Scenario s = shipped("table1_user_study");
+  s.study.subjects = 2;
+  s.study.trials = 2;
+  s.study.sweep_values = {0.0, 1.0};
+  s.duration_s = 0.2;
+  RunOptions o = fast();
+  o.make_controller = [](const ControllerConfig&, const Scenario& sc) -> std::unique_ptr<Controller> {
+    throw std::invalid_argument("no controller for " + sc.name);
+  };
+  // On a worker thread this ended the program (std::terminate).
+  std::string what;
+  try {
+    (void)run_study(s, o, 3);
+  } catch (const vfsim::ConfigError& e) {
+    what = e.what();
+  }
+  CHECK_TEXT(what.find("[controller]: no controller for table1_user_study") != std::string::npos, what.c_str());
 }

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -581,7 +582,11 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
   std::atomic<int> done{0};
   std::mutex progress_mutex;
   const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&]() {
+  // The first error of any run ends the study and is rethrown here, not
+  // from a worker thread (where it would end vfsim with std::terminate).
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto run_jobs = [&]() {
     for (std::size_t j = next++; j < jobs.size(); j = next++) {
       Scenario sc = s;
       if (!s.study.sweep_key.empty())
@@ -608,6 +613,15 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
       }
     }
   };
+  auto worker = [&]() {
+    try {
+      run_jobs();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = jobs.size();  // the other workers stop after their run
+    }
+  };
   const int n_threads = std::max(1, std::min<int>(threads, static_cast<int>(jobs.size())));
   if (n_threads == 1) {
     worker();
@@ -616,6 +630,7 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
     for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
     for (auto& th : pool) th.join();
   }
+  if (error) std::rethrow_exception(error);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!opt.trace_csv.empty()) parts.join();
 

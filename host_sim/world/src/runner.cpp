@@ -13,7 +13,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +72,7 @@ constexpr double kReversalWindow_s = 0.25;
 // file, so that a long run does not hold them in memory.
 class VisionErrorLog {
  public:
+  VisionErrorLog() { chunk_.reserve(kChunk); }
   // False when the temporary file cannot be made or written.
   bool push(float error_px) {
     chunk_.push_back(error_px);
@@ -118,6 +118,35 @@ class VisionErrorLog {
   std::int64_t spilled_ = 0;
 };
 
+// A first-in first-out queue in one allocation, grown only when full (a
+// std::deque allocates as it goes, once every few hundred ticks here).
+template <class T>
+class Fifo {
+ public:
+  explicit Fifo(std::size_t capacity) : items_(std::max<std::size_t>(capacity, 1)) {}
+  bool empty() const { return size_ == 0; }
+  const T& front() const { return items_[head_]; }
+  void pop_front() {
+    head_ = (head_ + 1) % items_.size();
+    --size_;
+  }
+  void push_back(const T& item) {
+    if (size_ == items_.size()) {
+      std::vector<T> grown(2 * items_.size());
+      for (std::size_t i = 0; i < size_; ++i) grown[i] = items_[(head_ + i) % items_.size()];
+      items_.swap(grown);
+      head_ = 0;
+    }
+    items_[(head_ + size_) % items_.size()] = item;
+    ++size_;
+  }
+
+ private:
+  std::vector<T> items_;
+  std::size_t head_ = 0;
+  std::size_t size_ = 0;
+};
+
 // The mean vision error away from motor reversals (+-kReversalWindow_s
 // around one), over the task's ticks in order. A tick is settled once no
 // reversal still to come can be within the window of it, so only the
@@ -125,7 +154,11 @@ class VisionErrorLog {
 class ReversalFreeMean {
  public:
   explicit ReversalFreeMean(double dt)
-      : dt_(dt), delay_ticks_(static_cast<std::int64_t>(std::ceil(kReversalWindow_s / dt)) + 2) {}
+      : dt_(dt),
+        delay_ticks_(static_cast<std::int64_t>(std::ceil(kReversalWindow_s / dt)) + 2),
+        // Two axes, each reversing at most once a tick, over the window and the delay.
+        reversals_(static_cast<std::size_t>(4 * delay_ticks_)),
+        pending_(static_cast<std::size_t>(delay_ticks_ + 1)) {}
   void add_reversal(double t_task) { reversals_.push_back(t_task); }
   // The error of task tick `index` (ticks come in order, after their reversals).
   void add_tick(std::int64_t index, float error_px) {
@@ -157,8 +190,8 @@ class ReversalFreeMean {
   }
   double dt_;
   std::int64_t delay_ticks_;
-  std::deque<double> reversals_;
-  std::deque<Tick> pending_;
+  Fifo<double> reversals_;
+  Fifo<Tick> pending_;
   double sum_ = 0;
   std::int64_t n_ = 0;
 };

@@ -171,11 +171,7 @@ TEST(WorldRunner, testThatTheBoundedMetricStateGivesTheWholeRunsMeans) {
 }
 
 TEST(WorldRunner, testThatAnErrorInOneRunOfAThreadedStudyIsThrownToTheCaller) {
-  Scenario s = shipped("table1_user_study");
-  s.study.subjects = 2;
-  s.study.trials = 2;
-  s.study.sweep_values = {0.0, 1.0};
-  s.duration_s = 0.2;
+  Scenario s = shipped("table1_user_study");  // 8 subjects x 4 conditions x 3 trials
   RunOptions o = fast();
   o.make_controller = [](const ControllerConfig&, const Scenario& sc) -> std::unique_ptr<Controller> {
     throw std::invalid_argument("no controller for " + sc.name);

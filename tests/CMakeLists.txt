@@ -33,6 +33,11 @@ if(TARGET vfsim_law)
   target_link_libraries(test_law_cli PRIVATE vfsim_law)
   target_compile_definitions(test_law_cli PRIVATE
     VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  # vfsim field, the same way.
+  vf_add_suite(test_field_cli test_field_cli.cpp)
+  target_link_libraries(test_field_cli PRIVATE vfsim_law)
+  target_compile_definitions(test_field_cli PRIVATE
+    VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
 
 # The runtime behind the HAL and the protocol (issue 4).
@@ -79,11 +84,28 @@ if(TARGET vfsim_world)
   target_compile_definitions(test_parameters_toml PRIVATE
     VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
+# Usage errors exit 2 in every host tool with a command line.
+if(TARGET vfsim AND TARGET vflink AND TARGET vftrack AND TARGET vf_firmware_host)
+  add_test(NAME cli_usage_errors_exit_2
+    COMMAND ${CMAKE_COMMAND}
+      "-DTOOLS=$<TARGET_FILE:vfsim>;$<TARGET_FILE:vfbench>;$<TARGET_FILE:vflink>;$<TARGET_FILE:vftrack>;$<TARGET_FILE:vfsim_world_tool>;$<TARGET_FILE:vfsim_world_bench>;$<TARGET_FILE:vfbench_runtime>;$<TARGET_FILE:vf_firmware_host>"
+      -DVFSIM=$<TARGET_FILE:vfsim> -DFIXTURE=${PROJECT_SOURCE_DIR}/host_sim/examples/none.toml
+      -DTMP=${CMAKE_CURRENT_BINARY_DIR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_usage_exit_code.cmake)
+endif()
+# vfsim run and vfsim paper as commands; Ctrl-C on the vfsim executable.
+if(TARGET vfsim_world AND TARGET vfsim)
+  vf_add_suite(test_run_command test_run_command.cpp)
+  target_link_libraries(test_run_command PRIVATE vfsim_world)
+  add_dependencies(test_run_command vfsim)
+  target_compile_definitions(test_run_command PRIVATE VFSIM_EXE="$<TARGET_FILE:vfsim>"
+    VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+endif()
 if(TARGET vflink_lib)
   vf_add_suite(test_vflink test_vflink.cpp)
   target_link_libraries(test_vflink PRIVATE vflink_lib vflink_input)
   vf_add_suite(test_vflink_param test_vflink_param.cpp)
-  target_link_libraries(test_vflink_param PRIVATE vflink_lib)
+  target_link_libraries(test_vflink_param PRIVATE vflink_input)
 endif()
 if(TARGET vflink)
   # test_vflink also runs the vflink executable on bad input.

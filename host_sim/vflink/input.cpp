@@ -11,7 +11,7 @@ namespace vflink {
 std::string parse_finite_float(const std::string& option, const std::string& text, float* value) {
   float v = 0;
   if (!vfsim::parse_real(text, &v))
-    return option + " '" + text + "' is not a number in single-precision range (|x| < 3.4e38)";
+    return option + " '" + text + "' is not a number in single precision range (|x| < 3.4e38)";
   if (!std::isfinite(v)) return option + " '" + text + "' is not finite";
   *value = v;
   return "";

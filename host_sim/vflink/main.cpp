@@ -4,13 +4,13 @@
 //   vflink param unix:/tmp/vf.sock c=0.005 c_tau=0.3
 //   vflink upload /dev/pts/3 --kind curve --path sine.csv --c 0.005 --c-tau 0.3 --k-d 300
 //   vflink measure /dev/pts/3 --point 0.01 0 0 --tangent 1 0 0
-#include "cli_exit.hpp"
+#include "option_checks.hpp"
 #include "csv.hpp"
 #include "input.hpp"
 #include "link.hpp"
 #include "param_args.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
   measure->add_option("--half-width", half_width_text, "tube half-width (negative: none)");
   measure->add_option("--sequence", msg_seq, "tracker frame number")->check(vflink::integer_in(0, 4294967295LL));
 
-  if (const int rc = vflink::parse_command_line(app, argc, argv); rc >= 0) return rc;
+  VF_CLI_PARSE(app, argc, argv)
   vflink::Link link;
 
   if (monitor->parsed()) {

@@ -1,12 +1,7 @@
 #include "param_args.hpp"
 
-#include "vf/parameters.hpp"
+#include "input.hpp"
 
-#include <cctype>
-#include <cerrno>
-#include <cfloat>
-#include <cmath>
-#include <cstdlib>
 
 namespace vflink {
 
@@ -29,18 +24,8 @@ std::string parse_param_assignment(const std::string& assignment, vf::protocol::
   if (p == nullptr || p->live == vf::Live::NotSettable) {
     return "unknown parameter '" + name + "' (known: " + settable_param_names() + ")";
   }
-  errno = 0;
-  char* end = nullptr;
-  const double v = text.empty() || std::isspace(static_cast<unsigned char>(text[0])) != 0
-                       ? 0.0
-                       : std::strtod(text.c_str(), &end);
-  if (end == nullptr || end != text.c_str() + text.size()) {
-    return "'" + assignment + "': '" + text + "' is not a number";
-  }
-  if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(FLT_MAX)) {
-    return "'" + assignment + "': " + text + " is not a finite number that fits single precision";
-  }
-  const float value = static_cast<float>(v);
+  float value = 0;
+  if (const std::string e = parse_finite_float("'" + assignment + "':", text, &value); !e.empty()) return e;
   const float as_applied = p->type == vf::ParamType::RealOrInfinity ? vf::protocol::limit_from_wire(value) : value;
   if (!vf::param_ok(*p, as_applied)) {
     return "'" + assignment + "': " + p->name + " " + p->problem +

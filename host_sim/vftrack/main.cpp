@@ -7,14 +7,14 @@
 //   vftrack unix:/tmp/vf.sock --scenario host_sim/scenarios/macro_1mm_s.toml
 //   vftrack /dev/ttyACM0 --baud 921600 --replay measurements.csv
 // docs/vftrack.md documents the options, the replay CSV and the timing.
-#include "cli_exit.hpp"
+#include "option_checks.hpp"
 #include "input.hpp"
 #include "link.hpp"
 #include "toml_reader.hpp"
 #include "vfsim/world/camera.hpp"
 #include "vfsim/world/scenario.hpp"
 
-#include <CLI/CLI.hpp>
+#include <vf/cli_parse.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -431,7 +431,7 @@ int main(int argc, char** argv) {
   app.add_flag("--world-stdin", o.world_stdin,
                "lock-step: before each Telemetry read 'TICK T_S X Y Z' on stdin, the camera's time and the true tool tip")
       ->needs("--lock-step");
-  if (const int rc = vflink::parse_command_line(app, argc, argv); rc >= 0) return rc;
+  VF_CLI_PARSE(app, argc, argv)
   o.seed_given = seed->count() > 0;
   if (o.scenario.empty() && o.path.empty() && o.replay.empty()) {
     std::fprintf(stderr, "vftrack: give one of --scenario FILE, --path SPEC or --replay FILE.csv\n");

@@ -1,8 +1,7 @@
 #pragma once
-// The command-line parse of vflink and vftrack: integer options checked
-// strictly, and the exit codes their
-// docs give: 0 after --help or --version, 2 for any usage error (CLI11's own
-// codes, 105-114, are not used).
+// Strict checks of vflink's and vftrack's numeric options: CLI11 alone
+// reads "nan", "1e39" and out-of-range integers. A failed check is a usage
+// error, which VF_CLI_PARSE (vf/cli_parse.hpp) turns into exit 2.
 #include "input.hpp"
 
 #include <CLI/CLI.hpp>
@@ -12,17 +11,6 @@
 #include <string>
 
 namespace vflink {
-
-// -1 when the command line parsed and the tool goes on; else the exit code,
-// after CLI11 has printed the help or the error.
-inline int parse_command_line(CLI::App& app, int argc, char** argv) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  return -1;
-}
 
 // A CLI11 check that admits only a decimal integer in [min, max]
 // (vflink::parse_integer), so CLI11's own conversion then reads it exactly.

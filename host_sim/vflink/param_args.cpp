@@ -1,7 +1,7 @@
 #include "param_args.hpp"
 
 #include "input.hpp"
-
+#include "vf/parameters.hpp"
 
 namespace vflink {
 

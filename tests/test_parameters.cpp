@@ -41,7 +41,8 @@ std::vector<Probe> probes(const ParamInfo& p) {
     out.push_back({hi, true});
     out.push_back({lo - 1, false});
     out.push_back({hi + 1, false});
-    out.push_back({lo + 0.5F, false});
+    // A fraction, where single precision has one (not near 2^24).
+    if (lo + 0.5F != std::floor(lo + 0.5F)) out.push_back({lo + 0.5F, false});
     return out;
   }
   out.push_back({p.min_open ? std::nextafter(lo, hi) : lo, true});
@@ -221,6 +222,85 @@ float* controller_field(ControllerConfig& c, ParamKey k) {
     case ParamKey::CurvatureSmoothing: return &c.vision_prediction.curvature_smoothing;
     case ParamKey::MaxCurvaturePerM: return &c.vision_prediction.max_curvature_per_m;
     default: return nullptr;
+  }
+}
+
+// Sets a controller-wide row's field of ControllerConfig to v (a vector
+// row's x, a per-axis row's axis 0), and its partners in a relation to the
+// end of their ranges that leaves the probed value alone to decide. False
+// when the row is not such a field, or v does not fit the field's type.
+bool set_controller(ControllerConfig& c, ParamKey k, float v) {
+  if (float* field = controller_field(c, k)) {
+    *field = v;
+    return true;
+  }
+  const auto fits = [v](double lo, double hi) {
+    return static_cast<double>(v) >= lo && static_cast<double>(v) <= hi && v == std::floor(v);
+  };
+  vf::safety::SafetyConfig& s = c.safety;
+  const float code_min = param_info(ParamKey::ForceCodeMin).min;
+  const float code_max = param_info(ParamKey::ForceCodeMax).max;
+  switch (k) {
+    case ParamKey::TelemetryDecimation:
+      if (!fits(0, 65535)) return false;
+      c.telemetry_decimation = static_cast<std::uint16_t>(v);
+      return true;
+    case ParamKey::CountsPerM: c.sensing.axis[0].counts_per_m = v; return true;
+    case ParamKey::ForceChannels:
+      if (!fits(0, 255)) return false;
+      c.sensing.force_channels = static_cast<std::uint8_t>(v);
+      // The columns beyond the channels must be zero.
+      c.sensing.calibration.setZero();
+      for (int i = 0; i < 6 && i < static_cast<int>(v) && i < 8; ++i) c.sensing.calibration(i, i) = 0.001F;
+      return true;
+    case ParamKey::TareSamples:
+      if (!fits(0, 65535)) return false;
+      c.sensing.tare_samples = static_cast<std::uint16_t>(v);
+      return true;
+    case ParamKey::NewtonsPerDuty: c.servo.newtons_per_duty.x() = v; return true;
+    case ParamKey::DutyLimit: c.servo.duty_limit = v; return true;
+    case ParamKey::ForceCodeMin:
+    case ParamKey::ForceCodeMax:
+    case ParamKey::ForceRailMarginCodes:
+      if (!fits(-2147483648.0, 2147483647.0)) return false;
+      s.force_code_min = static_cast<std::int32_t>(code_min);
+      s.force_code_max = static_cast<std::int32_t>(code_max);
+      s.force_rail_margin_codes = 0;
+      (k == ParamKey::ForceCodeMin   ? s.force_code_min
+       : k == ParamKey::ForceCodeMax ? s.force_code_max
+                                     : s.force_rail_margin_codes) = static_cast<std::int32_t>(v);
+      return true;
+    case ParamKey::ForceStuckS: s.force_stuck_s = v; return true;
+    case ParamKey::MaxJointSpeedMps: s.max_joint_speed_mps = v; return true;
+    case ParamKey::EncoderJumpMarginM: s.encoder_jump_margin_m = v; return true;
+    case ParamKey::FollowingErrorLimitM: s.following_error_limit_m = v; return true;
+    case ParamKey::FollowingErrorTimeS: s.following_error_time_s = v; return true;
+    case ParamKey::OverrunFactor: s.overrun_factor = v; return true;
+    case ParamKey::WorkspaceMinM:
+      s.workspace_max_m.setConstant(param_info(ParamKey::WorkspaceMaxM).max);
+      s.workspace_min_m.x() = v;
+      return true;
+    case ParamKey::WorkspaceMaxM:
+      s.workspace_min_m.setConstant(param_info(ParamKey::WorkspaceMinM).min);
+      s.workspace_max_m.x() = v;
+      return true;
+    case ParamKey::MaxVelocityMps:
+      s.slow_speed_mps = param_info(ParamKey::SlowSpeedMps).min;
+      s.max_velocity_mps = v;
+      return true;
+    case ParamKey::SlowSpeedMps:
+      s.max_velocity_mps = param_info(ParamKey::MaxVelocityMps).max;
+      s.slow_speed_mps = v;
+      return true;
+    case ParamKey::MaxAccelerationMps2: s.max_acceleration_mps2 = v; return true;
+    case ParamKey::VisionStaleFrames:
+      if (!fits(0, 255)) return false;
+      s.vision_stale_frames = static_cast<std::uint8_t>(v);
+      return true;
+    case ParamKey::BucketLimit: s.bucket_limit = v; return true;
+    case ParamKey::BucketLeakPerS: s.bucket_leak_per_s = v; return true;
+    case ParamKey::HostSilenceS: s.host_silence_s = v; return true;
+    default: return false;
   }
 }
 
@@ -463,6 +543,7 @@ TEST(Parameters, testThatEveryFixtureRangeIsEnforcedAlikeByTheCheckTheConfigImag
 }
 
 TEST(Parameters, testThatEveryControllerRangeIsEnforcedAlikeByTheConfigImageAndParamSet) {
+  std::size_t probed = 0;
   for (std::size_t i = 0; i < param_count(); ++i) {
     const ParamInfo& p = param_at(i);
     if (p.type == ParamType::Structure) continue;
@@ -470,19 +551,18 @@ TEST(Parameters, testThatEveryControllerRangeIsEnforcedAlikeByTheConfigImageAndP
       const bool wire_infinity = p.type == ParamType::RealOrInfinity && probe.value < 0;
       // The config image and runtime::check, where the row is a field of it.
       ControllerConfig c;
-      float* field = controller_field(c, p.key);
-      if (field != nullptr) {
-        *field = probe.value;
+      if (set_controller(c, p.key, probe.value)) {
         const vf::runtime::ConfigError e = through_image(c);
         const std::string text = what(p, "config image", "-", -1, probe);
         CHECK_EQUAL_TEXT(probe.allowed, e.ok(), (text + ": " + (e.ok() ? "" : e.field)).c_str());
-        if (!probe.allowed) CHECK_TEXT(names(e.field, p), text.c_str());
-      }
-      if (p.key == ParamKey::TelemetryDecimation && representable(ParamKey::BlendSamples, probe.value)) {
-        c = ControllerConfig();
-        c.telemetry_decimation = static_cast<std::uint16_t>(probe.value);
-        const vf::runtime::ConfigError e = through_image(c);
-        CHECK_EQUAL_TEXT(probe.allowed, e.ok(), what(p, "config image", "-", -1, probe).c_str());
+        if (!probe.allowed) {
+          CHECK_TEXT(names(e.field, p), (text + ": " + e.field).c_str());
+          // A per-axis field names axis 0, where the probe is.
+          const bool per_axis = p.type == ParamType::Vector || p.key == ParamKey::CountsPerM ||
+                                p.key == ParamKey::ServoKp || p.key == ParamKey::ServoKv;
+          CHECK_EQUAL_TEXT(per_axis ? 0 : -1, e.index, text.c_str());
+        }
+        ++probed;
       }
       // ParamSet.
       if (p.live == Live::NotSettable || wire_infinity) continue;
@@ -498,6 +578,35 @@ TEST(Parameters, testThatEveryControllerRangeIsEnforcedAlikeByTheConfigImageAndP
       }
     }
   }
+  CHECK_TRUE(probed > 100);
+}
+
+TEST(Parameters, testThatEveryControllerRowIsAFieldTheConfigImageCarries) {
+  // A row of the controller, sensing, servo or supervisor with no field
+  // here would be walked by nothing above.
+  for (std::size_t i = 0; i < param_count(); ++i) {
+    const ParamInfo& p = param_at(i);
+    const unsigned id = static_cast<unsigned>(p.key);
+    if (id < 64 || p.type == ParamType::Structure || p.key == ParamKey::VisionSafeMode) continue;
+    ControllerConfig c;
+    CHECK_TEXT(set_controller(c, p.key, p.max_open ? std::nextafter(p.max, p.min) : p.max), p.name);
+  }
+}
+
+TEST(Parameters, testThatTheVisionSafeModeIsCheckedThroughItsRow) {
+  // The config image refuses an unknown enumerator at decoding; check()
+  // refuses it for a configuration made in code.
+  ControllerConfig c;
+  c.safety.vision_safe_mode = vf::safety::VisionSafeMode::IsotropicSlow;
+  CHECK_TRUE(through_image(c).ok());
+  c.safety.vision_safe_mode = static_cast<vf::safety::VisionSafeMode>(2);
+  const vf::runtime::ConfigError e = vf::runtime::check(c);
+  STRCMP_EQUAL("safety.vision_safe_mode", e.field);
+  STRCMP_EQUAL(param_info(ParamKey::VisionSafeMode).problem, e.problem);
+  static std::uint8_t image[vf::runtime::kMaxConfigImage];
+  const std::size_t n = vf::runtime::encode_config(c, image, sizeof image);
+  ControllerConfig back;
+  CHECK_FALSE(n > 0 && vf::runtime::decode_config(image, n, back));
 }
 
 TEST(Parameters, testThatTheControlPeriodIsCheckedThroughItsRow) {

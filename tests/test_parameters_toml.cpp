@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <limits>
@@ -194,6 +195,7 @@ fixture = "curve"
 struct ScenarioKey {
   const char* key;
   ParamKey row;
+  const char* table = "controller";  // [controller] or the table that holds the key
 };
 
 constexpr ScenarioKey kScenarioKeys[] = {
@@ -210,7 +212,15 @@ constexpr ScenarioKey kScenarioKeys[] = {
     {"cone_alpha_deg", ParamKey::ConeAlphaDeg},
     {"switch_radius_m", ParamKey::SwitchRadius},
     {"vision_timeout_s", ParamKey::VisionTimeoutS},
+    {"encoder_counts_per_m", ParamKey::CountsPerM, "robot"},
 };
+
+bool in_controller(const ScenarioKey& k) { return std::strcmp(k.table, "controller") == 0; }
+
+// The TOML that sets a key (after kScenario, which ends in [controller]).
+std::string scenario_line(const ScenarioKey& k, const std::string& value) {
+  return (in_controller(k) ? std::string() : std::string("[") + k.table + "]\n") + k.key + " = " + value;
+}
 
 std::string scenario_error(const std::string& extra) {
   const std::string path = write_temp("parameters_scenario.toml", kScenario + extra + "\n");
@@ -290,7 +300,8 @@ TEST(ParametersDocs, testThatScenarioFormatListsEveryControllerKeyWithItsRow) {
   std::string expected = "| key | row | unit | range |\n| --- | --- | --- | --- |\n";
   for (const ScenarioKey& k : kScenarioKeys) {
     const ParamInfo& p = vf::param_info(k.row);
-    expected += std::string("| `") + k.key + "` | `" + p.name + "` | " + p.unit + " | " + range_cell(p) + " |\n";
+    const std::string key = in_controller(k) ? std::string(k.key) : std::string("[") + k.table + "] " + k.key;
+    expected += "| `" + key + "` | `" + p.name + "` | " + p.unit + " | " + range_cell(p) + " |\n";
   }
   check_block("scenario-format.md", expected);
 }
@@ -365,13 +376,13 @@ TEST(ParametersToml, testThatEveryScenarioControllerKeyHasItsRowsRange) {
   for (const ScenarioKey& k : kScenarioKeys) {
     const ParamInfo& p = vf::param_info(k.row);
     for (const Probe& probe : probes(p)) {
-      const std::string e = scenario_error(std::string(k.key) + " = " + probe.text);
+      const std::string e = scenario_error(scenario_line(k, probe.text));
       const std::string what = std::string(k.key) + " = " + probe.text + ": " + e;
       if (probe.allowed) {
         CHECK_TRUE_TEXT(e.empty(), what.c_str());
       } else {
         CHECK_TRUE_TEXT(contains(e, "parameters_scenario.toml"), what.c_str());
-        CHECK_TRUE_TEXT(contains(e, std::string("[controller].") + k.key), what.c_str());
+        CHECK_TRUE_TEXT(contains(e, std::string("[") + k.table + "]." + k.key), what.c_str());
         CHECK_TRUE_TEXT(contains(e, std::string("out of range ") + p.range), what.c_str());
       }
     }

@@ -22,8 +22,9 @@ namespace {
   VF_PARAM(key, name, unit, " " unit, RealOrInfinity, live, "must be in", lb, lo, hi, rb, ", or infinity")
 #define VF_INT(key, name, unit, live, lo, hi) \
   VF_PARAM(key, name, unit, " " unit, Integer, live, "must be an integer in", "[", lo, hi, "]", "")
-#define VF_VEC(key, name, unit, lo, hi) \
-  VF_PARAM(key, name, unit, " " unit, Vector, NotSettable, "must be 3 numbers, each in", "[", lo, hi, "]", "")
+#define VF_VEC(key, name, unit, lo, hi) VF_VECTOR(key, name, unit, "[", lo, hi, "]")
+#define VF_VECTOR(key, name, unit, lb, lo, hi, rb) \
+  VF_PARAM(key, name, unit, " " unit, Vector, NotSettable, "must be 3 numbers, each in", lb, lo, hi, rb, "")
 #define VF_KEY(key, name, problem) \
   ParamInfo { ParamKey::key, name, "", ParamType::Structure, Live::NotSettable, 0, 0, false, false, "", problem }
 
@@ -77,6 +78,32 @@ constexpr ParamInfo kParams[] = {
     VF_REAL(CurvatureMinBaselineM, "vision_prediction.curvature_min_baseline_m", "m", NotSettable, "[", 0, 1, "]"),
     VF_RATIO(CurvatureSmoothing, "vision_prediction.curvature_smoothing", NotSettable, "(", 0, 1, "]"),
     VF_REAL(MaxCurvaturePerM, "vision_prediction.max_curvature_per_m", "1/m", NotSettable, "[", 0, 1e6, "]"),
+    VF_REAL(CountsPerM, "sensing.axis.counts_per_m", "1/m", NotSettable, "[", 1e3, 1e9, "]"),
+    VF_INT(ForceChannels, "sensing.force_channels", "channels", NotSettable, 1, 8),
+    VF_INT(TareSamples, "sensing.tare_samples", "samples", NotSettable, 1, 60000),
+    VF_VECTOR(NewtonsPerDuty, "servo.newtons_per_duty", "N", "(", 0, 1e5, "]"),
+    VF_RATIO(DutyLimit, "servo.duty_limit", NotSettable, "(", 0, 1, "]"),
+    // The supervisor (vf/safety/supervisor.hpp).
+    VF_INT(ForceCodeMin, "safety.force_code_min", "codes", NotSettable, -16777215, 16777214),
+    VF_INT(ForceCodeMax, "safety.force_code_max", "codes", NotSettable, -16777214, 16777215),
+    VF_INT(ForceRailMarginCodes, "safety.force_rail_margin_codes", "codes", NotSettable, 0, 1048576),
+    VF_REAL(ForceStuckS, "safety.force_stuck_s", "s", NotSettable, "[", 0, 60, "]"),
+    VF_REAL(MaxJointSpeedMps, "safety.max_joint_speed_mps", "m/s", NotSettable, "(", 0, 10, "]"),
+    VF_REAL(EncoderJumpMarginM, "safety.encoder_jump_margin_m", "m", NotSettable, "[", 0, 1, "]"),
+    VF_REAL(FollowingErrorLimitM, "safety.following_error_limit_m", "m", NotSettable, "(", 0, 1, "]"),
+    VF_REAL(FollowingErrorTimeS, "safety.following_error_time_s", "s", NotSettable, "[", 0, 10, "]"),
+    VF_REAL(OverrunFactor, "safety.overrun_factor", "periods", NotSettable, "(", 1, 1000, "]"),
+    VF_VECTOR(WorkspaceMinM, "safety.workspace_min_m", "m", "[", -10, 10, ")"),
+    VF_VECTOR(WorkspaceMaxM, "safety.workspace_max_m", "m", "(", -10, 10, "]"),
+    VF_REAL(MaxVelocityMps, "safety.max_velocity_mps", "m/s", NotSettable, "(", 0, 10, "]"),
+    VF_REAL(MaxAccelerationMps2, "safety.max_acceleration_mps2", "m/s^2", NotSettable, "(", 0, 1e6, "]"),
+    VF_INT(VisionStaleFrames, "safety.vision_stale_frames", "frames", NotSettable, 1, 100),
+    VF_PARAM(VisionSafeMode, "safety.vision_safe_mode", "1", " (0 stop, 1 isotropic slow)", Integer, NotSettable,
+             "must be an integer in", "[", 0, 1, "]", ""),
+    VF_REAL(SlowSpeedMps, "safety.slow_speed_mps", "m/s", NotSettable, "[", 0, 10, "]"),
+    VF_REAL(BucketLimit, "safety.bucket_limit", "events", NotSettable, "[", 0, 1000, "]"),
+    VF_REAL(BucketLeakPerS, "safety.bucket_leak_per_s", "1/s", NotSettable, "[", 0, 1000, "]"),
+    VF_REAL(HostSilenceS, "safety.host_silence_s", "s", NotSettable, "[", 0, 60, "]"),
     // Structure.
     VF_KEY(Kind, "kind", "is not a kind this fixture or segment can have"),
     VF_KEY(Switch, "switch", "is not a switch this segment can have"),
@@ -86,6 +113,7 @@ constexpr ParamInfo kParams[] = {
 
 #undef VF_KEY
 #undef VF_VEC
+#undef VF_VECTOR
 #undef VF_INT
 #undef VF_LIMIT
 #undef VF_RATIO

@@ -8,6 +8,7 @@
 // pushed along it), so their cost is a few loads; the serial port feeds a
 // tracker measurement every 33 ticks (30 Hz at 1 kHz) and swallows what the
 // runtime sends (Telemetry every 10 ticks).
+#include "vf/parameters.hpp"
 #include "vf/protocol/messages.hpp"
 #include "vf/runtime/runtime.hpp"
 
@@ -135,12 +136,14 @@ double run_case(const Case& c, long ticks, int repeats) {
   cfg.fixture.target = vf::Vec3(-0.035F, 0, 0);
   cfg.vision_mode = c.vision;
   cfg.vision_timeout_s = 0.1F;
-  // The replay jumps back to the start every kReplayTicks; the supervisor
-  // would (rightly) call that an encoder jump. Loosen it for the benchmark.
-  cfg.safety.max_joint_speed_mps = 1000;
-  cfg.safety.max_velocity_mps = 1000;
-  cfg.safety.max_acceleration_mps2 = 1e9F;
-  cfg.safety.following_error_limit_m = 1;
+  // The replay's positions do not follow the commands, so the supervisor
+  // would (rightly) latch on them: its speed limits go to the top of their
+  // ranges, and the acceleration and following-error checks to their "off"
+  // values (vf/parameters.hpp). Every check still runs, and costs the same.
+  cfg.safety.max_joint_speed_mps = 10;
+  cfg.safety.max_velocity_mps = 10;
+  cfg.safety.max_acceleration_mps2 = vf::param_info(vf::ParamKey::MaxAccelerationMps2).max;
+  cfg.safety.following_error_limit_m = vf::param_info(vf::ParamKey::FollowingErrorLimitM).max;
   const vf::runtime::ConfigError e = runtime->configure(cfg);
   if (!e.ok()) {
     std::printf("%s: configuration refused: %s %s\n", c.name, e.field, e.problem);

@@ -23,6 +23,34 @@
 //   clamp; a negative value on the wire).
 // - gains (k_c, positioning k_v, k_p, servo k_p, k_v) bounded so that one
 //   control period of 0.1 ms cannot turn an error of 10 m into an overflow.
+// - counts_per_m in [1e3, 1e9]: 1 mm to 1 nm per count (a coarse belt drive
+//   to an interferometer); the shipped stages use 1e6 to 1e7.
+// - force_channels 1..8 (the HAL's channels); tare_samples 1..60000 (a
+//   minute at 1 kHz, the most vfsim's tare_s maps to).
+// - newtons_per_duty in (0, 1e5] N per axis: beyond any bench stage's motor
+//   (the shipped ones give 20 to a few hundred N); duty_limit in (0, 1].
+// - Force codes: force_code_min in [-16777215, 16777214] and force_code_max
+//   in [-16777214, 16777215], min below max: a 24-bit converter, signed or
+//   offset binary, with every code exact in single precision (so a code
+//   beyond the bounds cannot round into them); force_rail_margin_codes in
+//   [0, 1048576] (6 % of a 24-bit range) and below half the code range.
+// - Safety speeds as the fixture's: max_joint_speed_mps, max_velocity_mps in
+//   (0, 10] m/s and slow_speed_mps in [0, 10] m/s, at most max_velocity_mps.
+//   max_acceleration_mps2 in (0, 1e6]: its top lets a command reverse from
+//   +10 to -10 m/s within one tick at 10 kHz (2e5 m/s^2), so 1e6 turns the
+//   check off (the replay benchmark does).
+// - encoder_jump_margin_m in [0, 1] m and following_error_limit_m in (0, 1] m
+//   (the servo's own clamp, max_following_error_m, has the same range): 1 m
+//   is beyond any stage's following error, so it turns the check off.
+// - workspace_min_m each coordinate in [-10, 10), workspace_max_m in
+//   (-10, 10], min below max on every axis: the positions' range.
+// - Times: force_stuck_s and host_silence_s in [0, 60] s (0 off),
+//   following_error_time_s in [0, 10] s; overrun_factor in (1, 1000]
+//   periods (the host board's Linux process uses 100).
+// - vision_stale_frames 1..100 (3 s at 30 Hz; vision_timeout_s caps it
+//   anyway); vision_safe_mode 0 (stop) or 1 (isotropic slow).
+// - bucket_limit in [0, 1000] events and bucket_leak_per_s in [0, 1000] 1/s:
+//   a link that loses a thousand frames is broken.
 #include "vf/types.hpp"
 
 #include <cstddef>
@@ -83,6 +111,32 @@ enum class ParamKey : std::uint8_t {
   CurvatureMinBaselineM = 67,
   CurvatureSmoothing = 68,
   MaxCurvaturePerM = 69,
+  // Sensing and servo (vf/runtime/sensing.hpp, servo.hpp).
+  CountsPerM = 70,
+  ForceChannels = 71,
+  TareSamples = 72,
+  NewtonsPerDuty = 73,
+  DutyLimit = 74,
+  // The supervisor's thresholds (vf/safety/supervisor.hpp).
+  ForceCodeMin = 75,
+  ForceCodeMax = 76,
+  ForceRailMarginCodes = 77,
+  ForceStuckS = 78,
+  MaxJointSpeedMps = 79,
+  EncoderJumpMarginM = 80,
+  FollowingErrorLimitM = 81,
+  FollowingErrorTimeS = 82,
+  OverrunFactor = 83,
+  WorkspaceMinM = 84,
+  WorkspaceMaxM = 85,
+  MaxVelocityMps = 86,
+  MaxAccelerationMps2 = 87,
+  VisionStaleFrames = 88,
+  VisionSafeMode = 89,
+  SlowSpeedMps = 90,
+  BucketLimit = 91,
+  BucketLeakPerS = 92,
+  HostSilenceS = 93,
   // Keys without a numeric range, named by problems of structure.
   Kind = 96,
   Switch = 97,

@@ -14,13 +14,12 @@ ConfigError check(const SensingConfig& c) {
   for (std::size_t i = 0; i < kAxisCount; ++i) {
     const EncoderAxis& a = c.axis[i];
     const int axis = static_cast<int>(i);
-    if (!is_finite(a.counts_per_m) || a.counts_per_m <= 0) {
-      return ConfigError::at("sensing.axis.counts_per_m", "must be finite and > 0", axis);
-    }
+    if (!param_ok(ParamKey::CountsPerM, a.counts_per_m)) return table_error(ParamKey::CountsPerM, axis);
     if (a.sign != 1 && a.sign != -1) return ConfigError::at("sensing.axis.sign", "must be +1 or -1", axis);
   }
-  if (c.force_channels < 1 || c.force_channels > kMaxForceChannels) {
-    return ConfigError::at("sensing.force_channels", "must be 1..8");
+  static_assert(kMaxForceChannels == 8, "the force_channels row of vf/parameters.hpp is 1..8");
+  if (!param_ok(ParamKey::ForceChannels, static_cast<Real>(c.force_channels))) {
+    return table_error(ParamKey::ForceChannels);
   }
   for (int col = 0; col < static_cast<int>(kMaxForceChannels); ++col) {
     for (int row = 0; row < 6; ++row) {
@@ -40,7 +39,7 @@ ConfigError check(const SensingConfig& c) {
   if (!param_ok(ParamKey::VelocityCutoffHz, c.velocity_cutoff_hz)) {
     return ConfigError::at("sensing.velocity_cutoff_hz", param_info(ParamKey::VelocityCutoffHz).problem);
   }
-  if (c.tare_samples < 1) return ConfigError::at("sensing.tare_samples", "must be >= 1");
+  if (!param_ok(ParamKey::TareSamples, static_cast<Real>(c.tare_samples))) return table_error(ParamKey::TareSamples);
   return ConfigError::none();
 }
 

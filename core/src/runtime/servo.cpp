@@ -3,8 +3,6 @@
 namespace vf::runtime {
 namespace {
 
-bool all_finite_positive(const Vec3& v) { return is_finite(v) && v.minCoeff() > 0; }
-
 Real clamp(Real x, Real lo, Real hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
 }  // namespace
@@ -18,10 +16,10 @@ ConfigError check(const ServoConfig& c) {
       return ConfigError::at("servo.k_v", param_info(ParamKey::ServoKv).problem, axis);
     }
   }
-  if (!all_finite_positive(c.newtons_per_duty)) {
-    return ConfigError::at("servo.newtons_per_duty", "must be finite and > 0");
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!param_ok(ParamKey::NewtonsPerDuty, c.newtons_per_duty(axis))) return table_error(ParamKey::NewtonsPerDuty, axis);
   }
-  if (!(c.duty_limit > 0 && c.duty_limit <= 1)) return ConfigError::at("servo.duty_limit", "must be in (0, 1]");
+  if (!param_ok(ParamKey::DutyLimit, c.duty_limit)) return table_error(ParamKey::DutyLimit);
   if (!param_ok(ParamKey::MaxFollowingErrorM, c.max_following_error_m)) {
     return ConfigError::at("servo.max_following_error_m", param_info(ParamKey::MaxFollowingErrorM).problem);
   }

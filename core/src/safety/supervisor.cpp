@@ -26,7 +26,6 @@ bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
          p.z() <= hi.z();
 }
 
-bool finite_non_negative(Real v) { return is_finite(v) && v >= 0; }
 bool finite_positive(Real v) { return is_finite(v) && v > 0; }
 
 Reaction severity(std::size_t index, VisionSafeMode vision_mode) {
@@ -65,51 +64,52 @@ Reaction severity(std::size_t index, VisionSafeMode vision_mode) {
 }  // namespace
 
 ConfigError check(const SafetyConfig& c) {
+  // Each value against its row of the parameter table (vf/parameters.hpp);
+  // then the relations between them.
+  const struct {
+    ParamKey key;
+    Real value;
+  } scalars[] = {
+      {ParamKey::ForceCodeMin, static_cast<Real>(c.force_code_min)},
+      {ParamKey::ForceCodeMax, static_cast<Real>(c.force_code_max)},
+      {ParamKey::ForceRailMarginCodes, static_cast<Real>(c.force_rail_margin_codes)},
+      {ParamKey::ForceStuckS, c.force_stuck_s},
+      {ParamKey::MaxJointSpeedMps, c.max_joint_speed_mps},
+      {ParamKey::EncoderJumpMarginM, c.encoder_jump_margin_m},
+      {ParamKey::FollowingErrorLimitM, c.following_error_limit_m},
+      {ParamKey::FollowingErrorTimeS, c.following_error_time_s},
+      {ParamKey::OverrunFactor, c.overrun_factor},
+      {ParamKey::MaxVelocityMps, c.max_velocity_mps},
+      {ParamKey::MaxAccelerationMps2, c.max_acceleration_mps2},
+      {ParamKey::VisionStaleFrames, static_cast<Real>(c.vision_stale_frames)},
+      {ParamKey::VisionSafeMode, static_cast<Real>(static_cast<std::uint8_t>(c.vision_safe_mode))},
+      {ParamKey::SlowSpeedMps, c.slow_speed_mps},
+      {ParamKey::BucketLimit, c.bucket_limit},
+      {ParamKey::BucketLeakPerS, c.bucket_leak_per_s},
+      {ParamKey::HostSilenceS, c.host_silence_s},
+  };
+  for (const auto& s : scalars) {
+    if (!param_ok(s.key, s.value)) return runtime::table_error(s.key);
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (!param_ok(ParamKey::WorkspaceMinM, c.workspace_min_m(i))) return runtime::table_error(ParamKey::WorkspaceMinM, i);
+    if (!param_ok(ParamKey::WorkspaceMaxM, c.workspace_max_m(i))) return runtime::table_error(ParamKey::WorkspaceMaxM, i);
+  }
   if (!(c.force_code_min < c.force_code_max)) {
     return ConfigError::at("safety.force_code_min", "must be below force_code_max");
   }
   const std::int64_t span = static_cast<std::int64_t>(c.force_code_max) - c.force_code_min;
-  if (c.force_rail_margin_codes < 0 || 2 * static_cast<std::int64_t>(c.force_rail_margin_codes) >= span) {
-    return ConfigError::at("safety.force_rail_margin_codes", "must be >= 0 and below half the code range");
-  }
-  if (!finite_non_negative(c.force_stuck_s)) return ConfigError::at("safety.force_stuck_s", "must be finite and >= 0");
-  if (!finite_positive(c.max_joint_speed_mps)) {
-    return ConfigError::at("safety.max_joint_speed_mps", "must be finite and > 0");
-  }
-  if (!finite_non_negative(c.encoder_jump_margin_m)) {
-    return ConfigError::at("safety.encoder_jump_margin_m", "must be finite and >= 0");
-  }
-  if (!finite_positive(c.following_error_limit_m)) {
-    return ConfigError::at("safety.following_error_limit_m", "must be finite and > 0");
-  }
-  if (!finite_non_negative(c.following_error_time_s)) {
-    return ConfigError::at("safety.following_error_time_s", "must be finite and >= 0");
-  }
-  if (!(is_finite(c.overrun_factor) && c.overrun_factor > 1)) {
-    return ConfigError::at("safety.overrun_factor", "must be finite and > 1");
+  if (2 * static_cast<std::int64_t>(c.force_rail_margin_codes) >= span) {
+    return ConfigError::at("safety.force_rail_margin_codes", "must be below half the code range");
   }
   for (int i = 0; i < 3; ++i) {
-    if (!is_computable(c.workspace_min_m(i)) || !is_computable(c.workspace_max_m(i)) ||
-        !(c.workspace_min_m(i) < c.workspace_max_m(i))) {
-      return ConfigError::at("safety.workspace_min_m", "must be finite and below workspace_max_m", i);
+    if (!(c.workspace_min_m(i) < c.workspace_max_m(i))) {
+      return ConfigError::at("safety.workspace_min_m", "must be below workspace_max_m", i);
     }
   }
-  if (!finite_positive(c.max_velocity_mps)) return ConfigError::at("safety.max_velocity_mps", "must be finite and > 0");
-  if (!finite_positive(c.max_acceleration_mps2)) {
-    return ConfigError::at("safety.max_acceleration_mps2", "must be finite and > 0");
+  if (!(c.slow_speed_mps <= c.max_velocity_mps)) {
+    return ConfigError::at("safety.slow_speed_mps", "must be <= max_velocity_mps");
   }
-  if (c.vision_stale_frames < 1) return ConfigError::at("safety.vision_stale_frames", "must be >= 1");
-  if (static_cast<std::uint8_t>(c.vision_safe_mode) > 1) {
-    return ConfigError::at("safety.vision_safe_mode", "must be stop or isotropic-slow");
-  }
-  if (!(finite_non_negative(c.slow_speed_mps) && c.slow_speed_mps <= c.max_velocity_mps)) {
-    return ConfigError::at("safety.slow_speed_mps", "must be finite, >= 0 and <= max_velocity_mps");
-  }
-  if (!finite_non_negative(c.bucket_limit)) return ConfigError::at("safety.bucket_limit", "must be finite and >= 0");
-  if (!finite_non_negative(c.bucket_leak_per_s)) {
-    return ConfigError::at("safety.bucket_leak_per_s", "must be finite and >= 0");
-  }
-  if (!finite_non_negative(c.host_silence_s)) return ConfigError::at("safety.host_silence_s", "must be finite and >= 0");
   return ConfigError::none();
 }
 

@@ -232,7 +232,7 @@ void read_robot(const TomlReader& r, Scenario& s) {
   opt(r, *t, w, "screw_efficiency", a.screw_efficiency, 0.0, 1.0, true);
   opt_nonnegative(r, *t, w, "coulomb_friction_N", a.coulomb_friction_N);
   opt_nonnegative(r, *t, w, "backlash_m", a.backlash_m);
-  opt_positive(r, *t, w, "encoder_counts_per_m", a.encoder_counts_per_m);
+  opt_param(r, *t, w, "encoder_counts_per_m", vf::ParamKey::CountsPerM, a.encoder_counts_per_m);
   opt_positive(r, *t, w, "travel_m", a.travel_m);
   s.robot.axes = {a, a, a};
   opt_nonnegative(r, *t, w, "compliance_m_per_N", s.robot.compliance_m_per_N);

@@ -40,10 +40,7 @@ ConfigError check(const ControllerConfig& c) {
   const ConfigProblem p = check_fixture_config(fixture);
   if (!p.ok()) return ConfigError::at(p.key, p.problem, p.segment);
   const VisionPrediction& vp = c.vision_prediction;
-  const struct {
-    ParamKey key;
-    Real value;
-  } scalars[] = {
+  const RowValue scalars[] = {
       {ParamKey::VisionMode, static_cast<Real>(static_cast<std::uint8_t>(c.vision_mode))},
       {ParamKey::VisionTimeoutS, c.vision_timeout_s},
       {ParamKey::AccumulateSpacingM, c.accumulate_spacing_m},
@@ -55,9 +52,8 @@ ConfigError check(const ControllerConfig& c) {
       {ParamKey::CurvatureSmoothing, vp.curvature_smoothing},
       {ParamKey::TelemetryDecimation, static_cast<Real>(c.telemetry_decimation)},
   };
-  for (const auto& s : scalars) {
-    if (!param_ok(s.key, s.value)) return table_error(s.key);
-  }
+  e = check_rows(scalars);
+  if (!e.ok()) return e;
   return safety::check(c.safety);
 }
 

@@ -66,10 +66,7 @@ Reaction severity(std::size_t index, VisionSafeMode vision_mode) {
 ConfigError check(const SafetyConfig& c) {
   // Each value against its row of the parameter table (vf/parameters.hpp);
   // then the relations between them.
-  const struct {
-    ParamKey key;
-    Real value;
-  } scalars[] = {
+  const runtime::RowValue scalars[] = {
       {ParamKey::ForceCodeMin, static_cast<Real>(c.force_code_min)},
       {ParamKey::ForceCodeMax, static_cast<Real>(c.force_code_max)},
       {ParamKey::ForceRailMarginCodes, static_cast<Real>(c.force_rail_margin_codes)},
@@ -88,9 +85,8 @@ ConfigError check(const SafetyConfig& c) {
       {ParamKey::BucketLeakPerS, c.bucket_leak_per_s},
       {ParamKey::HostSilenceS, c.host_silence_s},
   };
-  for (const auto& s : scalars) {
-    if (!param_ok(s.key, s.value)) return runtime::table_error(s.key);
-  }
+  const ConfigError e = runtime::check_rows(scalars);
+  if (!e.ok()) return e;
   for (int i = 0; i < 3; ++i) {
     if (!param_ok(ParamKey::WorkspaceMinM, c.workspace_min_m(i))) return runtime::table_error(ParamKey::WorkspaceMinM, i);
     if (!param_ok(ParamKey::WorkspaceMaxM, c.workspace_max_m(i))) return runtime::table_error(ParamKey::WorkspaceMaxM, i);

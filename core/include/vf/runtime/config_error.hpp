@@ -21,4 +21,20 @@ inline ConfigError table_error(ParamKey key, int index = -1) {
   return ConfigError::at(p.name, p.problem, index);
 }
 
+// One value of a configuration and its row.
+struct RowValue {
+  ParamKey key;
+  Real value;
+};
+
+// The first value out of its row's range, as table_error; none when every
+// value is inside.
+template <std::size_t N>
+ConfigError check_rows(const RowValue (&values)[N]) {
+  for (const RowValue& v : values) {
+    if (!param_ok(v.key, v.value)) return table_error(v.key);
+  }
+  return ConfigError::none();
+}
+
 }  // namespace vf::runtime

@@ -92,7 +92,10 @@ vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double
   c.sensing.calibration.setZero();
   c.sensing.calibration.leftCols<6>() = cfg.force_calibration.cast<vf::Real>();
   c.sensing.sensor_to_base = cfg.force_sensor_to_base.cast<vf::Real>();
-  c.sensing.tare_samples = static_cast<std::uint16_t>(std::clamp(std::lround(tare_s * tick_hz), 1L, 60000L));
+  // tare_s as samples, within the row's range (tare_s = 0: one sample).
+  const vf::ParamInfo& tare = vf::param_info(vf::ParamKey::TareSamples);
+  c.sensing.tare_samples = static_cast<std::uint16_t>(
+      std::clamp(std::lround(tare_s * tick_hz), static_cast<long>(tare.min), static_cast<long>(tare.max)));
   for (int i = 0; i < 3; ++i) {
     c.servo.gains.k_p(i) = real(cfg.servo.k_p_N_per_m);
     c.servo.gains.k_v(i) = real(cfg.servo.k_v_N_s_per_m);

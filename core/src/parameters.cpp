@@ -109,6 +109,7 @@ constexpr ParamInfo kParams[] = {
     VF_KEY(Switch, "switch", "is not a switch this segment can have"),
     VF_KEY(FromTube, "from_tube", "needs a tube segment before it that switches at a sphere"),
     VF_KEY(Segment, "segment", "a task has 1 to 8 segments"),
+    VF_KEY(Geometry, "geometry", "must be a finite number of computable size, used or not"),
 };
 
 #undef VF_KEY

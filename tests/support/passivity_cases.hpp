@@ -23,6 +23,7 @@
 // property. Parameters are drawn inside their documented ranges, except in
 // an "edgy" case, where some are replaced by values outside them (negative,
 // zero, huge, c_tau = 7 ...) to check that those are refused.
+#include "vf/parameters.hpp"
 #include "vf/runtime/controller.hpp"
 
 #include "fakes/fake_encoders.hpp"
@@ -324,6 +325,18 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
     const rt::Reply reply = rig.controller.task(task_part(plan, k));
     if (!reply.ok) {
       r.edges = p.edges;
+      // A part refused for one of its values names the field and the
+      // segment (docs/protocol.md, field-invalid); the structural reasons
+      // (an unknown kind, a vertex, a count) need no field.
+      const bool names_field = reply.reason == NackReason::FieldInvalid &&
+                               vf::find_param(vf::detail_key(reply.detail)) != nullptr;
+      const bool structural = reply.reason == NackReason::UnsupportedKind || reply.reason == NackReason::TaskInvalid;
+      if (!names_field && !structural) {
+        r.broken = true;
+        r.what = std::string("upload part ") + std::to_string(k) + " refused without naming a field: " +
+                 vf::protocol::nack_reason_name(static_cast<std::uint8_t>(reply.reason)) + " detail " +
+                 std::to_string(reply.detail) + "; case: " + history;
+      }
       return r;  // Nacked: nothing more to check for this upload
     }
   }

@@ -142,6 +142,7 @@ enum class ParamKey : std::uint8_t {
   Switch = 97,
   FromTube = 98,
   Segment = 99,
+  Geometry = 100,  // a geometry slot on the wire that the segment's kind does not use
 };
 
 enum class ParamType : std::uint8_t {

@@ -405,14 +405,26 @@ Reply Controller::task(const protocol::TaskUpload& m) {
   if (state_.run_state == RunState::Running || state_.run_state == RunState::Taring) {
     return Reply::nack(NackReason::Busy);
   }
-  if (!supervisor_.check_request(m)) return Reply::nack(NackReason::OutOfRange);
+  // A value too large to compute with (or not finite) latches a fault. The
+  // loader still reads the part, so that the Nack names the field; a part
+  // the loader would take is refused all the same, and the upload abandoned.
+  ParamKey bad_key = ParamKey::Segment;
+  const bool computable = supervisor_.check_request(m, &bad_key);
   const bool begin = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Begin);
   const bool commit = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Commit);
-  const Reply r = loader_.handle(m, period_s_);
+  Reply r = loader_.handle(m, period_s_);
   if (begin) {
     task_ready_ = false;
     tracker_.reset();
   }
+  if (!computable && r.ok) {
+    loader_.abandon();
+    const bool vertices = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Vertices);
+    const int segment = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Segment) ? m.segment.index : -1;
+    r = vertices ? Reply::nack(NackReason::TaskInvalid, m.first_vertex)
+                 : Reply::nack(NackReason::FieldInvalid, field_detail(segment, bad_key));
+  }
+  if (!computable) return r;
   if (commit && r.ok) {
     const int bad_vertex = supervisor_.check_path(path_);  // inside the workspace
     if (bad_vertex >= 0) return Reply::nack(NackReason::TaskInvalid, static_cast<std::uint16_t>(bad_vertex));

@@ -530,28 +530,65 @@ bool Supervisor::check_request(const protocol::ParamSet& m) {
   return true;
 }
 
-bool Supervisor::check_request(const protocol::TaskUpload& m) {
+bool Supervisor::check_request(const protocol::TaskUpload& m, ParamKey* bad_key) {
   std::size_t index = 0;
   std::size_t bad_index = 0;
   float bad_value = 0;
   bool ok = true;
+  // keys[i] names the i-th value checked, in the order checked.
+  ParamKey keys[40] = {};
+  std::size_t key_count = 0;
+  auto name = [&keys, &key_count](ParamKey k, std::size_t n) {
+    for (std::size_t i = 0; i < n && key_count < sizeof keys / sizeof keys[0]; ++i) keys[key_count++] = k;
+  };
   switch (static_cast<protocol::TaskPart>(m.part)) {
     case protocol::TaskPart::Begin: {
       const float h[5] = {m.header.c, m.header.s1, m.header.s2, m.header.kappa, m.header.v_max};
       ok = all_computable(h, index, bad_index, bad_value);
+      const ParamKey hk[5] = {ParamKey::C, ParamKey::S1, ParamKey::S2, ParamKey::Kappa, ParamKey::VMax};
+      for (const ParamKey k : hk) name(k, 1);
       break;
     }
     case protocol::TaskPart::Segment: {
       const protocol::WireSegment& s = m.segment;
-      const float scalars[12] = {s.c_tau,           s.k_d,          s.advance_radius_m, s.advance_s_m,
+      const float scalars[10] = {s.c_tau,           s.k_d,          s.advance_radius_m,    s.advance_s_m,
                                  s.sphere_radius_m, s.k_c,          s.reference_speed_mps, s.slow_radius_m,
-                                 s.slow_floor_mps,  s.tolerance_m,  0,                  0};
+                                 s.slow_floor_mps,  s.tolerance_m};
+      const ParamKey sk[10] = {ParamKey::CTau,          ParamKey::KD,         ParamKey::SwitchRadius,
+                               ParamKey::SwitchS,       ParamKey::SphereRadius, ParamKey::KC,
+                               ParamKey::ReferenceSpeed, ParamKey::SlowRadius, ParamKey::SlowFloor,
+                               ParamKey::Tolerance};
+      for (const ParamKey k : sk) name(k, 1);
       ok = all_computable(scalars, index, bad_index, bad_value);
       ok = all_computable(s.target, index, bad_index, bad_value) && ok;
+      name(ParamKey::Target, 3);
       ok = all_computable(s.geometry, index, bad_index, bad_value) && ok;
+      switch (static_cast<protocol::WireFixtureKind>(s.kind)) {
+        case protocol::WireFixtureKind::Plane:
+          name(ParamKey::PlanePoint, 3);
+          name(ParamKey::PlaneNormal, 3);
+          break;
+        case protocol::WireFixtureKind::Tube:
+          name(ParamKey::TubeRadius, 1);
+          name(ParamKey::Epsilon, 1);
+          name(ParamKey::Geometry, 4);
+          break;
+        case protocol::WireFixtureKind::Cone:
+          name(ParamKey::ConeStart, 3);
+          name(ParamKey::ConeAlphaDeg, 1);
+          name(ParamKey::Epsilon, 1);
+          name(ParamKey::Geometry, 1);
+          break;
+        default:
+          name(ParamKey::Geometry, 6);
+          break;
+      }
       ok = all_computable(s.advance_center, index, bad_index, bad_value) && ok;
+      name(ParamKey::SwitchCenter, 3);
       ok = all_computable(s.k_v, index, bad_index, bad_value) && ok;
+      name(ParamKey::KV, 3);
       ok = all_computable(s.k_p, index, bad_index, bad_value) && ok;
+      name(ParamKey::KP, 3);
       break;
     }
     case protocol::TaskPart::Vertices: {
@@ -564,6 +601,7 @@ bool Supervisor::check_request(const protocol::TaskUpload& m) {
       break;
   }
   if (!ok) detect(Fault::NonFinite, static_cast<std::uint8_t>(kWhereRequest | (bad_index & 0x0FU)), bad_value);
+  if (!ok && bad_key != nullptr && bad_index < key_count) *bad_key = keys[bad_index];
   return ok;
 }
 

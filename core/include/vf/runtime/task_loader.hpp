@@ -25,6 +25,8 @@ class TaskLoader {
   // `period_s` becomes FixtureConfig::control_period_s.
   Reply handle(const protocol::TaskUpload& m, Real period_s);
   bool loading() const { return state_ == State::Loading; }
+  // Drops an upload in progress; the host starts again with Begin.
+  void abandon() { state_ = State::Idle; }
   // The last committed task (kind None until one is).
   const FixtureConfig& committed() const { return committed_; }
   std::uint16_t committed_id() const { return committed_id_; }

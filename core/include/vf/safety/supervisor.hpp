@@ -9,6 +9,7 @@
 //
 // No heap, no float-to-double promotion, and every loop is bounded by a
 // compile-time size (axes, force channels, message fields, path capacity).
+#include "vf/parameters.hpp"
 #include "vf/path.hpp"
 #include "vf/protocol/frame.hpp"
 #include "vf/protocol/messages.hpp"
@@ -166,7 +167,9 @@ class Supervisor {
   // Any non-finite float in a request latches Fault::NonFinite; returns
   // false then (the request is refused).
   bool check_request(const protocol::ParamSet& m);
-  bool check_request(const protocol::TaskUpload& m);
+  // A TaskUpload part; `bad_key`, when given, is set to the key of the
+  // first value that is not computable (vf/parameters.hpp).
+  bool check_request(const protocol::TaskUpload& m, ParamKey* bad_key = nullptr);
   bool check_request(const protocol::CameraCalibration& m);
 
   // Latches a past event reported from outside (the watchdog reset at

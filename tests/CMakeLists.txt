@@ -103,6 +103,10 @@ target_link_libraries(test_task_upload PRIVATE vfruntime)
 # HIL (issue 7): the firmware's host build as a separate process over ptys
 # must give the in-process telemetry bit for bit (tests/hil). QEMU's run of
 # the same checks is registered by the mps2_an386 board.
+# The comparison of the HIL checks on hand-made summaries: each way it must
+# fail (missing, null or NaN metric, empty hash, failed runs) is pinned.
+add_test(NAME hil_summary_checks
+  COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/hil/test_summary_checks.cmake)
 if(TARGET vfsim AND TARGET vf_firmware_host)
   include(${CMAKE_CURRENT_SOURCE_DIR}/hil/hil_checks.cmake)
   vf_hil_checks(hil_host_process host-process $<TARGET_FILE:vf_firmware_host> $<TARGET_FILE:vfsim>)

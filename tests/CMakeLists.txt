@@ -92,8 +92,13 @@ option(VF_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 if(VF_FUZZ)
   add_subdirectory(fuzz)
 endif()
-add_test(NAME runtime_no_transcendentals
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:vfruntime>
+# Every library of ours the firmware links: vfcore, vfruntime, vf_hil.
+set(firmware_libraries $<TARGET_FILE:vfcore> $<TARGET_FILE:vfruntime>)
+if(TARGET vf_hil)
+  list(APPEND firmware_libraries $<TARGET_FILE:vf_hil>)
+endif()
+add_test(NAME core_no_transcendentals
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=${firmware_libraries}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_transcendentals.cmake)
 vf_add_suite(test_vision test_vision.cpp)
 target_link_libraries(test_vision PRIVATE vfruntime)

@@ -16,15 +16,16 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <exception>
 
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The whole program; main() catches what it throws (CLI11, the link
+// setup and std::string may throw).
+int run(int argc, char** argv) {
   namespace hb = vf::board::host;
   CLI::App app{"vfcore runtime on the host board: eq. (16) stage, host link on a pty/socket/tty"};
   std::string link_spec = "pty";
@@ -118,4 +119,19 @@ int main(int argc, char** argv) {
               runtime.link().decoder_counters().dropped(), vf::runtime::run_state_name(s.run_state));
   hb::close_link(link);
   return 0;
+}
+
+}  // namespace
+
+// No exception leaves main: it is reported and the process exits 1 (never
+// std::terminate, which would abort without saying why).
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vf_firmware_host: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "vf_firmware_host: unknown exception\n");
+  }
+  return 1;
 }

@@ -284,6 +284,32 @@ TEST(Cone, testThatHardConeHoldsAdversarialClosedLoopAtTheTip) {
   CHECK_TRUE(worst <= 0.0005F);
 }
 
+// Eq. (25) takes |n_par|: past the target (a . (x_t - x_a) < 0) the cone
+// mirrors the one before it, so its radius is never negative there.
+TEST(Cone, testThatTheConeRadiusPastTheTargetIsTheMirrorOfTheOneBefore) {
+  const vf::ConeGeometry cone = vf::make_cone(kStart, kTarget, 0.75F, 0.0005F, 1, true);
+  const float d = 0.004F;  // the axis runs along -x, from kStart to kTarget
+  const vf::ConeState before = vf::cone_state(cone, kTarget + Vec3(d, 0.001F, 0));
+  const vf::ConeState past = vf::cone_state(cone, kTarget + Vec3(-d, 0.001F, 0));
+  CHECK_TRUE(before.inside);
+  CHECK_TRUE(past.inside);
+  DOUBLES_EQUAL(0.003, static_cast<double>(before.cone_m), 1e-8);
+  DOUBLES_EQUAL(0.003, static_cast<double>(past.cone_m), 1e-8);
+}
+
+// The tip region (cone(x_a) <= epsilon) lies in the sphere about x_t of
+// radius epsilon / sin(alpha): the rim of the region, on the wall, is at
+// exactly that distance from the target.
+TEST(Cone, testThatTheTipRadiusReachesTheRimOfTheTipRegion) {
+  const float tan_alpha = 0.75F;  // sin(alpha) = 0.6
+  const float eps = 0.0006F;
+  const vf::ConeGeometry cone = vf::make_cone(kStart, kTarget, tan_alpha, eps, 1, true);
+  const Vec3 rim = kTarget + Vec3(eps / tan_alpha, eps, 0);
+  DOUBLES_EQUAL(static_cast<double>(eps), static_cast<double>(vf::cone_state(cone, rim).cone_m), 1e-8);
+  DOUBLES_EQUAL(0.001, static_cast<double>(cone.tip_radius_m), 1e-8);
+  DOUBLES_EQUAL(static_cast<double>((rim - kTarget).norm()), static_cast<double>(cone.tip_radius_m), 1e-8);
+}
+
 TEST(Cone, testThatStartEqualToTargetIsRejected) {
   vf::FixtureConfig cfg = cone_config(8.13F, 0.0005F, 1, 300, 0.0F);
   cfg.cone.start = cfg.target;

@@ -97,6 +97,20 @@ TEST(Positioning, testThatEachSchemeReachesTargetWithin5umInClosedLoop) {
   }
 }
 
+// The tolerance is a radius: a tool anywhere within it has reached the
+// target, and one just outside has not.
+TEST(Positioning, testThatTheWholeToleranceSphereCountsAsReached) {
+  const Real tolerance = table6_config(vf::FineScheme::Hard, 1.0F).positioning.tolerance_m;
+  for (const float fraction : {0.6F, 0.99F}) {
+    vf::VirtualFixture fixture(table6_config(vf::FineScheme::Hard, 1.0F), nullptr, nullptr);
+    const vf::FixtureOutput out = fixture.step({kTarget + Vec3(0, fraction * tolerance, 0), Vec3(1, 0, 0)});
+    CHECK_TRUE(out.reached);
+    CHECK_TRUE(out.mode == vf::Mode::Reached);
+  }
+  vf::VirtualFixture outside(table6_config(vf::FineScheme::Hard, 1.0F), nullptr, nullptr);
+  CHECK_FALSE(outside.step({kTarget + Vec3(0, 1.01F * tolerance, 0), Vec3(1, 0, 0)}).reached);
+}
+
 TEST(Positioning, testThatAccelerationSchemeShowsNoVelocityJumpAtSwitch) {
   vf::FixtureConfig cfg = table6_config(vf::FineScheme::Acceleration, 1.0F);
   vf::VirtualFixture accel(cfg, nullptr, nullptr);

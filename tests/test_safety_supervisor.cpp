@@ -313,6 +313,36 @@ TEST(SafetySupervisor, testThatTheWorkspaceWallOnlyLetsTheToolBackIn) {
   CHECK_EQUAL(0U, h.sup.latched());  // outside but no new exit
 }
 
+// A code within force_rail_margin_codes of a rail, the margin itself
+// included, is saturated; one code further in is not.
+TEST(SafetySupervisor, testThatACodeOnTheRailMarginIsSaturatedAndOneInsideIsNot) {
+  const std::int32_t margin = SafetyConfig().force_rail_margin_codes;
+  const std::int32_t on_margin[] = {32767 - margin, -32768 + margin};
+  for (const std::int32_t code : on_margin) {
+    for (const std::int32_t inward : {0, 1}) {
+      Harness h;
+      h.good_ticks(5);
+      h.in.codes[2] = code + (code > 0 ? -inward : inward);
+      h.step();
+      CHECK_EQUAL(inward == 0 ? fault_bit(Fault::ForceSaturated) : 0U, h.sup.latched());
+    }
+  }
+}
+
+// An encoder step is a jump as soon as it is over max_joint_speed_mps T
+// plus the margin, not only far over it.
+TEST(SafetySupervisor, testThatAnEncoderStepJustOverItsLimitIsAJump) {
+  const SafetyConfig defaults;
+  const Real limit_m = defaults.max_joint_speed_mps * kPeriod + defaults.encoder_jump_margin_m;
+  for (const Real factor : {0.8F, 1.2F}) {
+    Harness h;
+    h.good_ticks(5);
+    h.in.sensed.x_m.x() = factor * limit_m;
+    h.step();
+    CHECK_EQUAL(factor > Real(1), (h.sup.latched() & fault_bit(Fault::EncoderJump)) != 0);
+  }
+}
+
 TEST(SafetySupervisor, testThatIsotropicSlowIsBoundedAndAlongTheForce) {
   Harness h;
   const Vec3 f(3, 4, 0);

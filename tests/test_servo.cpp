@@ -52,6 +52,23 @@ TEST(Servo, testThatDutySaturatesAndSetPointDoesNotWindUp) {
   CHECK_TRUE(out.duty.x() < 1.0F);
 }
 
+// Saturation is symmetric: the same demand the other way stops at exactly
+// -duty_limit.
+TEST(Servo, testThatANegativeDutySaturatesAtMinusTheLimit) {
+  ServoConfig c;
+  c.gains.k_p.setConstant(1000);
+  c.gains.k_v.setConstant(0);
+  c.newtons_per_duty.setConstant(1);
+  c.max_following_error_m = 0.05F;
+  JointServo s;
+  CHECK_TRUE(s.configure(c, 0.001F).ok());
+  s.reset(Vec3::Zero());
+  ServoOutput out;
+  for (int k = 0; k < 100; ++k) out = s.step(Vec3(-0.1F, 0, 0), Vec3::Zero(), Vec3::Zero());
+  CHECK_EQUAL(-1.0F, out.duty.x());
+  CHECK_TRUE((out.saturated & 1U) != 0);
+}
+
 TEST(Servo, testThatFollowingErrorIsClamped) {
   ServoConfig c;
   c.max_following_error_m = 0.001F;

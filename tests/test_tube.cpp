@@ -130,6 +130,21 @@ TEST(Tube, testThatEffectiveCtauIsContinuousAcrossWallAndBandEdge) {
     }
 }
 
+// Eq. (19) attenuates only an outward push in the band (e . f < 0,
+// strictly): a push along the wall (e . f = 0) moves freely, in every
+// direction, as deeper inside.
+TEST(Tube, testThatAPushAlongTheWallInTheBandIsFree) {
+  vf::PathBuffer<2> path;
+  straight_axis(path);
+  vf::ClosestPointTrackerBuffer<2> tracker;
+  vf::VirtualFixture fixture(tube_config(0.002F, 0.0005F, 1, 300, 0.3F), &path, &tracker);
+  // 1.8 mm off the axis, in the band: e = (0, -0.0018, 0), and f has no y.
+  const Vec3 f(0.5F, 0, 2);
+  const vf::FixtureOutput out = fixture.step({Vec3(0, 0.0018F, 0), f});
+  CHECK_EQUAL(1.0F, out.c_tau_eff);
+  CHECK_TRUE((out.v - kC * f).norm() <= 1e-6F * kC * f.norm());
+}
+
 TEST(Tube, testThatHardTubeOutsideNeverMovesFurtherOut) {
   vf::PathBuffer<64> path;
   sine_path(path, 64);

@@ -114,6 +114,15 @@ TEST(Admittance, testThatResolvedDegenerateDirectionGivesZeroProjector) {
   CHECK_TRUE(vf::projector(Vec3(Vec3::Zero())).isZero());
 }
 
+// A direction is a direction at any finite length: a vector whose squared
+// norm overflows float (3e20 m) still gives its unit vector, not zero.
+TEST(Admittance, testThatAHugeFiniteDirectionStillHasItsUnitVector) {
+  const Vec3 u = vf::unit_or_zero(Vec3(3e20F, -4e20F, 0));
+  CHECK_TRUE((u - Vec3(0.6F, -0.8F, 0)).cwiseAbs().maxCoeff() < 1e-6F);
+  const Vec3 tiny = vf::unit_or_zero(Vec3(0, 3e-12F, 4e-12F));
+  CHECK_TRUE((tiny - Vec3(0, 0.6F, 0.8F)).cwiseAbs().maxCoeff() < 1e-6F);
+}
+
 TEST(Admittance, testThatResolvedDegenerateTargetHoldsStillWhenHard) {
   vf::FixtureConfig cfg;
   cfg.kind = vf::FixtureKind::Target;

@@ -52,21 +52,23 @@ TEST(Servo, testThatDutySaturatesAndSetPointDoesNotWindUp) {
   CHECK_TRUE(out.duty.x() < 1.0F);
 }
 
-// Saturation is symmetric: the same demand the other way stops at exactly
-// -duty_limit.
+// Saturation is symmetric: a duty past -duty_limit is clamped to exactly
+// -duty_limit (here the damping term alone: the set-point does not move, so
+// the anti-windup has nothing to hold).
 TEST(Servo, testThatANegativeDutySaturatesAtMinusTheLimit) {
   ServoConfig c;
   c.gains.k_p.setConstant(1000);
-  c.gains.k_v.setConstant(0);
+  c.gains.k_v.setConstant(1);
   c.newtons_per_duty.setConstant(1);
-  c.max_following_error_m = 0.05F;
+  c.duty_limit = 0.5F;
   JointServo s;
   CHECK_TRUE(s.configure(c, 0.001F).ok());
   s.reset(Vec3::Zero());
-  ServoOutput out;
-  for (int k = 0; k < 100; ++k) out = s.step(Vec3(-0.1F, 0, 0), Vec3::Zero(), Vec3::Zero());
-  CHECK_EQUAL(-1.0F, out.duty.x());
+  // At rest demanded, moving at +5 m/s: u = k_v (0 - 5) = -5 N, duty -5.
+  const ServoOutput out = s.step(Vec3::Zero(), Vec3::Zero(), Vec3(5, 0, 0));
+  CHECK_EQUAL(-0.5F, out.duty.x());
   CHECK_TRUE((out.saturated & 1U) != 0);
+  CHECK_EQUAL(0.0F, out.duty.y());
 }
 
 TEST(Servo, testThatFollowingErrorIsClamped) {

@@ -132,8 +132,13 @@ option(VF_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 if(VF_FUZZ)
   add_subdirectory(fuzz)
 endif()
-add_test(NAME runtime_no_transcendentals
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:vfruntime>
+# Every library of ours the firmware links: vfcore, vfruntime, vf_hil.
+set(firmware_libraries $<TARGET_FILE:vfcore> $<TARGET_FILE:vfruntime>)
+if(TARGET vf_hil)
+  list(APPEND firmware_libraries $<TARGET_FILE:vf_hil>)
+endif()
+add_test(NAME core_no_transcendentals
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=${firmware_libraries}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_transcendentals.cmake)
 vf_add_suite(test_vision test_vision.cpp)
 target_link_libraries(test_vision PRIVATE vfruntime)
@@ -146,6 +151,10 @@ target_link_libraries(test_parameters PRIVATE vfruntime)
 # HIL (issue 7): the firmware's host build as a separate process over ptys
 # must give the in-process telemetry bit for bit (tests/hil). QEMU's run of
 # the same checks is registered by the mps2_an386 board.
+# The comparison of the HIL checks on hand-made summaries: each way it must
+# fail (missing, null or NaN metric, empty hash, failed runs) is pinned.
+add_test(NAME hil_summary_checks
+  COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/hil/test_summary_checks.cmake)
 if(TARGET vfsim AND TARGET vf_firmware_host)
   include(${CMAKE_CURRENT_SOURCE_DIR}/hil/hil_checks.cmake)
   vf_hil_checks(hil_host_process host-process $<TARGET_FILE:vf_firmware_host> $<TARGET_FILE:vfsim>)

@@ -660,6 +660,35 @@ TEST(Parameters, testThatASegmentFieldIsNackedAtItsSegmentPart) {
   STRCMP_EQUAL("segment 1, c_tau: must be in [0, 1]", text);
 }
 
+TEST(Parameters, testThatAValueTooLargeToComputeWithIsNackedNamingItsFieldUsedOrNot) {
+  // A curve that never switches does not use switch_s, and has no geometry;
+  // such values are still refused by name, and the non-finite fault latches.
+  struct Case {
+    ParamKey key;
+    const char* text;
+  };
+  const Case cases[] = {{ParamKey::SwitchS, "segment 0, switch_s: "}, {ParamKey::Geometry, "segment 0, geometry: "},
+                        {ParamKey::C, "c: "}};
+  // A rig of its own per case: the fault stays latched.
+  static Rig rigs[sizeof cases / sizeof cases[0]];
+  for (std::size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+    const Case& c = cases[i];
+    Rig& r = rigs[i];
+    WireTask t = base_wire(FixtureKind::Curve, Shape::Single, ParamKey::CTau);
+    if (c.key == ParamKey::SwitchS) t.segments[0].advance_s_m = 1e30F;
+    if (c.key == ParamKey::Geometry) t.segments[0].geometry[4] = std::numeric_limits<float>::quiet_NaN();
+    if (c.key == ParamKey::C) t.header.c = std::numeric_limits<float>::infinity();
+    const Reply reply = upload(r.controller, t);
+    CHECK_EQUAL_TEXT(static_cast<int>(NackReason::FieldInvalid), static_cast<int>(reply.reason), c.text);
+    CHECK_EQUAL_TEXT(static_cast<unsigned>(c.key), detail_key(reply.detail), c.text);
+    char text[96];
+    describe_field_detail(reply.detail, text, sizeof text);
+    CHECK_TRUE_TEXT(std::strncmp(text, c.text, std::strlen(c.text)) == 0, text);
+    CHECK_TRUE_TEXT((r.controller.supervisor().latched() & vf::runtime::kFaultNonFinite) != 0,
+                    c.text);
+  }
+}
+
 TEST(Parameters, testThatAConflictBetweenKeysIsNackedWithTheRelationFlag) {
   Rig& r = rig();
   WireTask t = base_wire(FixtureKind::Tube, Shape::Single, ParamKey::Epsilon);

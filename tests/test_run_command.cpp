@@ -7,6 +7,8 @@
 #include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runner.hpp"
 
+#include "support/threaded_test_group.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 #include <fcntl.h>
@@ -65,7 +67,10 @@ Scenario shipped(const std::string& name) {
 
 }  // namespace
 
-TEST_GROUP(RunCommand){};
+TEST_GROUP(RunCommand) {
+  void setup() override { vf_test::ThreadedAllocations::setup(); }
+  void teardown() override { vf_test::ThreadedAllocations::teardown(); }
+};
 
 TEST(RunCommand, testThatATraceProjectedOverTheLimitIsRefusedBeforeAnythingIsWritten) {
   // An hour at 10 kHz, every run traced: 36 million rows, over 4 GB.

@@ -5,6 +5,8 @@
 #include "toml_reader.hpp"
 #include "vfsim/world/runner.hpp"
 
+#include "support/threaded_test_group.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 #include <array>
@@ -31,7 +33,10 @@ RunOptions fast() {
 
 }  // namespace
 
-TEST_GROUP(WorldRunner){};
+TEST_GROUP(WorldRunner) {
+  void setup() override { vf_test::ThreadedAllocations::setup(); }
+  void teardown() override { vf_test::ThreadedAllocations::teardown(); }
+};
 
 TEST(WorldRunner, testThatTheSameSeedGivesTheSameTraceHash) {
   Scenario s = shipped("baseline_macro_10mms");

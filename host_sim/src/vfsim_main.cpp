@@ -16,7 +16,9 @@
 #include <fstream>
 #include <iostream>
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"vfsim: run vfcore's virtual-fixture controller on the host"};
   app.require_subcommand(1);
 
@@ -187,4 +189,10 @@ int main(int argc, char** argv) {
     return vfsim::run_law(fixture_path, *in, in_path == "-" ? "stdin" : in_path, *out, std::cerr);
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vf::cli::run_reporting_errors("vfsim", [&] { return run(argc, argv); });
 }

@@ -103,7 +103,9 @@ bool parse_kind(const std::string& name, WireFixtureKind* kind) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"vflink: send and receive vfcore protocol frames on a serial link"};
   app.require_subcommand(1);
 
@@ -320,4 +322,10 @@ int main(int argc, char** argv) {
     return 0;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vf::cli::run_reporting_errors("vflink", [&] { return run(argc, argv); });
 }

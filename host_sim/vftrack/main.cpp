@@ -398,7 +398,9 @@ int replay(vflink::Link& link, const Options& o, const std::vector<ReplayRow>& r
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"vftrack: the tracker stub; sends TrackerMeasurement frames computed from the controller's Telemetry"};
   Options o;
   app.add_option("device", o.device, "/dev/tty..., /dev/pts/N, unix:PATH, unix-listen:PATH, tcp:HOST:PORT, tcp-listen:PORT, pty")
@@ -457,4 +459,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vftrack: %s\n", e.what());
   }
   return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return vf::cli::run_reporting_errors("vftrack", [&] { return run(argc, argv); });
 }

@@ -123,15 +123,6 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-// No exception leaves main: it is reported and the process exits 1 (never
-// std::terminate, which would abort without saying why).
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "vf_firmware_host: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "vf_firmware_host: unknown exception\n");
-  }
-  return 1;
+  return vf::cli::run_reporting_errors("vf_firmware_host", [&] { return run(argc, argv); });
 }

@@ -193,21 +193,35 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
     err << "\r[" << d << "/" << exps.size() << "] " << std::left << std::setw(40) << name << std::flush;
     if (static_cast<std::size_t>(d) == exps.size()) err << "\n";
   };
-  for (auto& e : exps)
-    if (e.scenario.study.active()) {
-      e.study = run_study(e.scenario, run_options(e), cores);
+  // The first error of a study (a controller that cannot be made, a trace
+  // that cannot be written) ends the report, named; the other workers stop
+  // taking experiments.
+  std::string error;
+  auto run_one = [&](Experiment& e, int threads) {
+    try {
+      e.study = run_study(e.scenario, run_options(e), threads);
       report_progress(e.scenario.name);
+    } catch (const std::exception& ex) {
+      std::lock_guard<std::mutex> lock(io);
+      if (error.empty()) error = e.scenario.name + ": " + ex.what();
+      next = exps.size();
     }
+  };
+  for (auto& e : exps)
+    if (e.scenario.study.active() && error.empty()) run_one(e, cores);
   auto worker = [&]() {
     for (std::size_t i = next++; i < exps.size(); i = next++) {
       if (exps[i].scenario.study.active()) continue;
-      exps[i].study = run_study(exps[i].scenario, run_options(exps[i]), 1);
-      report_progress(exps[i].scenario.name);
+      run_one(exps[i], 1);
     }
   };
   std::vector<std::thread> pool;
   for (int i = 0; i < cores; ++i) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (!error.empty()) {
+    err << "vfsim paper: " << error << " (the report is not written)\n";
+    return 1;
+  }
 
   int failed_runs = 0;
   for (auto& e : exps) {

@@ -7,6 +7,8 @@
 
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
+#include <exception>
 #include <cstdlib>
 #include <string>
 
@@ -35,6 +37,21 @@ inline CLI::Validator finite_real() {
         return {};
       },
       "FINITE");
+}
+
+// A tool's whole program, so that no exception leaves main: one is
+// reported as "TOOL: what" and the process exits 1 (never std::terminate,
+// which would abort without saying why).
+template <class Program>
+int run_reporting_errors(const char* tool, Program program) noexcept {
+  try {
+    return program();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: unknown exception\n", tool);
+  }
+  return 1;
 }
 
 }  // namespace vf::cli

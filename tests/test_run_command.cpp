@@ -4,6 +4,7 @@
 // directory are refused, and Ctrl-C leaves the partial trace and summary.
 #include "toml_reader.hpp"
 #include "vfsim/world/commands.hpp"
+#include "vfsim/world/hil.hpp"
 #include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runner.hpp"
 
@@ -217,4 +218,31 @@ TEST(RunCommand, testThatCtrlCWritesThePartialTraceAndSummaryAndExitsOne) {
   CHECK(lines < 3600 * 1000);
   CHECK(contains(last, ",1") || contains(last, ",0"));  // a whole last row (its phase column)
   CHECK_FALSE(has_part_files(out_dir));
+}
+
+TEST(RunCommand, testThatARunThatCannotStartLeavesNoTraceAndNoFolderOfItsOwn) {
+  // A firmware that exits at once: no session starts, so no run happens.
+  // Only the firmware's log (the folder holds it) may stay, never a trace or
+  // a summary that would look like a result.
+  const std::string out_dir = tmp("cannot_start");
+  fs::remove_all(out_dir);
+  HilOptions hil;
+  hil.target = "host-process";
+  hil.firmware = "/bin/false";
+  RunCommandOptions o;
+  o.plots = false;
+  o.hil = &hil;
+  std::ostringstream out, err;
+  LONGS_EQUAL(2, run_command(std::string(VF_SOURCE_DIR) + "/tests/hil/baseline.toml", out_dir, o, out, err));
+  CHECK_TRUE_TEXT(contains(err.str(), "/bin/false"), err.str().c_str());
+  CHECK_FALSE(fs::exists(out_dir + "/trace.csv"));
+  CHECK_FALSE(fs::exists(out_dir + "/summary.json"));
+  if (fs::exists(out_dir)) CHECK_FALSE(has_part_files(out_dir));
+  // With nothing of the firmware's either, the folder goes too.
+  HilOptions no_log = hil;
+  no_log.log_path = "/dev/null";
+  o.hil = &no_log;
+  fs::remove_all(out_dir);
+  LONGS_EQUAL(2, run_command(std::string(VF_SOURCE_DIR) + "/tests/hil/baseline.toml", out_dir, o, out, err));
+  CHECK_FALSE_TEXT(fs::exists(out_dir), "an empty output folder was left behind");
 }

@@ -14,6 +14,21 @@
 
 namespace vfsim::world {
 
+namespace {
+
+// Removes the trace files of `out_dir` (trace.csv and its per-run parts)
+// and, when `remove_dir`, the folder itself if nothing else is in it.
+void discard_trace(const std::string& out_dir, bool remove_dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(out_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("trace.csv", 0) == 0) std::filesystem::remove(entry.path(), ec);
+  }
+  if (remove_dir) std::filesystem::remove(out_dir, ec);  // fails, as wanted, when not empty
+}
+
+}  // namespace
+
 int run_command(const std::string& scenario_path, const std::string& out_dir, const RunCommandOptions& opt,
                 std::ostream& out, std::ostream& err) {
   const std::string command = opt.hil != nullptr ? "vfsim hil" : "vfsim run";
@@ -30,6 +45,7 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     return 2;
   }
   std::error_code ec;
+  const bool out_dir_existed = std::filesystem::exists(out_dir, ec);
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
     err << command << ": cannot create output directory " << out_dir << ": " << ec.message() << "\n";
@@ -75,12 +91,13 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
   StudyResult study;
   try {
     study = run_study(s, run_options, run_threads, progress);
-  } catch (const ConfigError& e) {
-    err << command << ": " << e.what() << "\n";
-    return 2;
   } catch (const std::runtime_error& e) {
-    // The HIL target could not start (no firmware, QEMU missing, ...).
+    // A configuration the controller refuses, or a HIL target that could
+    // not start (no firmware, QEMU missing, ...): no run happened, so no
+    // trace is left behind, nor the folder when this command made it (a
+    // firmware log stays, with the folder).
     err << command << ": " << e.what() << "\n";
+    discard_trace(out_dir, !out_dir_existed);
     return 2;
   }
   {

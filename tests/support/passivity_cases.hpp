@@ -311,7 +311,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
                   i > 0 ? "," : "", detail::wire_kind_name(segments[i].kind));
   }
   {
-    char buf[200];
+    char buf[320];
     std::snprintf(buf, sizeof buf, "upload %s, c %g, v_max %g, s2 %g, c_tau[0] %g, k_d[0] %g; ", kinds,
                   static_cast<double>(header.c), static_cast<double>(header.v_max), static_cast<double>(header.s2),
                   static_cast<double>(segments[0].c_tau), static_cast<double>(segments[0].k_d));

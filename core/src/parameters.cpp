@@ -139,8 +139,8 @@ bool in_range(const ParamInfo& p, Real v) {
 
 // Appends to a zero-terminated buffer, cutting at its capacity.
 struct Text {
-  char* out;
-  std::size_t capacity;
+  char* out = nullptr;
+  std::size_t capacity = 0;
   std::size_t size = 0;
   void add(const char* s) {
     for (; *s != '\0' && size + 1 < capacity; ++s) out[size++] = *s;

@@ -37,7 +37,7 @@ target_compile_definitions(vfcore PUBLIC
   EIGEN_DONT_VECTORIZE
   EIGEN_MAX_STATIC_ALIGN_BYTES=0)
 
-# The controller runtime behind the HAL (issue 4): sensing, servo, vision
+# The controller runtime behind the HAL: sensing, servo, vision
 # input, the tick, the host link. Kept apart so that vfcore stays HAL-free.
 add_library(vfruntime STATIC
   src/runtime/low_pass.cpp
@@ -55,7 +55,7 @@ add_library(vfruntime STATIC
 target_link_libraries(vfruntime PUBLIC vfcore vfhal PRIVATE vf_warnings)
 target_compile_options(vfruntime PRIVATE -fno-exceptions -fno-rtti)
 
-# Packaging (issue 6): `cmake --install` puts the core's headers, library and
+# Packaging: `cmake --install` puts the core's headers, library and
 # a CMake package under the prefix; another project then uses
 # find_package(vfcore) and links vf::vfcore (docs/examples/consumer).
 # vf_warnings is exported only because CMake records a static library's

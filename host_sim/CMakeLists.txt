@@ -26,15 +26,15 @@ target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_cli vf_warnings)
 add_executable(vfbench src/bench_main.cpp)
 target_link_libraries(vfbench PRIVATE vfcore CLI11::CLI11 vf_cli vf_warnings)
 
-# The simulated world and scenarios (issue 5): `vfsim run` and `vfsim paper`.
+# The simulated world and scenarios: `vfsim run` and `vfsim paper`.
 add_subdirectory(world)
 target_link_libraries(vfsim PRIVATE vfsim_world)
 
-# vflink: the link protocol host library and CLI (issue 4).
+# vflink: the link protocol host library and CLI.
 add_subdirectory(vflink)
 
-# vftrack: the tracker stub over a serial device (issue 5).
+# vftrack: the tracker stub over a serial device.
 add_subdirectory(vftrack)
 
-# Fault injection and the fault scenarios (issue 8).
+# Fault injection and the fault scenarios.
 add_subdirectory(faults)

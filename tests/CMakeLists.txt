@@ -40,7 +40,7 @@ if(TARGET vfsim_law)
     VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
 
-# The runtime behind the HAL and the protocol (issue 4).
+# The runtime behind the HAL and the protocol.
 vf_add_suite(test_protocol test_protocol.cpp)
 target_compile_definitions(test_protocol PRIVATE VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vf_add_suite(test_sensing test_sensing.cpp)
@@ -48,7 +48,7 @@ target_link_libraries(test_sensing PRIVATE vfruntime)
 vf_add_suite(test_servo test_servo.cpp)
 target_link_libraries(test_servo PRIVATE vfruntime)
 
-# The fixtures of issue 3.
+# Plane, tube, cone, positioning and task fixtures.
 vf_add_suite(test_plane test_plane.cpp)
 vf_add_suite(test_tube test_tube.cpp)
 vf_add_suite(test_cone test_cone.cpp)
@@ -68,7 +68,7 @@ target_link_libraries(test_runtime_loop PRIVATE vfruntime)
 vf_add_suite(test_vision_compensation_loop test_vision_compensation_loop.cpp)
 target_link_libraries(test_vision_compensation_loop PRIVATE vfruntime)
 
-# The simulated world of host_sim (issue 5).
+# The simulated world of host_sim.
 if(TARGET vfsim_world)
   foreach(suite test_world_models test_world_runner test_world_scenario)
     vf_add_suite(${suite} ${suite}.cpp)
@@ -117,7 +117,7 @@ if(TARGET vflink)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_vflink_param.cmake)
 endif()
 
-# Safety supervision (issue 8): supervisor, loop, injectors and fault scenarios.
+# Safety supervision: supervisor, loop, injectors and fault scenarios.
 vf_add_suite(test_safety_supervisor test_safety_supervisor.cpp)
 vf_add_suite(test_safety_loop test_safety_loop.cpp)
 target_link_libraries(test_safety_supervisor PRIVATE vfruntime)
@@ -148,7 +148,7 @@ target_link_libraries(test_task_upload PRIVATE vfruntime)
 vf_add_suite(test_parameters test_parameters.cpp)
 target_link_libraries(test_parameters PRIVATE vfruntime)
 
-# HIL (issue 7): the firmware's host build as a separate process over ptys
+# HIL: the firmware's host build as a separate process over ptys
 # must give the in-process telemetry bit for bit (tests/hil). QEMU's run of
 # the same checks is registered by the mps2_an386 board.
 # The comparison of the HIL checks on hand-made summaries: each way it must

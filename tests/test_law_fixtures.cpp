@@ -1,4 +1,4 @@
-// `vfsim law` on the fixtures of issue 3: the examples run, random plane, tube
+// `vfsim law` on the plane, tube, cone, positioning and task fixtures: the examples run, random plane, tube
 // and cone fixtures agree with the paper's equations (as resolved in
 // paper-notes, and with the hard-wall rule of docs/fixture-format.md) written
 // out again in double, and bad files give errors that name file, line and key.

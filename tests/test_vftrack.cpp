@@ -1,4 +1,4 @@
-// vftrack end to end over a pty (issue 5): the test plays the controller. It
+// vftrack end to end over a pty: the test plays the controller. It
 // sends Telemetry with a tool position over a pty master; vftrack, a separate
 // process on the slave, answers with a TrackerMeasurement that must decode to
 // the path point nearest the tool and the path's tangent there.

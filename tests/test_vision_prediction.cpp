@@ -1,4 +1,4 @@
-// Beyond the paper (issue 9): latency compensation and curvature
+// Beyond the paper: latency compensation and curvature
 // feed-forward, in isolation and in a closed loop.
 #include "vf/admittance.hpp"
 #include "vf/vision_prediction.hpp"

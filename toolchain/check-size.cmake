@@ -14,7 +14,7 @@ set(bss ${CMAKE_MATCH_3})
 math(EXPR flash "${text} + ${data}")
 math(EXPR ram "${data} + ${bss}")
 message("flash=${flash} bytes (budget ${FLASH_MAX}), static_ram=${ram} bytes (budget ${RAM_MAX})")
-# The budget is a goal of issue 6, reported here, not a gate: the core grows
+# The budget is a goal, reported here, not a gate: the core grows
 # with every fixture and check, and docs/benchmarks.md says what dominates.
 if(flash GREATER FLASH_MAX)
   message("OVER BUDGET: flash ${flash} > ${FLASH_MAX} bytes")

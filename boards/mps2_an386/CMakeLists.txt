@@ -1,5 +1,5 @@
 # MPS2 AN386 (Cortex-M4F) as QEMU's mps2-an386 models it: the CI target.
-# Encoders, force and PWM come over the HIL link (issue 7); the self-test
+# Encoders, force and PWM come over the HIL link; the self-test
 # image closes the loop around a built-in simulated plant instead.
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../cortex_m ${CMAKE_BINARY_DIR}/boards/cortex_m)
 

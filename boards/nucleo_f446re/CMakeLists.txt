@@ -16,7 +16,7 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/boards/hil ${CMAKE_BINARY_DIR}/boards/hil
 vf_firmware_image(nucleo_f446re-hil hil_firmware.cpp)
 target_link_libraries(nucleo_f446re-hil PRIVATE vf_hil)
 
-# Budget of issue 6 with a 1,024-vertex path: flash <= 64 KiB, static RAM
+# The size budget with a 1,024-vertex path: flash <= 64 KiB, static RAM
 # (.data + .bss, the stack apart) <= 32 KiB: reported against it.
 add_test(NAME nucleo_f446re_size_report
   COMMAND ${CMAKE_COMMAND} -DSIZE=${CMAKE_SIZE} -DELF=$<TARGET_FILE:nucleo_f446re-firmware>

@@ -1,7 +1,7 @@
 // nucleo_f446re-firmware.elf: the controller on the real board. The runtime
 // (host link in, sense, fixture, scaling, servo, PWM, telemetry, watchdog)
 // runs from SysTick at 1 kHz; the main loop only sleeps. The path holds the
-// default 1,024 vertices (the size budget of issue 6).
+// default 1,024 vertices (the board's size budget).
 #include "board.hpp"
 
 #include "vf/cortex_m/registers.hpp"

@@ -1,4 +1,4 @@
-# Fault injection (issue 8): HAL and byte-stream wrappers for the in-process
+# Fault injection: HAL and byte-stream wrappers for the in-process
 # simulator and HIL, and the fault scenarios' runner. Host code.
 add_library(vfsim_faults STATIC
   src/injectors.cpp

@@ -52,7 +52,7 @@ void read_polyline(const TomlReader& r, const toml::table& t, const char* where,
 }
 
 
-// ---- The fixtures of issue 3 (docs/fixture-format.md) ----
+// ---- Plane, tube, cone, positioning and task (docs/fixture-format.md) ----
 
 int shape_exponent(const TomlReader& r, const toml::table& t, const std::string& where) {
   if (!r.has(t, "n")) return 1;

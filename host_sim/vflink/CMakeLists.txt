@@ -1,4 +1,4 @@
-# vflink: the host library and CLI for the vfcore link protocol (issue 4).
+# vflink: the host library and CLI for the vfcore link protocol.
 # The protocol itself is vf/protocol (one implementation, shared with the
 # firmware); the link drivers (tty, pty, sockets) are the host board's.
 if(NOT TARGET vfboard_host)

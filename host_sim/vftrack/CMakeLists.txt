@@ -1,4 +1,4 @@
-# vftrack: the tracker stub (issue 5). Sends TrackerMeasurement frames over a
+# vftrack: the tracker stub. Sends TrackerMeasurement frames over a
 # serial device (the host board's link drivers, through vflink's library),
 # computed by the world's camera model from a path and the tool position the
 # controller reports in its Telemetry, or replayed from a CSV log

@@ -1,4 +1,4 @@
-# The simulated world of host_sim (issue 5): robot, force sensor, camera and
+# The simulated world of host_sim: robot, force sensor, camera and
 # tracker, operator, scenarios and the lock-step runner. Host code, double
 # precision: the world is physics, not firmware.
 add_library(vfsim_world STATIC

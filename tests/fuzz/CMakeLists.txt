@@ -1,4 +1,4 @@
-# libFuzzer harnesses (issue 8). Configure with clang and instrument the
+# libFuzzer harnesses. Configure with clang and instrument the
 # libraries too (tests/fuzz/run-short does both):
 #   CC=clang CXX=clang++ cmake -S . -B build/fuzz -DVF_FUZZ=ON \
 #     -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined"

@@ -15,8 +15,8 @@ struct FixtureConfig {
   Scaling scaling;
   Vec3 target = Vec3::Zero();  // x_t, m (Target, Cone)
   Real k_d = 0;                // 1/m (Curve, Plane, Tube, Cone)
-  // Added for the fixtures of issue 3; the defaults leave None, Target and
-  // Curve exactly as before.
+  // Plane, tube, cone, positioning and task; their defaults leave None,
+  // Target and Curve unaffected.
   PlaneConfig plane;
   TubeConfig tube;              // radius, epsilon, n; c_tau outside is admittance.c_tau
   ConeConfig cone;              // start, alpha, epsilon, n; target above

@@ -37,7 +37,7 @@ struct FixtureOutput {
   Mode mode = Mode::Isotropic;
   Real s_hat_m = 0;                 // curve fixtures: arc length of the closest point
   std::uint32_t segment = 0;
-  // Added for the fixtures of issue 3.
+  // Fine positioning and tasks.
   bool reached = false;             // the target is reached: v = 0 (III-A, 5 um)
   std::uint8_t task_segment = 0;    // tasks: index of the active segment
   Real blend_weight = 0;            // tasks: weight of the previous segment's direction

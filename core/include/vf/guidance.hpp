@@ -10,7 +10,7 @@ enum class Mode : std::uint8_t {
   Target,      // eq. (7)
   Curve,       // eqs. (9)-(13)
   Degenerate,  // delta had no length: D = 0 (paper-notes)
-  // Added for the fixtures of issue 3.
+  // Plane, tube, cone and positioning.
   Plane,             // n = 2 plane fixture
   Tube,              // eqs. (19)-(21)
   Cone,              // eqs. (22)-(30)

@@ -1,5 +1,5 @@
 #pragma once
-// Beyond the paper (issue 9): using a late vision measurement as if it were
+// Beyond the paper: using a late vision measurement as if it were
 // now.
 //
 // The paper's controller uses the latest tracker sample as if it were current

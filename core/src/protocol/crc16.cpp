@@ -11,7 +11,7 @@ constexpr std::uint16_t kReflectedPolynomial = 0x8408;  // 0x1021 bit-reversed
 // zero byte leaves a zero state unchanged). The two look-ups are
 // independent, so a frame costs about half the time of one look-up a byte:
 // telemetry framing was the largest single cost of the world's tick
-// (docs/benchmarks.md, issue 5). The second table costs 512 bytes of flash.
+// (docs/benchmarks.md). The second table costs 512 bytes of flash.
 struct CrcTables {
   std::uint16_t byte[256];
   std::uint16_t pair[256];

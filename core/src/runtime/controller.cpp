@@ -176,7 +176,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   StateRecord& s = state_;
   ++s.tick;
   s.time_us = now_us;
-  // The safety supervisor (issue 8) watches every stage from here on; the
+  // The safety supervisor watches every stage from here on; the
   // motors are "driving" when they were enabled after the last tick.
   supervisor_.begin_tick(s.tick, now_us, s.motors_enabled);
 

@@ -3,7 +3,7 @@
 // scaling, servo, PWM (vf::runtime::Controller::tick) -- and the bare eq. (6)
 // against the built-in simulated plant, and prints
 //   bench <case> insns_per_tick=<N> max_insns=<M> stack_bytes=<S>
-// The vision cases (issue 9) tick the whole runtime in VisionMode::Paper,
+// The vision cases tick the whole runtime in VisionMode::Paper,
 // fed with tracker frames over the host link, once with the paper's scheme
 // and once with latency compensation and curvature feed-forward.
 // Run it under `qemu-system-arm -M mps2-an386 -icount shift=0`: one
@@ -163,7 +163,7 @@ void fill_sine_path(vf::PathBuffer<N>& path, std::size_t vertices, Real spacing_
   }
 }
 
-// A tracker like host_sim's camera (issue 9): a frame every 1/30 s, reaching
+// A tracker like host_sim's camera: a frame every 1/30 s, reaching
 // the host link 60 ms (two frames) after capture, in the base frame, formed
 // the way the world's RuntimeController::send_measurement forms it: the path
 // point's offset from the tool, measured at capture, plus the tool position
@@ -568,7 +568,7 @@ int main() {
 
   ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, controller_config(tube)) && ok;
 
-  // Vision (issue 9): the curve fixture on the tracker's measured point and
+  // Vision: the curve fixture on the tracker's measured point and
   // tangent (VisionMode::Paper; the path buffer is not used), first with the
   // paper's scheme, then with the default latency compensation and
   // curvature feed-forward.

@@ -40,7 +40,7 @@ const char* fault_name(std::size_t bit);
 constexpr Real kMinRateHz = 100;    // the paper's control rate
 constexpr Real kMaxRateHz = 10000;
 
-// Beyond the paper (issue 9), VisionMode::Paper only. Both false is the
+// Beyond the paper, VisionMode::Paper only. Both false is the
 // paper's scheme: the latest measurement acts as p(s_hat), delta_p as if it
 // were current.
 struct VisionPrediction {
@@ -171,7 +171,7 @@ class Controller {
   std::uint32_t ramp_ticks_ = 0;
   std::uint32_t ramp_done_ = 0;
   StateRecord state_;
-  // Vision prediction (issue 9).
+  // Vision prediction.
   PositionHistory history_;
   CurvatureEstimator curvature_;
   LocalPath local_path_;

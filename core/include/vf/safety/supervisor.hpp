@@ -1,5 +1,5 @@
 #pragma once
-// The safety supervisor (issue 8). It watches every input and output of the
+// The safety supervisor. It watches every input and output of the
 // control tick, latches faults (faults.hpp), and decides the reaction the
 // Controller applies before anything reaches the PWM: zero velocity and
 // hold, or for severe faults motors disabled and brake on. A fault stays

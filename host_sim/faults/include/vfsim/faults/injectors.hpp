@@ -1,5 +1,5 @@
 #pragma once
-// Fault injection (issue 8), for the in-process simulator and for HIL. The
+// Fault injection, for the in-process simulator and for HIL. The
 // injectors wrap the HAL device interfaces and byte streams, so the same
 // firmware code runs behind them unchanged: a FaultyForceAdc is a
 // vf::hal::ForceAdc that reads its inner ADC and corrupts the sample, a

@@ -46,7 +46,7 @@ struct CompareCommandOptions {
   int threads = 0;
 };
 
-// vfsim compare --out DIR (issue 9): the paper's vision scheme and the
+// vfsim compare --out DIR: the paper's vision scheme and the
 // runtime's latency compensation + curvature feed-forward, side by side on
 // the macro baselines (1 and 10 mm/s), the micro baseline and the Table I
 // study. Prints, per scenario and condition, both schemes' mean and max

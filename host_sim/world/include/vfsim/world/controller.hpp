@@ -1,7 +1,7 @@
 #pragma once
 // The controller the world runs in lock-step. The world talks to it only in
 // device terms: encoder counts and ADC codes in, tracker measurements in,
-// PWM duties out, so that the firmware's runtime tick (issue 4) can take the
+// PWM duties out, so that the firmware's runtime tick can take the
 // place of InterimController through the host board's HAL.
 //
 // InterimController is the stand-in until that tick exists: sensing (counts to
@@ -88,7 +88,7 @@ struct ControllerConfig {
   double camera_footprint_m = 0.066e-3;
   double camera_rotation_deg = 0.0;
   double vision_timeout_s = 0.5;  // older measurements stop guidance (a fault)
-  // Runtime loop, vision fixture only (issue 9): false is the paper's scheme,
+  // Runtime loop, vision fixture only: false is the paper's scheme,
   // true the runtime's latency compensation and curvature feed-forward
   // (vf::runtime::VisionPrediction). Scenarios reproduce the paper, so false
   // unless [controller] vision_prediction = "compensated".

@@ -41,7 +41,7 @@ class Random {
 
 // The per-draw functions are here, inline: the world draws several numbers
 // every tick (force sensor, operator), and the call cost was a few percent
-// of a tick (docs/benchmarks.md, issue 5).
+// of a tick (docs/benchmarks.md).
 inline std::uint64_t Random::next_u64() {
   const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
   const std::uint64_t t = s_[1] << 17;

@@ -1,6 +1,6 @@
 #pragma once
 // The firmware's own controller in the world: vf::runtime::Runtime (the
-// control tick of issue 4: host link, sensing, vision, fixture, scaling, the
+// firmware's control tick: host link, sensing, vision, fixture, scaling, the
 // eq. (16) servo, PWM, telemetry, the safety supervisor) driven through HAL
 // drivers whose devices are the simulated ones, as a board's drivers are
 // its hardware (docs/world-models.md, "Controllers").

@@ -44,6 +44,8 @@ add_library(vfruntime STATIC
   src/runtime/sensing.cpp
   src/runtime/servo.cpp
   src/runtime/vision.cpp
+  src/runtime/reference_stage.cpp
+  src/runtime/fixture_stage.cpp
   src/runtime/task_loader.cpp
   src/runtime/controller.cpp
   src/runtime/host_link.cpp

@@ -310,15 +310,15 @@ TEST(RuntimeLoop, testThatPaperModeUsesTheMeasuredTangentAndOffset) {
   set_force(rig, 1.0, 0.5, 0);
   rig.tick();
   const auto& s = rig.runtime.controller().state();
-  CHECK_FALSE(s.vision_stale);
+  CHECK_FALSE(s.reference.vision_stale);
   const Vec3 v = expected_curve_velocity(0.001, 1.0, 0.5, kC, kCTau);
   for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(static_cast<double>(v(i)), static_cast<double>(s.fixture.v(i)), 1e-8);
   DOUBLES_EQUAL(-0.001, static_cast<double>(s.fixture.error.y()), 1e-8);
   // No new measurement for longer than the timeout: hold still.
   rig.tick(101);
-  CHECK_TRUE(rig.runtime.controller().state().vision_stale);
+  CHECK_TRUE(rig.runtime.controller().state().reference.vision_stale);
   CHECK_TRUE(rig.runtime.controller().state().fixture.v.isZero());
-  CHECK_EQUAL(1U, rig.runtime.controller().state().vision.sequence);
+  CHECK_EQUAL(1U, rig.runtime.controller().state().reference.vision.sequence);
 }
 
 TEST(RuntimeLoop, testThatAccumulateModeBuildsThePathFromMeasurements) {

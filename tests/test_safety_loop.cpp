@@ -281,7 +281,7 @@ int ticks_to_zero_after_vision_stops(int rate_hz, vf::safety::VisionSafeMode mod
       const bool zero = s.fixture.v.x() == 0 && s.fixture.v.y() == 0 && s.fixture.v.z() == 0;
       if (zero && zero_at < 0) zero_at = since;
       if (zero_at >= 0) CHECK_TRUE(zero);  // stays exactly zero
-    } else if (s.vision_stale && zero_at < 0) {
+    } else if (s.reference.vision_stale && zero_at < 0) {
       zero_at = since;
       *slow_speed = s.fixture.v.norm();
     }
@@ -430,7 +430,7 @@ TEST(SafetyLoop, testThatAMeasurementOutsideTheWorkspaceIsNeverUsed) {
   const auto& s = rig->runtime.controller().state();
   CHECK_TRUE((s.faults & fault_bit(Fault::PathInvalid)) != 0);
   CHECK_TRUE(s.fixture.v.isZero());
-  CHECK_FALSE(s.vision.valid && s.vision.sequence == 2);  // the refused point is not held
+  CHECK_FALSE(s.reference.vision.valid && s.reference.vision.sequence == 2);  // the refused point is not held
 }
 
 TEST(SafetyLoop, testThatATaskPathOutsideTheWorkspaceIsRefused) {

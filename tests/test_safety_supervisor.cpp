@@ -46,9 +46,9 @@ struct Harness {
     config.force_code_max = 32767;
     config.force_stuck_s = 0.05F;
     config.host_silence_s = 0.05F;
-    CHECK_TRUE(sup.configure(config, kPeriod).ok());
+    CHECK_TRUE(sup.configure(config, kPeriod, kPeriod).ok());
   }
-  void reconfigure() { CHECK_TRUE(sup.configure(config, kPeriod).ok()); }
+  void reconfigure() { CHECK_TRUE(sup.configure(config, kPeriod, kPeriod).ok()); }
 
   // One tick with the current inputs. Good data: a fresh vision frame each
   // tick, the force codes dithered by one LSB, the host link alive.
@@ -414,7 +414,7 @@ TEST(SafetySupervisor, testThatEveryThresholdIsChecked) {
   c.overrun_factor = 1;
   STRCMP_EQUAL("safety.overrun_factor", check(c).field);
   Supervisor s;
-  CHECK_FALSE(s.configure(SafetyConfig(), 0).ok());
+  CHECK_FALSE(s.configure(SafetyConfig(), 0, kPeriod).ok());
 }
 
 TEST(SafetySupervisor, testThatCountersSaturateInsteadOfWrapping) {

@@ -91,7 +91,7 @@ double max_lag_m(bool compensated, bool point_at_receipt) {
     loop.tick();
     const vf::runtime::StateRecord& s = loop.controller.state();
     CHECK_TRUE(s.run_state == RunState::Running);
-    CHECK_FALSE(s.vision_stale);
+    CHECK_FALSE(s.reference.vision_stale);
     const double e = std::abs(static_cast<double>(s.fixture.error.x()));
     if (e > worst) worst = e;
   }

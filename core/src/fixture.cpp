@@ -141,6 +141,12 @@ void VirtualFixture::configure() {
   v_previous_ = Vec3::Zero();
 }
 
+ClosestPoint VirtualFixture::closest_point(const FixtureInput& in) {
+  if (in.reference != nullptr) return *in.reference;
+  if (path_ != nullptr && tracker_ != nullptr) return tracker_->update(*path_, in.x_a);
+  return ClosestPoint();
+}
+
 FixtureOutput VirtualFixture::step(const FixtureInput& in) {
   const Admittance& a = config_.admittance;
   FixtureOutput out;
@@ -161,11 +167,11 @@ FixtureOutput VirtualFixture::step(const FixtureInput& in) {
       g = target_guidance(config_.target, in.x_a, a.c_tau);
       break;
     case FixtureKind::Curve:
-      if (path_ != nullptr && tracker_ != nullptr) cp = tracker_->update(*path_, in.x_a);
+      cp = closest_point(in);
       g = curve_guidance(cp, in.x_a, in.f, config_.k_d, a.c_tau);
       break;
     case FixtureKind::Tube:
-      if (path_ != nullptr && tracker_ != nullptr) cp = tracker_->update(*path_, in.x_a);
+      cp = closest_point(in);
       break;
     case FixtureKind::Plane:
     case FixtureKind::Cone:

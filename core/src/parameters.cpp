@@ -73,6 +73,7 @@ constexpr ParamInfo kParams[] = {
     VF_INT(BlendSamples, "blend_samples", "ticks", NotSettable, 0, 1000),
     // The controller (vf/runtime/controller.hpp).
     VF_REAL(RateHz, "rate_hz", "Hz", NotSettable, "[", 100, 10000, "]"),
+    VF_INT(FixtureRateDivisor, "fixture_rate_divisor", "ticks", NotSettable, 1, 100),
     VF_REAL(MaxShiftM, "vision_prediction.max_shift_m", "m", NotSettable, "[", 0, 1, "]"),
     VF_REAL(LeadTimeS, "vision_prediction.lead_time_s", "s", NotSettable, "[", 0, 1, "]"),
     VF_REAL(CurvatureMinBaselineM, "vision_prediction.curvature_min_baseline_m", "m", NotSettable, "[", 0, 1, "]"),

@@ -72,6 +72,8 @@ class VirtualFixture {
 
  private:
   void configure();
+  // p(s_hat) and delta_p: the input's reference, or the path tracker's.
+  ClosestPoint closest_point(const FixtureInput& in);
 
   FixtureConfig config_;
   const Path* path_;

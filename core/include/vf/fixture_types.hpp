@@ -20,9 +20,15 @@ enum class FixtureKind : std::uint8_t {
 
 const char* fixture_kind_name(FixtureKind k);
 
+struct ClosestPoint;
+
 struct FixtureInput {
   Vec3 x_a = Vec3::Zero();  // tool tip position, base frame, m
   Vec3 f = Vec3::Zero();    // handle force, base frame, N
+  // A reference measured from outside (the paper's vision mode, II-B1):
+  // p(s_hat) and delta_p for the curve and tube fixtures, instead of the
+  // path tracker's. Other kinds do not use it.
+  const ClosestPoint* reference = nullptr;
 };
 
 struct FixtureOutput {

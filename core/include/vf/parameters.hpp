@@ -137,6 +137,8 @@ enum class ParamKey : std::uint8_t {
   BucketLimit = 91,
   BucketLeakPerS = 92,
   HostSilenceS = 93,
+  // The fixture stage's rate as a divisor of rate_hz (the servo's).
+  FixtureRateDivisor = 94,
   // Keys without a numeric range, named by problems of structure.
   Kind = 96,
   Switch = 97,

@@ -215,6 +215,7 @@ void fields_config(Io& io, C& c) {
   io.f32(c.param_ramp_s);
   io.u16(c.telemetry_decimation);
   fields_safety(io, c.safety);
+  io.u16(c.fixture_rate_divisor);
 }
 
 }  // namespace

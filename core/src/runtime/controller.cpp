@@ -8,13 +8,6 @@ namespace {
 using protocol::NackReason;
 using protocol::ParamId;
 
-// Linear interpolation that does not produce NaN from an infinite end: a
-// ramp to or from infinity jumps to the new value.
-Real ramp_value(Real from, Real to, Real w) {
-  if (!is_finite(from) || !is_finite(to)) return to;
-  return from + (to - from) * w;
-}
-
 }  // namespace
 
 const char* run_state_name(RunState s) {
@@ -29,16 +22,39 @@ const char* run_state_name(RunState s) {
 
 const char* fault_name(std::size_t bit) { return safety::fault_name(bit); }
 
+RunState next_state(RunState s, RunEvent e, RunState after_tare) {
+  switch (e) {
+    case RunEvent::FaultLatched: return RunState::Fault;
+    case RunEvent::TareDone: return s == RunState::Taring ? after_tare : s;
+    case RunEvent::Start:
+    case RunEvent::Tare: return s == RunState::Fault ? s : RunState::Taring;
+    case RunEvent::Stop: return s == RunState::Fault ? s : RunState::Idle;
+    case RunEvent::ClearFault: return s == RunState::Fault ? RunState::Idle : s;
+  }
+  return RunState::Fault;  // unreachable for a valid event; the safe answer otherwise
+}
+
+Real fixture_period_s(const ControllerConfig& c) { return static_cast<Real>(c.fixture_rate_divisor) / c.rate_hz; }
+
 ConfigError check(const ControllerConfig& c) {
   if (!param_ok(ParamKey::RateHz, c.rate_hz)) return table_error(ParamKey::RateHz);
+  if (!param_ok(ParamKey::FixtureRateDivisor, static_cast<Real>(c.fixture_rate_divisor))) {
+    return table_error(ParamKey::FixtureRateDivisor);
+  }
   ConfigError e = check(c.sensing);
   if (!e.ok()) return e;
   e = check(c.servo);
   if (!e.ok()) return e;
   FixtureConfig fixture = c.fixture;
-  fixture.control_period_s = 1 / c.rate_hz;
+  fixture.control_period_s = fixture_period_s(c);
   const ConfigProblem p = check_fixture_config(fixture);
   if (!p.ok()) return ConfigError::at(p.key, p.problem, p.segment);
+  // The paper's vision mode measures p(s_hat) and delta_p of a curve
+  // (II-B1): only the fixtures that follow one can use them.
+  if (c.vision_mode == VisionMode::Paper && c.fixture.kind != FixtureKind::Curve &&
+      c.fixture.kind != FixtureKind::Tube) {
+    return ConfigError::at("fixture.kind", "must be curve or tube with vision_mode paper");
+  }
   const VisionPrediction& vp = c.vision_prediction;
   const RowValue scalars[] = {
       {ParamKey::VisionMode, static_cast<Real>(static_cast<std::uint8_t>(c.vision_mode))},
@@ -58,7 +74,7 @@ ConfigError check(const ControllerConfig& c) {
 }
 
 Controller::Controller(Path& path, ClosestPointTracker& tracker)
-    : path_(path), tracker_(tracker), loader_(path), fixture_(FixtureConfig(), &path, &tracker) {
+    : path_(path), tracker_(tracker), reference_(path), fixture_(path, tracker), loader_(path) {
   (void)configure(ControllerConfig());
 }
 
@@ -70,28 +86,25 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   if (!e.ok()) return e;
   config_ = config;
   period_s_ = 1 / config.rate_hz;
+  fixture_period_s_ = runtime::fixture_period_s(config);
   (void)sensing_.configure(config.sensing, period_s_);
   (void)servo_.configure(config.servo, period_s_);
-  (void)supervisor_.configure(config.safety, period_s_);
+  (void)supervisor_.configure(config.safety, period_s_, fixture_period_s_);
   install_fixture(config.fixture);
-  history_.clear();
-  curvature_ = CurvatureEstimator(config.vision_prediction.curvature_min_baseline_m, config.vision_prediction.max_curvature_per_m,
-                                  config.vision_prediction.curvature_smoothing);
-  local_path_valid_ = false;
+  reference_.configure({config.vision_mode, config.vision_timeout_s, config.vision_prediction,
+                        config.accumulate_spacing_m});
+  fixture_phase_ = 0;
   task_ready_ = true;
   if (watchdog_reset) latch(kFaultWatchdogReset);
   return e;
 }
 
-void Controller::install_fixture(const FixtureConfig& config) {
-  FixtureConfig c = config;
-  c.control_period_s = period_s_;
-  fixture_ = VirtualFixture(c, &path_, &tracker_);
-  tracker_.reset();
-  ramp_to_a_ = ramp_from_a_ = c.admittance;
-  ramp_to_s_ = ramp_from_s_ = c.scaling;
-  ramp_to_k_d_ = ramp_from_k_d_ = c.k_d;
-  ramp_ticks_ = ramp_done_ = 0;
+void Controller::install_fixture(const FixtureConfig& config) { fixture_.install(config, fixture_period_s_); }
+
+void Controller::on_event(RunEvent e) { state_.run_state = next_state(state_.run_state, e, after_tare_); }
+
+void Controller::on_faults() {
+  if (supervisor_.latched() != 0) on_event(RunEvent::FaultLatched);
 }
 
 void Controller::latch(std::uint32_t bits) {
@@ -99,76 +112,6 @@ void Controller::latch(std::uint32_t bits) {
     if ((bits & (1U << i)) != 0) supervisor_.latch(static_cast<safety::Fault>(i));
   }
   state_.faults = supervisor_.latched();
-}
-
-void Controller::advance_ramp() {
-  if (ramp_done_ >= ramp_ticks_) return;
-  ++ramp_done_;
-  const Real w = static_cast<Real>(ramp_done_) / static_cast<Real>(ramp_ticks_);
-  Admittance a;
-  a.c = ramp_value(ramp_from_a_.c, ramp_to_a_.c, w);
-  a.c_tau = ramp_value(ramp_from_a_.c_tau, ramp_to_a_.c_tau, w);
-  Scaling s;
-  s.s1 = ramp_value(ramp_from_s_.s1, ramp_to_s_.s1, w);
-  s.s2 = ramp_value(ramp_from_s_.s2, ramp_to_s_.s2, w);
-  s.kappa = ramp_value(ramp_from_s_.kappa, ramp_to_s_.kappa, w);
-  s.v_max = ramp_value(ramp_from_s_.v_max, ramp_to_s_.v_max, w);
-  const Real k_d = ramp_value(ramp_from_k_d_, ramp_to_k_d_, w);
-  if (k_d != fixture_.config().k_d) {
-    // VirtualFixture has no k_d setter: rebuild it, keeping the tracker
-    // (k_d_live() said the fixture holds no other state).
-    FixtureConfig c = fixture_.config();
-    c.k_d = k_d;
-    c.admittance = a;
-    c.scaling = s;
-    fixture_ = VirtualFixture(c, &path_, &tracker_);
-    return;
-  }
-  fixture_.set_admittance(a);
-  fixture_.set_scaling(s);
-}
-
-FixtureOutput Controller::paper_step(const FixtureInput& in, const Vec3& v_mps) {
-  FixtureOutput out;
-  out.mode = Mode::Degenerate;
-  if (state_.vision_stale) return out;  // hold still: no current reference
-  const FixtureConfig& c = fixture_.config();
-  const VisionPrediction& vp = config_.vision_prediction;
-  ClosestPoint cp;
-  cp.point = state_.vision.point_m;
-  cp.tangent = state_.vision.tangent;
-  if ((vp.latency_compensation || vp.curvature_feed_forward) && local_path_valid_) {
-    const Real max_shift_m = vp.latency_compensation ? vp.max_shift_m : Real(0);
-    const Real lead_m = vp.curvature_feed_forward ? std::sqrt(v_mps.squaredNorm()) * vp.lead_time_s : Real(0);
-    const PredictedReference r = predict_reference(local_path_, in.x_a, max_shift_m, lead_m);
-    cp.point = r.point;
-    cp.tangent = r.tangent;
-  }
-  cp.distance_m = (cp.point - in.x_a).norm();
-  cp.valid = true;
-  const Guidance g = curve_guidance(cp, in.x_a, in.f, c.k_d, c.admittance.c_tau);  // eqs. (12)-(13)
-  return apply_admittance(g, c.admittance, c.scaling, in.f);
-}
-
-void Controller::take_measurement_for_prediction() {
-  // A new measurement becomes the local path: its point where the path was
-  // at capture, its tangent, and the curvature from successive measurements.
-  const VisionMeasurement& m = vision_.latest();
-  Vec3 point = m.point_m;
-  if (config_.vision_prediction.latency_compensation && m.valid) {
-    Vec3 x_capture;
-    Vec3 x_receipt;
-    if (history_.at(m.capture_time_us, &x_capture) && history_.at(m.received_us, &x_receipt)) {
-      // The tracker added the position it knew at receipt to an offset it
-      // measured at capture: put the offset back on the tool at capture.
-      if (config_.vision_prediction.point_uses_position_at_receipt) point += x_capture - x_receipt;
-    }
-  }
-  curvature_.update(point, m.tangent);
-  local_path_.point = point;
-  local_path_.tangent = m.tangent;
-  local_path_.curvature = curvature_.curvature();
-  local_path_valid_ = m.valid;
 }
 
 void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorPwm& motors,
@@ -180,7 +123,8 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // motors are "driving" when they were enabled after the last tick.
   supervisor_.begin_tick(s.tick, now_us, s.motors_enabled);
 
-  // Sense.
+  // 1. Sense: each device is read once; the device and motion detectors
+  // check what was read and what it became.
   std::uint32_t counts[kAxisCount] = {0, 0, 0};
   std::int32_t codes[kMaxForceChannels] = {};
   const std::uint8_t encoder_status = encoders.read(counts);
@@ -190,56 +134,56 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   s.sensed = sensed;
   supervisor_.check_devices(encoder_status, codes, config_.sensing.force_channels, force_status, s.motors_enabled);
   supervisor_.check_sensed(sensed);
-  if (config_.vision_mode == VisionMode::Paper) history_.push(now_us, sensed.x_m);
 
-  // Vision.
-  s.vision = vision_.latest();
-  s.vision_age_s = vision_.age_s(now_us);
-  const bool vision_used = config_.vision_mode != VisionMode::Off;
-  s.vision_stale = vision_used ? supervisor_.check_vision(s.vision.valid, s.vision.received_us, now_us,
-                                                          config_.vision_timeout_s)
-                               : !s.vision.valid || s.vision_age_s > config_.vision_timeout_s;
-  if (config_.vision_mode == VisionMode::Accumulate && vision_.take_new()) {
-    const Vec3& p = s.vision.point_m;
-    const std::size_t n = path_.size();
-    if (n == 0 || (p - path_.vertex(n - 1)).norm() >= config_.accumulate_spacing_m) {
-      if (path_.append(p) == PathAppend::Full) ++s.path_full_drops;
-    }
-  }
-  s.path_vertices = static_cast<std::uint32_t>(path_.size());
+  // 2. Reference: vision's age and staleness every tick, the reference
+  // itself at fixture ticks (below).
+  s.reference = reference_.observe(now_us, sensed, supervisor_);
 
-  // Fixture and scaling (eqs. (6), (31)-(32)), only while running: the
-  // fixture has state (fine positioning, task progress) that must follow the
-  // commands actually executed.
-  advance_ramp();
-  if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
+  // The fixture rate: every fixture_rate_divisor-th tick, counted from the
+  // tick that starts Running.
+  on_faults();
   const bool running = s.run_state == RunState::Running;
+  if (!running) fixture_phase_ = 0;
+  s.fixture_ran = fixture_phase_ == 0;
+  if (running) fixture_phase_ = fixture_phase_ + 1 == config_.fixture_rate_divisor ? 0 : fixture_phase_ + 1;
+  if (s.fixture_ran) fixture_.advance_ramp();
   const Real c = fixture_.config().admittance.c;
   const Real v_max = fixture_.config().scaling.v_max;
-  s.fixture = FixtureOutput();
-  if (running) {
+  const bool stale = reference_.vision_used() && s.reference.vision_stale;
+
+  // 3. Fixture and 4. command gate, at fixture ticks and only while
+  // running: the fixture has state (fine positioning, task progress) that
+  // must follow the commands actually executed.
+  if (s.fixture_ran) s.fixture = FixtureOutput();
+  if (running && s.fixture_ran) {
     const FixtureInput in{sensed.x_m, sensed.f_n};
-    s.fixture = config_.vision_mode == VisionMode::Paper ? paper_step(in, sensed.v_mps) : fixture_.step(in);
-    // Stale (or no) vision: the fixture's safe mode, stop or isotropic-slow.
-    if (vision_used && s.vision_stale) {
-      s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c, v_max);
-    }
+    s.fixture = fixture_.run(in, reference_.at(sensed.x_m, sensed.v_mps));
+    // Stale (or no) vision: the vision safe mode, stop or isotropic-slow.
+    if (stale) s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c, v_max);
     // Non-finite, velocity and acceleration limits, the workspace wall.
     s.fixture.v = supervisor_.filter_command(s.fixture.v, sensed.x_m, sensed.f_n);
-    if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
+    on_faults();
+  } else if (running) {
+    // Between fixture ticks the servo tracks the last command; stale vision
+    // and the workspace wall act at once.
+    if (stale) s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c, v_max);
+    s.fixture.v = supervisor_.workspace_wall(s.fixture.v, sensed.x_m, sensed.f_n);
   }
-  // A latched fault: hold (zero velocity, or isotropic slow) with the servo
-  // if the motors are on, or disable them.
+
+  // 6. Actuation gate (before the servo: it decides whether the servo
+  // drives). A latched fault holds (zero velocity, or isotropic slow) with
+  // the servo if the motors are on, or disables them.
   const safety::Reaction reaction = supervisor_.reaction();
   const bool holding = s.run_state == RunState::Fault && reaction != safety::Reaction::Disable &&
                        (running || s.motors_enabled);
   if (holding) s.fixture.v = supervisor_.safe_command(reaction, sensed.f_n, c, v_max);
   Vec3 duty = Vec3::Zero();
   bool drive = s.run_state == RunState::Running || holding;
+  // 5. Servo (eq. (16)), then the gate's last word on its output.
   if (drive) {
-    s.servo = servo_.step(s.fixture.v, sensed.x_m, sensed.v_mps);  // eq. (16)
+    s.servo = servo_.step(s.fixture.v, sensed.x_m, sensed.v_mps);
     supervisor_.check_servo(s.servo, sensed.x_m);
-    if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
+    on_faults();
     drive = supervisor_.reaction() != safety::Reaction::Disable;
     if (drive) duty = s.servo.duty;
   }
@@ -249,10 +193,11 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   }
   if (s.run_state == RunState::Taring && !sensing_.taring()) {
     if (after_tare_ == RunState::Running && supervisor_.latched() == 0) fixture_.reset();
-    s.run_state = after_tare_;
+    on_event(RunEvent::TareDone);
   }
 
-  // PWM: the duty first, then enable (or the other way round when stopping).
+  // 7. PWM: the duty first, then enable (or the other way round when
+  // stopping).
   const bool enable = drive;
   const float pwm[kAxisCount] = {duty.x(), duty.y(), duty.z()};
   if (!enable) motors.set_enabled(false);
@@ -269,7 +214,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
 }
 
 Reply Controller::command(std::uint8_t code) {
-  RunState& rs = state_.run_state;
+  const RunState rs = state_.run_state;
   switch (static_cast<protocol::CommandCode>(code)) {
     case protocol::CommandCode::Start:
       if (rs == RunState::Fault || supervisor_.latched() != 0) return Reply::nack(NackReason::Faulted);
@@ -277,10 +222,10 @@ Reply Controller::command(std::uint8_t code) {
       if (!task_ready_ || loader_.loading()) return Reply::nack(NackReason::NoTask);
       sensing_.start_tare();  // tare at start: the hand is off the handle
       after_tare_ = RunState::Running;
-      rs = RunState::Taring;
+      on_event(RunEvent::Start);
       return Reply::ack();
     case protocol::CommandCode::Stop:
-      if (rs != RunState::Fault) rs = RunState::Idle;
+      on_event(RunEvent::Stop);
       // A fault that holds the position keeps the motors on only while they
       // were on: Stop ends the hold at the next tick (motors off, brake on),
       // even while the fault cannot be cleared.
@@ -290,13 +235,13 @@ Reply Controller::command(std::uint8_t code) {
       if (rs == RunState::Fault) return Reply::nack(NackReason::Faulted);
       if (rs != RunState::Taring) after_tare_ = rs;
       sensing_.start_tare();
-      rs = RunState::Taring;
+      on_event(RunEvent::Tare);
       return Reply::ack();
     case protocol::CommandCode::ClearFault:
       // Only with fresh valid data: refused while a detector still fires.
       if (!supervisor_.request_clear()) return Reply::nack(NackReason::Faulted);
       state_.faults = 0;
-      if (rs == RunState::Fault) rs = RunState::Idle;
+      on_event(RunEvent::ClearFault);
       return Reply::ack();
   }
   return Reply::nack(NackReason::UnknownCommand, code);
@@ -306,7 +251,7 @@ Reply Controller::check_param(const protocol::ParamEntry& e) const {
   const ParamInfo* p = settable_param(e.param);
   if (p == nullptr) return Reply::nack(NackReason::UnknownParam);
   const bool running = state_.run_state == RunState::Running || state_.run_state == RunState::Taring;
-  if (running && (p->live == Live::WhileStopped || (p->live == Live::StatelessFixture && !k_d_live()))) {
+  if (running && (p->live == Live::WhileStopped || (p->live == Live::StatelessFixture && !fixture_.k_d_live()))) {
     return Reply::nack(NackReason::Busy);
   }
   // kappa and v_max: a negative value on the wire stands for infinity.
@@ -368,9 +313,7 @@ Reply Controller::set_params(const protocol::ParamSet& m) {
     }
   }
   if (!computable) return Reply::nack(NackReason::OutOfRange);
-  FixtureConfig target = fixture_.config();
-  target.admittance = ramp_to_a_;
-  target.scaling = ramp_to_s_;
+  FixtureConfig target = fixture_.ramp_target();
   const Real k_d_before = target.k_d;
   for (std::size_t i = 0; i < m.count; ++i) apply_param(m.entries[i], target);
   const bool running = state_.run_state == RunState::Running;
@@ -378,27 +321,12 @@ Reply Controller::set_params(const protocol::ParamSet& m) {
     install_fixture(target);  // the robot does not move, so no state is lost
     return Reply::ack();
   }
-  // Admittance, scaling and k_d: ramp from where they are now (bumpless); at
-  // once when the robot does not move.
-  ramp_from_a_ = fixture_.config().admittance;
-  ramp_from_s_ = fixture_.config().scaling;
-  ramp_from_k_d_ = fixture_.config().k_d;
-  ramp_to_a_ = target.admittance;
-  ramp_to_s_ = target.scaling;
-  ramp_to_k_d_ = target.k_d;
-  const Real ticks = running ? config_.param_ramp_s / period_s_ : Real(0);
-  ramp_ticks_ = ticks < 1 ? 1 : static_cast<std::uint32_t>(ticks + Real(0.5));
-  ramp_done_ = 0;
-  if (!running) advance_ramp();
+  // Admittance, scaling and k_d: ramp from where they are now (bumpless),
+  // over param_ramp_s of fixture ticks; at once when the robot does not move.
+  const Real ticks = running ? config_.param_ramp_s / fixture_period_s_ : Real(0);
+  fixture_.ramp_to(target, ticks < 1 ? 1 : static_cast<std::uint32_t>(ticks + Real(0.5)));
+  if (!running) fixture_.advance_ramp();
   return Reply::ack();
-}
-
-bool Controller::k_d_live() const {
-  const FixtureConfig& c = fixture_.config();
-  const bool stateless_kind =
-      c.kind == FixtureKind::Curve || c.kind == FixtureKind::Tube || c.kind == FixtureKind::Plane;
-  // Paper mode reads k_d from the configuration and never steps the fixture.
-  return config_.vision_mode == VisionMode::Paper || (stateless_kind && !positioning_enabled(c.positioning));
 }
 
 Reply Controller::task(const protocol::TaskUpload& m) {
@@ -441,23 +369,16 @@ Reply Controller::measurement(const protocol::TrackerMeasurement& m, std::uint64
     return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(MeasurementResult::NotFinite));
   }
   if (a != Admission::Admitted) return Reply::nack(NackReason::OutOfSequence, static_cast<std::uint16_t>(a));
-  const MeasurementResult r = vision_.accept(m, now_us);
-  if (r == MeasurementResult::Accepted) {
-    if (supervisor_.check_path_point(vision_.latest().point_m)) {
-      if (config_.vision_mode == VisionMode::Paper) take_measurement_for_prediction();
-      return Reply::ack();
-    }
-    vision_.clear();  // outside the workspace: never used
-    local_path_valid_ = false;
-    return Reply::nack(NackReason::OutOfRange);
-  }
+  MeasurementResult r = MeasurementResult::Accepted;
+  if (reference_.accept(m, now_us, supervisor_, &r)) return Reply::ack();
+  // Outside the workspace (r == Accepted): OutOfRange without a detail.
   return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(r));
 }
 
 Reply Controller::camera(const protocol::CameraCalibration& m) {
   if (state_.run_state == RunState::Running) return Reply::nack(NackReason::Busy);
   if (!supervisor_.check_request(m)) return Reply::nack(NackReason::OutOfRange);
-  const ConfigError e = vision_.set_calibration(from_message(m));
+  const ConfigError e = reference_.input().set_calibration(from_message(m));
   return e.ok() ? Reply::ack() : Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(e.index < 0 ? 0 : e.index));
 }
 

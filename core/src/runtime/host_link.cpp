@@ -31,7 +31,7 @@ protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dr
   t.mode = static_cast<std::uint8_t>(s.fixture.mode);
   std::uint8_t flags = 0;
   if (s.fixture.clamped) flags |= protocol::kTelemetryClamped;
-  if (s.vision_stale) flags |= protocol::kTelemetryVisionStale;
+  if (s.reference.vision_stale) flags |= protocol::kTelemetryVisionStale;
   if (s.servo.saturated != 0) flags |= protocol::kTelemetryDutySaturated;
   if (s.motors_enabled) flags |= protocol::kTelemetryMotorsEnabled;
   if (s.brake) flags |= protocol::kTelemetryBrake;
@@ -48,10 +48,10 @@ protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dr
   t.k_f = finite_or_zero(s.fixture.k_f);
   t.c_tau_eff = finite_or_zero(s.fixture.c_tau_eff);
   t.s_hat_m = finite_or_zero(s.fixture.s_hat_m);
-  t.vision_sequence = s.vision.sequence;
-  t.vision_age_s = finite_or_zero(s.vision_age_s);
+  t.vision_sequence = s.reference.vision.sequence;
+  t.vision_age_s = finite_or_zero(s.reference.vision_age_s);
   t.frames_dropped = frames_dropped;
-  t.path_vertices = s.path_vertices;
+  t.path_vertices = s.reference.path_vertices;
   return t;
 }
 

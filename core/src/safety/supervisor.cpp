@@ -109,12 +109,14 @@ ConfigError check(const SafetyConfig& c) {
   return ConfigError::none();
 }
 
-ConfigError Supervisor::configure(const SafetyConfig& config, Real period_s) {
+ConfigError Supervisor::configure(const SafetyConfig& config, Real period_s, Real command_period_s) {
   ConfigError e = check(config);
   if (!e.ok()) return e;
   if (!finite_positive(period_s)) return ConfigError::at("safety.period_s", "must be finite and > 0");
+  if (!finite_positive(command_period_s)) return ConfigError::at("safety.command_period_s", "must be finite and > 0");
   config_ = config;
   period_s_ = period_s;
+  command_period_s_ = command_period_s;
   stuck_limit_ticks_ = config.force_stuck_s > 0 ? ticks_in(config.force_stuck_s, period_s, 2) : 0;
   following_limit_ticks_ = ticks_in(config.following_error_time_s, period_s, 1);
   reset_history();
@@ -333,12 +335,16 @@ Vec3 Supervisor::filter_command(const Vec3& v_mps, const Vec3& x_m, const Vec3& 
     return Vec3::Zero();
   }
   if (have_previous) {
-    const Real acceleration = (v_mps - previous).norm() / period_s_;
+    const Real acceleration = (v_mps - previous).norm() / command_period_s_;
     if (acceleration > config_.max_acceleration_mps2) {
       detect(Fault::AccelerationLimit, 0xFF, acceleration);
       return Vec3::Zero();
     }
   }
+  return workspace_wall(v_mps, x_m, f_n);
+}
+
+Vec3 Supervisor::workspace_wall(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n) const {
   Vec3 v = v_mps;
   if (outside_) {
     for (int i = 0; i < 3; ++i) {

@@ -226,6 +226,8 @@ FaultRunResult run_fault_scenario(const FaultScenario& s) {
   vf::runtime::ControllerConfig config;
   config.rate_hz = static_cast<vf::Real>(s.rate_hz);
   config.vision_mode = s.vision_mode == "paper" ? vf::runtime::VisionMode::Paper : vf::runtime::VisionMode::Off;
+  // The paper's vision mode follows the measured curve.
+  if (config.vision_mode == vf::runtime::VisionMode::Paper) config.fixture.kind = vf::FixtureKind::Curve;
   config.fixture.admittance = {static_cast<vf::Real>(s.c), static_cast<vf::Real>(s.c_tau)};
   config.fixture.k_d = static_cast<vf::Real>(s.k_d);
   config.safety.vision_safe_mode =

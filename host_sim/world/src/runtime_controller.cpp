@@ -206,7 +206,7 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
   st_.error = from_core(s.fixture.error);
   st_.c_tau_eff = static_cast<double>(s.fixture.c_tau_eff);
   st_.mode = s.fixture.mode;
-  st_.have_vision = !s.vision_stale;
+  st_.have_vision = !s.reference.vision_stale;
   st_.target_reached = st_.target_reached || s.fixture.reached || s.fixture.mode == vf::Mode::Reached;
   st_.fine_engaged = is_fine_positioning(s.fixture.mode);
   st_.task_segment = s.fixture.task_segment;

@@ -359,7 +359,7 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   // answered with a Nack), and the last is current.
   if (ok && tracker_feed != nullptr) {
     if (runtime->link().counters().nacks_sent != 0) ok = fail(name, "a tracker frame was refused");
-    if (ok && (s.vision_stale || s.vision.sequence + 1 != tracker_feed->sent())) {
+    if (ok && (s.reference.vision_stale || s.reference.vision.sequence + 1 != tracker_feed->sent())) {
       ok = fail(name, "the controller does not hold the newest tracker frame");
     }
   }

@@ -117,7 +117,9 @@ struct SafetyCounters {
 
 class Supervisor {
  public:
-  ConfigError configure(const SafetyConfig& config, Real period_s);
+  // period_s: the tick's (the servo's); command_period_s: the period of
+  // the commands filter_command sees (the fixture stage's).
+  ConfigError configure(const SafetyConfig& config, Real period_s, Real command_period_s);
   const SafetyConfig& config() const { return config_; }
 
   // --- The tick, in this order -----------------------------------------
@@ -138,6 +140,9 @@ class Supervisor {
   // f_n is the force the fixture was given: a wall-filtered command that
   // would oppose it holds still instead (docs/fuzzing.md, "Passivity").
   Vec3 filter_command(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n);
+  // Only the workspace wall of filter_command, for a held command (the
+  // ticks between fixture ticks).
+  Vec3 workspace_wall(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n) const;
   // The command of a safe reaction: isotropic slow (v = c f, |v| at most
   // slow_speed_mps and the fixture's v_max_mps, whichever is lower) for
   // Reaction::IsotropicSlow, zero for anything else.
@@ -202,6 +207,7 @@ class Supervisor {
 
   SafetyConfig config_;
   Real period_s_ = 0.001F;
+  Real command_period_s_ = 0.001F;
   std::uint32_t tick_ = 0;
   bool in_tick_ = false;
   std::uint32_t latched_ = 0;

@@ -245,6 +245,10 @@ bool set_controller(ControllerConfig& c, ParamKey k, float v) {
       if (!fits(0, 65535)) return false;
       c.telemetry_decimation = static_cast<std::uint16_t>(v);
       return true;
+    case ParamKey::FixtureRateDivisor:
+      if (!fits(0, 65535)) return false;
+      c.fixture_rate_divisor = static_cast<std::uint16_t>(v);
+      return true;
     case ParamKey::CountsPerM: c.sensing.axis[0].counts_per_m = v; return true;
     case ParamKey::ForceChannels:
       if (!fits(0, 255)) return false;

@@ -287,6 +287,7 @@ TEST(RuntimeLoop, testThatPaperModeUsesTheMeasuredTangentAndOffset) {
   RuntimeRig rig;
   vf::runtime::ControllerConfig c = loop_config();
   c.vision_mode = vf::runtime::VisionMode::Paper;
+  c.fixture.kind = vf::FixtureKind::Curve;
   c.vision_timeout_s = 0.1F;
   c.fixture.admittance = {static_cast<Real>(kC), static_cast<Real>(kCTau)};
   c.fixture.k_d = static_cast<Real>(kKd);

@@ -29,6 +29,7 @@ vf::runtime::ControllerConfig safety_loop_config(vf::runtime::VisionMode mode) {
   c.sensing.tare_samples = 5;
   c.telemetry_decimation = 1;
   c.vision_mode = mode;
+  if (mode == vf::runtime::VisionMode::Paper) c.fixture.kind = vf::FixtureKind::Curve;  // the measured curve
   c.fixture.admittance = {0.005F, 0.0F};  // hard: motion only along the path
   c.fixture.k_d = 300;
   return c;

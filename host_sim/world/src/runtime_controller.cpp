@@ -87,6 +87,7 @@ struct RuntimeController::Devices {
 vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double tick_hz, double tare_s) {
   vf::runtime::ControllerConfig c;
   c.rate_hz = real(tick_hz);
+  if (cfg.fixture_hz > 0) c.fixture_rate_divisor = static_cast<std::uint16_t>(std::lround(tick_hz / cfg.fixture_hz));
   for (std::size_t i = 0; i < 3; ++i) c.sensing.axis[i].counts_per_m = real(cfg.counts_per_m[i]);
   c.sensing.force_channels = static_cast<std::uint8_t>(kForceChannels);
   c.sensing.calibration.setZero();

@@ -166,7 +166,7 @@ void read_controller(const TomlReader& r, Scenario& s) {
   r.check_keys(*t, w, {"loop", "fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
                        "target_m", "reached_tolerance_m", "vision_timeout_s", "servo", "tube_radius_m", "epsilon_m",
                        "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning",
-                       "vision_prediction"});
+                       "vision_prediction", "fixture_hz"});
   c.loop = choice(r, *t, w, "loop", {"runtime", "interim"}, "runtime") == "runtime" ? ControlLoop::Runtime
                                                                                  : ControlLoop::Interim;
   const std::string kind = choice(r, *t, w, "fixture",
@@ -223,6 +223,19 @@ void read_controller(const TomlReader& r, Scenario& s) {
     r.fail(t, w, "target_m", "the \"" + kind + "\" fixture needs target_m (or a \"position\" task)");
   opt_positive(r, *t, w, "reached_tolerance_m", c.reached_tolerance_m);
   opt_param(r, *t, w, "vision_timeout_s", vf::ParamKey::VisionTimeoutS, c.vision_timeout_s);
+  if (r.has(*t, "fixture_hz")) {
+    // The fixture stage runs every (tick_hz / fixture_hz)-th servo tick.
+    c.fixture_hz = r.number_in(*t, w, "fixture_hz", 1.0, s.tick_hz);
+    const double divisor = s.tick_hz / c.fixture_hz;
+    const double whole = std::round(divisor);
+    const vf::ParamInfo& row = vf::param_info(vf::ParamKey::FixtureRateDivisor);
+    if (std::fabs(divisor - whole) > 1e-9 * divisor || whole < static_cast<double>(row.min) || whole > static_cast<double>(row.max)) {
+      r.fail(t->get("fixture_hz"), w, "fixture_hz",
+             "must be [scenario] tick_hz (" + std::to_string(s.tick_hz) + " Hz) divided by a whole number from " +
+                 std::to_string(static_cast<int>(row.min)) + " to " + std::to_string(static_cast<int>(row.max)));
+    }
+    if (c.loop != ControlLoop::Runtime) r.fail(t->get("fixture_hz"), w, "fixture_hz", "needs loop = \"runtime\"");
+  }
   c.vision_compensated = choice(r, *t, w, "vision_prediction", {"paper", "compensated"}, "paper") == "compensated";
   if (const toml::table* sv = r.table(*t, "servo", "[controller.servo]", false)) {
     const char* ws = "[controller.servo]";

@@ -88,6 +88,9 @@ struct ControllerConfig {
   double camera_footprint_m = 0.066e-3;
   double camera_rotation_deg = 0.0;
   double vision_timeout_s = 0.5;  // older measurements stop guidance (a fault)
+  // Runtime loop: the reference and fixture stages' rate, a divisor of the
+  // servo's tick_hz (the paper's 100 Hz); 0 runs them at every tick.
+  double fixture_hz = 0;
   // Runtime loop, vision fixture only: false is the paper's scheme,
   // true the runtime's latency compensation and curvature feed-forward
   // (vf::runtime::VisionPrediction). Scenarios reproduce the paper, so false

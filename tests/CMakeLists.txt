@@ -65,6 +65,8 @@ vf_add_suite(test_config_image test_config_image.cpp)
 target_link_libraries(test_config_image PRIVATE vfruntime)
 vf_add_suite(test_runtime_loop test_runtime_loop.cpp)
 target_link_libraries(test_runtime_loop PRIVATE vfruntime)
+vf_add_suite(test_pipeline runtime/test_pipeline.cpp)
+target_link_libraries(test_pipeline PRIVATE vfruntime)
 vf_add_suite(test_vision_compensation_loop test_vision_compensation_loop.cpp)
 target_link_libraries(test_vision_compensation_loop PRIVATE vfruntime)
 

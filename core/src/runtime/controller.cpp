@@ -144,9 +144,10 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   on_faults();
   const bool running = s.run_state == RunState::Running;
   if (!running) fixture_phase_ = 0;
-  s.fixture_ran = fixture_phase_ == 0;
+  const bool fixture_tick = fixture_phase_ == 0;
+  s.fixture_ran = running && fixture_tick;
   if (running) fixture_phase_ = fixture_phase_ + 1 == config_.fixture_rate_divisor ? 0 : fixture_phase_ + 1;
-  if (s.fixture_ran) fixture_.advance_ramp();
+  if (fixture_tick) fixture_.advance_ramp();
   const Real c = fixture_.config().admittance.c;
   const Real v_max = fixture_.config().scaling.v_max;
   const bool stale = reference_.vision_used() && s.reference.vision_stale;
@@ -154,8 +155,8 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // 3. Fixture and 4. command gate, at fixture ticks and only while
   // running: the fixture has state (fine positioning, task progress) that
   // must follow the commands actually executed.
-  if (s.fixture_ran) s.fixture = FixtureOutput();
-  if (running && s.fixture_ran) {
+  if (fixture_tick) s.fixture = FixtureOutput();
+  if (s.fixture_ran) {
     const FixtureInput in{sensed.x_m, sensed.f_n};
     s.fixture = fixture_.run(in, reference_.at(sensed.x_m, sensed.v_mps));
     // Stale (or no) vision: the vision safe mode, stop or isotropic-slow.

@@ -46,13 +46,21 @@ add_library(vfruntime STATIC
   src/runtime/vision.cpp
   src/runtime/reference_stage.cpp
   src/runtime/fixture_stage.cpp
-  src/runtime/task_loader.cpp
   src/runtime/controller.cpp
-  src/runtime/host_link.cpp
-  src/runtime/runtime.cpp
-  src/runtime/config_image.cpp
+  src/link/wire_requests.cpp
+  src/link/task_loader.cpp
+  src/link/host_link.cpp
+  src/link/runtime.cpp
+  src/link/config_image.cpp
   src/safety/faults.cpp
-  src/safety/supervisor.cpp
+  src/safety/safety_config.cpp
+  src/safety/fault_latch.cpp
+  src/safety/device_detector.cpp
+  src/safety/motion_detector.cpp
+  src/safety/vision_detector.cpp
+  src/safety/link_detector.cpp
+  src/safety/command_gate.cpp
+  src/safety/actuation_gate.cpp
 )
 target_link_libraries(vfruntime PUBLIC vfcore vfhal PRIVATE vf_warnings)
 target_compile_options(vfruntime PRIVATE -fno-exceptions -fno-rtti)

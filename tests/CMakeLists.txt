@@ -120,9 +120,9 @@ if(TARGET vflink)
 endif()
 
 # Safety supervision: supervisor, loop, injectors and fault scenarios.
-vf_add_suite(test_safety_supervisor test_safety_supervisor.cpp)
+vf_add_suite(test_detectors safety/test_detectors.cpp)
+target_link_libraries(test_detectors PRIVATE vfruntime)
 vf_add_suite(test_safety_loop test_safety_loop.cpp)
-target_link_libraries(test_safety_supervisor PRIVATE vfruntime)
 target_link_libraries(test_safety_loop PRIVATE vfruntime)
 if(TARGET vfsim_faults)
   vf_add_suite(test_safety_injection test_safety_injection.cpp)

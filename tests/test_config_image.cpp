@@ -1,7 +1,7 @@
-// The controller's configuration image (vf/runtime/config_image.hpp): the
+// The controller's configuration image (vf/link/config_image.hpp): the
 // HIL world sends it so that the firmware runs with exactly the in-process
 // configuration.
-#include "vf/runtime/config_image.hpp"
+#include "vf/link/config_image.hpp"
 
 #include "support/random.hpp"
 

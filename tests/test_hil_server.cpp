@@ -3,7 +3,7 @@
 // lost HilSensing frame.
 #include "vf/hil/server.hpp"
 #include "vf/protocol/crc16.hpp"
-#include "vf/runtime/config_image.hpp"
+#include "vf/link/config_image.hpp"
 
 #include "fakes/fake_clock.hpp"
 #include "fakes/fake_serial_port.hpp"

@@ -5,8 +5,8 @@
 // TaskUpload of every kind (single and as each segment of a task), and by
 // ParamSet. The host's TOML readers are walked in test_parameters_toml.cpp.
 #include "vf/parameters.hpp"
-#include "vf/runtime/config_image.hpp"
-#include "vf/runtime/controller.hpp"
+#include "vf/link/config_image.hpp"
+#include "vf/link/host_link.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -317,7 +317,7 @@ bool names(const char* field, const ParamInfo& p) {
 }
 
 // Through the config image: encode, decode, check.
-vf::runtime::ConfigError through_image(const ControllerConfig& c) {
+vf::ConfigError through_image(const ControllerConfig& c) {
   static std::uint8_t image[vf::runtime::kMaxConfigImage];
   const std::size_t n = vf::runtime::encode_config(c, image, sizeof image);
   CHECK_TRUE(n > 0);
@@ -332,6 +332,7 @@ struct Rig {
   PathBuffer<64> path;
   ClosestPointTrackerBuffer<64> tracker;
   vf::runtime::Controller controller{path, tracker};
+  vf::runtime::HostLink link{controller, path};  // the wire's requests, without the framing
 };
 
 Rig& rig() {
@@ -438,13 +439,13 @@ void set_wire(WireTask& t, int segment, FixtureKind kind, ParamKey k, float v) {
 }
 
 // Every part in order; the first refusal, or the Commit's ack.
-Reply upload(vf::runtime::Controller& c, const WireTask& t) {
+Reply upload(vf::runtime::HostLink& c, const WireTask& t) {
   TaskPlan plan;
   plan.header = t.header;
   plan.segments = t.segments;
   plan.vertices = t.vertices;
   Reply r = Reply::ack();
-  for (std::size_t k = 0; k < task_part_count(plan) && r.ok; ++k) r = c.task(task_part(plan, k));
+  for (std::size_t k = 0; k < task_part_count(plan) && r.ok; ++k) r = c.handle(task_part(plan, k));
   return r;
 }
 
@@ -515,7 +516,7 @@ TEST(Parameters, testThatEveryFixtureRangeIsEnforcedAlikeByTheCheckTheConfigImag
             // The config image, then runtime::check.
             ControllerConfig c;
             c.fixture = f;
-            const vf::runtime::ConfigError e = through_image(c);
+            const vf::ConfigError e = through_image(c);
             text = what(p, "config image", kind_text(kind, shape), segment, probe);
             CHECK_EQUAL_TEXT(probe.allowed, e.ok(), (text + ": " + (e.ok() ? "" : e.field)).c_str());
             if (!probe.allowed) CHECK_TEXT(names(e.field, p), text.c_str());
@@ -524,7 +525,7 @@ TEST(Parameters, testThatEveryFixtureRangeIsEnforcedAlikeByTheCheckTheConfigImag
             if (p.type == ParamType::RealOrInfinity && probe.value < 0) continue;
             WireTask t = base_wire(kind, shape, p.key);
             set_wire(t, segment, kind, p.key, probe.value);
-            const Reply r = upload(rig().controller, t);
+            const Reply r = upload(rig().link, t);
             text = what(p, "TaskUpload", kind_text(kind, shape), segment, probe);
             if (probe.allowed) {
               CHECK_TRUE_TEXT(r.ok, (text + ": nack " + nack_reason_name(static_cast<std::uint8_t>(r.reason)) + " " +
@@ -556,7 +557,7 @@ TEST(Parameters, testThatEveryControllerRangeIsEnforcedAlikeByTheConfigImageAndP
       // The config image and runtime::check, where the row is a field of it.
       ControllerConfig c;
       if (set_controller(c, p.key, probe.value)) {
-        const vf::runtime::ConfigError e = through_image(c);
+        const vf::ConfigError e = through_image(c);
         const std::string text = what(p, "config image", "-", -1, probe);
         CHECK_EQUAL_TEXT(probe.allowed, e.ok(), (text + ": " + (e.ok() ? "" : e.field)).c_str());
         if (!probe.allowed) {
@@ -573,7 +574,7 @@ TEST(Parameters, testThatEveryControllerRangeIsEnforcedAlikeByTheConfigImageAndP
       ParamSet m;
       m.count = 1;
       m.entries[0] = {static_cast<std::uint8_t>(p.key), probe.value};
-      const Reply r = rig().controller.set_params(m);
+      const Reply r = rig().link.handle(m);
       const std::string text = what(p, "ParamSet", "-", -1, probe);
       CHECK_EQUAL_TEXT(probe.allowed, r.ok, text.c_str());
       if (!probe.allowed) {
@@ -604,7 +605,7 @@ TEST(Parameters, testThatTheVisionSafeModeIsCheckedThroughItsRow) {
   c.safety.vision_safe_mode = vf::safety::VisionSafeMode::IsotropicSlow;
   CHECK_TRUE(through_image(c).ok());
   c.safety.vision_safe_mode = static_cast<vf::safety::VisionSafeMode>(2);
-  const vf::runtime::ConfigError e = vf::runtime::check(c);
+  const vf::ConfigError e = vf::runtime::check(c);
   STRCMP_EQUAL("safety.vision_safe_mode", e.field);
   STRCMP_EQUAL(param_info(ParamKey::VisionSafeMode).problem, e.problem);
   static std::uint8_t image[vf::runtime::kMaxConfigImage];
@@ -634,7 +635,7 @@ TEST(Parameters, testThatANegativeAdmittanceUploadOfKindNoneIsNackedNamingC) {
   Rig& r = rig();
   WireTask t = base_wire(FixtureKind::None, Shape::Single, ParamKey::C);
   t.header.c = -0.001F;
-  const Reply reply = upload(r.controller, t);
+  const Reply reply = upload(r.link, t);
   CHECK_FALSE(reply.ok);
   CHECK_EQUAL(static_cast<int>(NackReason::FieldInvalid), static_cast<int>(reply.reason));
   CHECK_EQUAL(-1, detail_segment(reply.detail));
@@ -644,7 +645,7 @@ TEST(Parameters, testThatANegativeAdmittanceUploadOfKindNoneIsNackedNamingC) {
   STRCMP_EQUAL("c: must be in (0, 10] (m/s)/N", text);
   // No task is ready: Start is refused.
   CHECK_EQUAL(static_cast<int>(NackReason::NoTask),
-              static_cast<int>(r.controller.command(static_cast<std::uint8_t>(CommandCode::Start)).reason));
+              static_cast<int>(r.controller.command(vf::runtime::RunCommand::Start).reason));
 }
 
 TEST(Parameters, testThatASegmentFieldIsNackedAtItsSegmentPart) {
@@ -655,9 +656,9 @@ TEST(Parameters, testThatASegmentFieldIsNackedAtItsSegmentPart) {
   plan.header = t.header;
   plan.segments = t.segments;
   plan.vertices = t.vertices;
-  CHECK_TRUE(r.controller.task(task_part(plan, 0)).ok);  // Begin
-  CHECK_TRUE(r.controller.task(task_part(plan, 1)).ok);  // segment 0
-  const Reply reply = r.controller.task(task_part(plan, 2));
+  CHECK_TRUE(r.link.handle(task_part(plan, 0)).ok);  // Begin
+  CHECK_TRUE(r.link.handle(task_part(plan, 1)).ok);  // segment 0
+  const Reply reply = r.link.handle(task_part(plan, 2));
   CHECK_EQUAL(static_cast<int>(NackReason::FieldInvalid), static_cast<int>(reply.reason));
   char text[96];
   describe_field_detail(reply.detail, text, sizeof text);
@@ -682,13 +683,13 @@ TEST(Parameters, testThatAValueTooLargeToComputeWithIsNackedNamingItsFieldUsedOr
     if (c.key == ParamKey::SwitchS) t.segments[0].advance_s_m = 1e30F;
     if (c.key == ParamKey::Geometry) t.segments[0].geometry[4] = std::numeric_limits<float>::quiet_NaN();
     if (c.key == ParamKey::C) t.header.c = std::numeric_limits<float>::infinity();
-    const Reply reply = upload(r.controller, t);
+    const Reply reply = upload(r.link, t);
     CHECK_EQUAL_TEXT(static_cast<int>(NackReason::FieldInvalid), static_cast<int>(reply.reason), c.text);
     CHECK_EQUAL_TEXT(static_cast<unsigned>(c.key), detail_key(reply.detail), c.text);
     char text[96];
     describe_field_detail(reply.detail, text, sizeof text);
     CHECK_TRUE_TEXT(std::strncmp(text, c.text, std::strlen(c.text)) == 0, text);
-    CHECK_TRUE_TEXT((r.controller.supervisor().latched() & vf::runtime::kFaultNonFinite) != 0,
+    CHECK_TRUE_TEXT((r.controller.faults().latched() & vf::runtime::kFaultNonFinite) != 0,
                     c.text);
   }
 }
@@ -697,7 +698,7 @@ TEST(Parameters, testThatAConflictBetweenKeysIsNackedWithTheRelationFlag) {
   Rig& r = rig();
   WireTask t = base_wire(FixtureKind::Tube, Shape::Single, ParamKey::Epsilon);
   t.segments[0].geometry[1] = 0.002F;  // epsilon > r = 1.7 mm
-  const Reply reply = upload(r.controller, t);
+  const Reply reply = upload(r.link, t);
   CHECK_EQUAL(static_cast<int>(NackReason::FieldInvalid), static_cast<int>(reply.reason));
   CHECK_EQUAL(field_detail(0, ParamKey::Epsilon, true), reply.detail);
   char text[96];
@@ -715,12 +716,12 @@ TEST(Parameters, testThatANegativeKappaOrVMaxOnTheWireIsInfinity) {
     ParamSet m;
     m.count = 1;
     m.entries[0] = {static_cast<std::uint8_t>(k), -1};
-    CHECK_TRUE(r.controller.set_params(m).ok);
+    CHECK_TRUE(r.link.handle(m).ok);
   }
   CHECK_EQUAL(kInf, r.controller.fixture_config().scaling.kappa);
   CHECK_EQUAL(kInf, r.controller.fixture_config().scaling.v_max);
   WireTask t = base_wire(FixtureKind::Curve, Shape::Single, ParamKey::VMax);
   t.header.kappa = -1;
   t.header.v_max = -1;
-  CHECK_TRUE(upload(r.controller, t).ok);
+  CHECK_TRUE(upload(r.link, t).ok);
 }

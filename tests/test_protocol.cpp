@@ -3,7 +3,7 @@
 // wrap, a round trip of every message, and the worked examples of
 // docs/protocol.md.
 #include "vf/protocol/crc16.hpp"
-#include "vf/protocol/saturating.hpp"
+#include "vf/saturating.hpp"
 #include "vf/protocol/messages.hpp"
 
 #include "support/frames.hpp"
@@ -555,7 +555,7 @@ TEST(Protocol, testThatSaturatingCountersStopAtTheirMaximum) {
   for (int i = 0; i < 3; ++i) (void)vf_test::decode_all(d, bad);
   CHECK_EQUAL(3U, d.counters().crc_errors);
   std::uint32_t c = 0xFFFFFFFEU;
-  saturating_add(c, 5);
+  vf::saturating_add(c, 5);
   CHECK_EQUAL(0xFFFFFFFFU, c);
 }
 

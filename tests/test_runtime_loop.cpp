@@ -3,7 +3,7 @@
 // the PWM expected from eqs. (6), (12)-(13), (16); parameter changes are
 // bumpless; faults latch; telemetry comes back decoded; a tick allocates
 // nothing.
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <memory>
 
@@ -103,7 +103,7 @@ std::size_t count_of(const std::vector<vf_test::DecodedFrame>& frames, MessageId
 // Configures, uploads the curve along x from 0 to 0.1 m, starts and tares,
 // with the tool held at (x, y) um.
 void start_on_curve(RuntimeRig& rig, std::int32_t x_um, std::int32_t y_um) {
-  const vf::runtime::ConfigError e = rig.runtime.configure(loop_config());
+  const vf::ConfigError e = rig.runtime.configure(loop_config());
   CHECK_TRUE_TEXT(e.ok(), e.field);
   rig.set_position_counts(x_um, y_um, 0);
   set_bias_only(rig);

@@ -2,7 +2,7 @@
 // the PWM. A non-finite sweep over every float input channel, vision
 // staleness at 30 and 60 Hz, latched faults that stay latched, and the
 // reactions (hold: motors on, v = 0; disable: motors off, brake, duty 0).
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include "support/runtime_rig.hpp"
 
@@ -58,7 +58,7 @@ std::unique_ptr<RuntimeRig> running(vf::runtime::VisionMode mode = vf::runtime::
   auto rig = std::make_unique<RuntimeRig>();
   vf::runtime::ControllerConfig c = safety_loop_config(mode);
   c.safety = safety;
-  const vf::runtime::ConfigError e = rig->runtime.configure(c);
+  const vf::ConfigError e = rig->runtime.configure(c);
   CHECK_TRUE_TEXT(e.ok(), e.field);
   rig->set_position_counts(50000, 500, 0);
   for (std::size_t ch = 0; ch < 6; ++ch) rig->force.set_code(ch, kBias);
@@ -388,7 +388,7 @@ TEST(SafetyLoop, testThatAnEncoderJumpDisablesTheMotorsInTheSameTick) {
   rig->encoders.advance(1, 2000);  // 2 mm in 1 ms
   rig->tick();
   check_disabled_by(*rig, Fault::EncoderJump, "encoder jump");
-  CHECK_EQUAL(1, rig->runtime.controller().supervisor().record(Fault::EncoderJump).axis);
+  CHECK_EQUAL(1, rig->runtime.controller().faults().record(Fault::EncoderJump).axis);
 }
 
 TEST(SafetyLoop, testThatALateTickIsALoopOverrun) {

@@ -127,7 +127,7 @@ TEST(Sensing, testThatCalibrationMatrixTareAndRotationGiveTheBaseWrench) {
   // Sensor z along base x, sensor x along base y (a rotation, det +1).
   c.sensor_to_base << 0, 0, 1, 1, 0, 0, 0, 1, 0;
   Sensing s;
-  const ConfigError e = s.configure(c, 0.001F);
+  const vf::ConfigError e = s.configure(c, 0.001F);
   CHECK_TRUE_TEXT(e.ok(), e.field);
   const std::int32_t bias[7] = {1000, -2000, 300, 0, 45, -6, 7000};
   Samples in;
@@ -175,7 +175,7 @@ TEST(Sensing, testThatTareOnCommandRemovesANewBias) {
 TEST(Sensing, testThatBadConfigurationNamesTheField) {
   SensingConfig c;
   c.axis[1].counts_per_m = 0;
-  ConfigError e = check(c);
+  vf::ConfigError e = check(c);
   STRCMP_EQUAL("sensing.axis.counts_per_m", e.field);
   CHECK_EQUAL(1, e.index);
   c = SensingConfig();

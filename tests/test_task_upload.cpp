@@ -1,7 +1,7 @@
 // Task uploads: the wire segments become vf::FixtureConfig (single segment)
 // or a vf::FixtureKind::Task (several), vertices go into the path in chunks,
 // and Commit checks every part and the vertex CRC.
-#include "vf/runtime/task_loader.hpp"
+#include "vf/link/task_loader.hpp"
 
 #include <memory>
 
@@ -111,24 +111,24 @@ TEST(TaskUpload, testThatAMissingPartOrBadCrcRefusesTheCommit) {
   // Segment 1 never sent.
   Reply r = u.run(loader, 2);
   CHECK_FALSE(r.ok);
-  CHECK_TRUE(r.reason == NackReason::TaskInvalid);
+  CHECK_TRUE(r.reason == vf::runtime::Refusal::TaskInvalid);
   CHECK_TRUE(loader.committed().kind == vf::FixtureKind::None);
   // A chunk skipped: the next one is out of sequence.
   r = u.run(loader, 3);
-  CHECK_TRUE(r.reason == NackReason::OutOfSequence);
+  CHECK_TRUE(r.reason == vf::runtime::Refusal::OutOfSequence);
   CHECK_EQUAL(0U, r.detail);
   // Right parts, wrong CRC.
   for (std::size_t k = 0; k + 1 < task_part_count(u.plan); ++k) CHECK_TRUE(loader.handle(task_part(u.plan, k), 0.001F).ok);
   TaskUpload commit = task_part(u.plan, task_part_count(u.plan) - 1);
   commit.vertex_crc = static_cast<std::uint16_t>(commit.vertex_crc ^ 1);
-  CHECK_TRUE(loader.handle(commit, 0.001F).reason == NackReason::TaskInvalid);
+  CHECK_TRUE(loader.handle(commit, 0.001F).reason == vf::runtime::Refusal::TaskInvalid);
   // A part out of place, and an unknown kind.
-  CHECK_TRUE(loader.handle(commit, 0.001F).reason == NackReason::OutOfSequence);
+  CHECK_TRUE(loader.handle(commit, 0.001F).reason == vf::runtime::Refusal::OutOfSequence);
   CHECK_TRUE(loader.handle(task_part(u.plan, 0), 0.001F).ok);
   TaskUpload seg = task_part(u.plan, 1);
   seg.segment.kind = 42;
   r = loader.handle(seg, 0.001F);
-  CHECK_TRUE(r.reason == NackReason::UnsupportedKind);
+  CHECK_TRUE(r.reason == vf::runtime::Refusal::UnsupportedKind);
   CHECK_EQUAL(0U, r.detail);
 }
 
@@ -138,10 +138,10 @@ TEST(TaskUpload, testThatACurveNeedsAPathAndBeginChecksSizes) {
   WireSegment curve;
   curve.kind = static_cast<std::uint8_t>(WireFixtureKind::Curve);
   const Upload none({curve}, 0);
-  CHECK_TRUE(none.run(loader).reason == NackReason::TaskInvalid);
+  CHECK_TRUE(none.run(loader).reason == vf::runtime::Refusal::TaskInvalid);
   const Upload too_many({curve}, 65);  // the path holds 64
   const Reply r = loader.handle(task_part(too_many.plan, 0), 0.001F);
-  CHECK_TRUE(r.reason == NackReason::OutOfRange);
+  CHECK_TRUE(r.reason == vf::runtime::Refusal::OutOfRange);
   CHECK_EQUAL(65U, r.detail);
 }
 

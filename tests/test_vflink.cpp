@@ -3,7 +3,7 @@
 // board's drivers (another thread, ticking the eq. (16) stage). A task
 // uploaded with vflink runs, and its telemetry comes back decoded.
 #include "vf/board/host/board.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include "input.hpp"
 #include "link.hpp"

@@ -1,26 +1,24 @@
 // Vision input: a tracker measurement in pixels (with the camera
 // calibration: metres per pixel, rotation and offset to the base frame) or in
-// the base frame, held with its age; bad measurements are refused.
+// the base frame, held with its age; bad measurements are refused. (A field
+// that is not computable is the vision detector's to refuse, before this.)
 #include "vf/runtime/vision.hpp"
-
-#include <limits>
 
 #include <CppUTest/TestHarness.h>
 
 using vf::Real;
 using vf::Vec3;
 using namespace vf::runtime;
-namespace p = vf::protocol;
+using vf::SampleFrame;
+using vf::VisionSample;
 
 namespace {
 
-p::TrackerMeasurement pixels(float u, float v, float du, float dv) {
-  p::TrackerMeasurement m;
-  m.frame = static_cast<std::uint8_t>(p::MeasurementFrame::Pixels);
-  m.point[0] = u;
-  m.point[1] = v;
-  m.tangent[0] = du;
-  m.tangent[1] = dv;
+VisionSample pixels(float u, float v, float du, float dv) {
+  VisionSample m;
+  m.frame = SampleFrame::Pixels;
+  m.point = Vec3(u, v, 0);
+  m.tangent = Vec3(du, dv, 0);
   return m;
 }
 
@@ -36,8 +34,8 @@ TEST(Vision, testThatPixelsBecomeBaseFrameWithTheCameraCalibration) {
   cal.rotation << 0, -1, 0, 1, 0, 0, 0, 0, 1;
   cal.offset_m = Vec3(0.01F, -0.02F, 0.2F);
   CHECK_TRUE(vision.set_calibration(cal).ok());
-  p::TrackerMeasurement m = pixels(100, 50, 3, 4);
-  m.flags = p::kHasHalfWidth;
+  VisionSample m = pixels(100, 50, 3, 4);
+  m.has_half_width = true;
   m.half_width = 25.8F;
   m.sequence = 9;
   m.capture_time_us = 123;
@@ -60,9 +58,9 @@ TEST(Vision, testThatPixelsBecomeBaseFrameWithTheCameraCalibration) {
 
 TEST(Vision, testThatBaseFrameMeasurementsPassThroughWithAUnitTangent) {
   VisionInput vision;
-  p::TrackerMeasurement m;
-  m.point[0] = 0.05F;
-  m.tangent[1] = 2;
+  VisionSample m;
+  m.point.x() = 0.05F;
+  m.tangent.y() = 2;
   CHECK_TRUE(vision.accept(m, 0) == MeasurementResult::Accepted);
   DOUBLES_EQUAL(0.05, static_cast<double>(vision.latest().point_m.x()), 1e-9);
   DOUBLES_EQUAL(1.0, static_cast<double>(vision.latest().tangent.y()), 1e-7);
@@ -71,24 +69,21 @@ TEST(Vision, testThatBaseFrameMeasurementsPassThroughWithAUnitTangent) {
 
 TEST(Vision, testThatBadMeasurementsAreRefusedAndTheLastGoodOneKept) {
   VisionInput vision;
-  p::TrackerMeasurement good;
+  VisionSample good;
   good.sequence = 1;
-  good.tangent[0] = 1;
+  good.tangent.x() = 1;
   CHECK_TRUE(vision.accept(good, 0) == MeasurementResult::Accepted);
   CHECK_TRUE(vision.accept(pixels(1, 2, 1, 0), 1) == MeasurementResult::NoCalibration);
-  p::TrackerMeasurement m = good;
+  VisionSample m = good;
   m.sequence = 2;
-  m.tangent[0] = 0;
+  m.tangent.x() = 0;
   CHECK_TRUE(vision.accept(m, 2) == MeasurementResult::NoTangent);
   m = good;
-  m.point[2] = std::numeric_limits<float>::quiet_NaN();
-  CHECK_TRUE(vision.accept(m, 3) == MeasurementResult::NotFinite);
-  m = good;
-  m.flags = p::kHasHalfWidth;
+  m.has_half_width = true;
   m.half_width = -1;
   CHECK_TRUE(vision.accept(m, 4) == MeasurementResult::BadHalfWidth);
   m = good;
-  m.frame = 7;
+  m.frame = SampleFrame::Unknown;
   CHECK_TRUE(vision.accept(m, 5) == MeasurementResult::BadFrame);
   CHECK_EQUAL(1U, vision.latest().sequence);
   CameraCalibration bad;

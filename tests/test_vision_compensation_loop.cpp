@@ -43,7 +43,7 @@ struct Loop {
     c.safety.following_error_limit_m = 1.0F;
     receipt_ = point_at_receipt;
     CHECK_TRUE(controller.configure(c).ok());
-    CHECK_TRUE(controller.command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start)).ok);
+    CHECK_TRUE(controller.command(vf::runtime::RunCommand::Start).ok);
   }
 
   double x_at(std::uint64_t t_us) const { return kSpeedMps * static_cast<double>(t_us) * 1e-6; }
@@ -55,15 +55,15 @@ struct Loop {
     const auto counts = static_cast<std::int32_t>(x_at(now_us) * 1e6 + 0.5);
     encoders.set_count(0, static_cast<std::uint32_t>(counts));
     if (now_us >= next_capture_us + kLatencyUs) {
-      vf::protocol::TrackerMeasurement m;
+      vf::VisionSample m;
       m.sequence = sequence++;
       m.capture_time_us = next_capture_us;
-      m.frame = static_cast<std::uint8_t>(vf::protocol::MeasurementFrame::Base);
+      m.frame = vf::SampleFrame::Base;
       // The path point under the tool at capture: offset 0 in the image.
       // A tracker that knows only the current position adds that instead.
       const double x_used = receipt_ ? x_at(now_us - kPeriodUs) : x_at(next_capture_us);
-      m.point[0] = static_cast<float>(x_used);
-      m.tangent[0] = 1.0F;
+      m.point.x() = static_cast<float>(x_used);
+      m.tangent.x() = 1.0F;
       CHECK_TRUE(controller.measurement(m, now_us).ok);
       next_capture_us += kFrameUs;
     }
@@ -137,7 +137,7 @@ TEST(VisionCompensationLoop, testThatBadPredictionSettingsAreRefusedByName) {
   vf::runtime::Controller controller{path, tracker};
   vf::runtime::ControllerConfig c;
   c.vision_prediction.curvature_smoothing = 0;
-  vf::runtime::ConfigError e = controller.configure(c);
+  vf::ConfigError e = controller.configure(c);
   CHECK_FALSE(e.ok());
   STRCMP_EQUAL("vision_prediction.curvature_smoothing", e.field);
   c = vf::runtime::ControllerConfig();

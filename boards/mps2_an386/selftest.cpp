@@ -12,7 +12,7 @@
 #include "vf/cortex_m/registers.hpp"
 #include "vf/cortex_m/semihosting.hpp"
 #include "vf/cortex_m/startup.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <cmath>
 #include <new>
@@ -70,7 +70,7 @@ int main() {
   config.fixture.admittance = {0.005F, 0.1F};
   config.fixture.k_d = 300;
   config.fixture.scaling.v_max = 0.015F;
-  const vf::runtime::ConfigError e = runtime.configure(config);
+  const vf::ConfigError e = runtime.configure(config);
   if (!e.ok()) {
     vf::semihost::write("selftest FAIL: configuration rejected: ");
     vf::semihost::write(e.field);
@@ -95,7 +95,7 @@ int main() {
   say("selftest advanced_x_um=", static_cast<unsigned long>(std::lround(advanced_m * 1e6F)), "\n");
   say("selftest max_lateral_error_um=", static_cast<unsigned long>(std::lround(g_max_lateral_error_m * 1e6F)), "\n");
   say("selftest faults=", state.faults, "\n");
-  say("selftest overruns=", runtime.overruns(), "\n");
+  say("selftest late_ticks=", runtime.controller().device_detector().late_ticks(), "\n");
   say("selftest sizeof_runtime_bytes=", sizeof(vf::runtime::Runtime), "\n");
   say("selftest stack_high_water_bytes=", vf::cortex_m::stack_high_water_bytes(), "");
   say(" of ", vf::cortex_m::stack_size_bytes(), "\n");

@@ -5,7 +5,7 @@
 #include "board.hpp"
 
 #include "vf/cortex_m/registers.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <new>
 

@@ -10,7 +10,7 @@
 // runtime sends (Telemetry every 10 ticks).
 #include "vf/parameters.hpp"
 #include "vf/protocol/messages.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <vf/cli_parse.hpp>
 
@@ -144,12 +144,12 @@ double run_case(const Case& c, long ticks, int repeats) {
   cfg.safety.max_velocity_mps = 10;
   cfg.safety.max_acceleration_mps2 = vf::param_info(vf::ParamKey::MaxAccelerationMps2).max;
   cfg.safety.following_error_limit_m = vf::param_info(vf::ParamKey::FollowingErrorLimitM).max;
-  const vf::runtime::ConfigError e = runtime->configure(cfg);
+  const vf::ConfigError e = runtime->configure(cfg);
   if (!e.ok()) {
     std::printf("%s: configuration refused: %s %s\n", c.name, e.field, e.problem);
     return -1;
   }
-  (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  (void)runtime->controller().command(vf::runtime::RunCommand::Start);
   // Thread CPU time, not wall time: on a shared machine other processes'
   // time slices would otherwise count as ours.
   std::vector<double> runs;

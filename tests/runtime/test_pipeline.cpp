@@ -3,7 +3,7 @@
 // the servo tracks the held command in between; the fixture's own period in
 // eq. (18) and in the parameter ramp; faults acting at the servo tick; the
 // paper's vision mode feeding the curve fixture's reference.
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <vector>
 
@@ -47,7 +47,7 @@ void set_force_x(RuntimeRig& rig, float fx_n) {
 
 // Configured, started, tared, and at the first tick of Running.
 void start(RuntimeRig& rig, const vf::runtime::ControllerConfig& c) {
-  const vf::runtime::ConfigError e = rig.runtime.configure(c);
+  const vf::ConfigError e = rig.runtime.configure(c);
   CHECK_TRUE_TEXT(e.ok(), e.field);
   rig.set_position_counts(50000, 0, 0);
   set_force_x(rig, 0);
@@ -116,7 +116,7 @@ TEST(Pipeline, testThatTheFixtureStageIntegratesWithItsOwnPeriod) {
 
 TEST(Pipeline, testThatTheDivisorIsCheckedAgainstItsRow) {
   RuntimeRig rig;
-  vf::runtime::ConfigError e = rig.runtime.configure(two_rate_config(0));
+  vf::ConfigError e = rig.runtime.configure(two_rate_config(0));
   CHECK_FALSE(e.ok());
   STRCMP_EQUAL("fixture_rate_divisor", e.field);
   e = rig.runtime.configure(two_rate_config(101));
@@ -186,7 +186,7 @@ TEST(Pipeline, testThatThePaperVisionModeFeedsTheCurveFixtureOnly) {
   RuntimeRig rig;
   vf::runtime::ControllerConfig c = two_rate_config(1);
   c.vision_mode = vf::runtime::VisionMode::Paper;
-  const vf::runtime::ConfigError e = rig.runtime.configure(c);  // kind none
+  const vf::ConfigError e = rig.runtime.configure(c);  // kind none
   CHECK_FALSE(e.ok());
   STRCMP_EQUAL("fixture.kind", e.field);
   c.fixture.kind = vf::FixtureKind::Curve;

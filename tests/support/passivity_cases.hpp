@@ -24,7 +24,8 @@
 // an "edgy" case, where some are replaced by values outside them (negative,
 // zero, huge, c_tau = 7 ...) to check that those are refused.
 #include "vf/parameters.hpp"
-#include "vf/runtime/controller.hpp"
+#include "vf/link/host_link.hpp"
+#include "vf/link/wire_requests.hpp"
 
 #include "fakes/fake_encoders.hpp"
 #include "fakes/fake_force_adc.hpp"
@@ -140,6 +141,7 @@ struct PassivityRig {
   vf::PathBuffer<256> path;
   vf::ClosestPointTrackerBuffer<256> tracker;
   vf::runtime::Controller controller{path, tracker};
+  vf::runtime::HostLink link{controller, path};  // the wire's requests, without the framing
   FakeEncoders encoders;
   FakeForceAdc force;
   FakeMotorPwm motors;
@@ -265,7 +267,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
     ParamSet m;
     m.count = 1;
     m.entries[0] = {static_cast<std::uint8_t>(ParamId::VisionMode), static_cast<float>(vision_mode)};
-    (void)rig.controller.set_params(m);
+    (void)rig.link.handle(m);
     history += vision_mode == 1 ? "vision paper; " : "vision accumulate; ";
   }
 
@@ -322,19 +324,19 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
   plan.segments = segments;
   plan.vertices = vertices;
   for (std::size_t k = 0; k < task_part_count(plan); ++k) {
-    const rt::Reply reply = rig.controller.task(task_part(plan, k));
+    const rt::Reply reply = rig.link.handle(task_part(plan, k));
     if (!reply.ok) {
       r.edges = p.edges;
       // A part refused for one of its values names the field and the
       // segment (docs/protocol.md, field-invalid); the structural reasons
       // (an unknown kind, a vertex, a count) need no field.
-      const bool names_field = reply.reason == NackReason::FieldInvalid &&
+      const bool names_field = reply.reason == vf::runtime::Refusal::FieldInvalid &&
                                vf::find_param(vf::detail_key(reply.detail)) != nullptr;
-      const bool structural = reply.reason == NackReason::UnsupportedKind || reply.reason == NackReason::TaskInvalid;
+      const bool structural = reply.reason == vf::runtime::Refusal::UnsupportedKind || reply.reason == vf::runtime::Refusal::TaskInvalid;
       if (!names_field && !structural) {
         r.broken = true;
         r.what = std::string("upload part ") + std::to_string(k) + " refused without naming a field: " +
-                 vf::protocol::nack_reason_name(static_cast<std::uint8_t>(reply.reason)) + " detail " +
+                 vf::protocol::nack_reason_name(static_cast<std::uint8_t>(vf::runtime::nack_reason(reply.reason))) + " detail " +
                  std::to_string(reply.detail) + "; case: " + history;
       }
       return r;  // Nacked: nothing more to check for this upload
@@ -343,7 +345,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
   r.uploaded = true;
 
   detail::set_position(rig.encoders, x);
-  if (!rig.controller.command(static_cast<std::uint8_t>(CommandCode::Start)).ok) {
+  if (!rig.controller.command(vf::runtime::RunCommand::Start).ok) {
     r.edges = p.edges;
     return r;
   }
@@ -390,7 +392,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
         std::snprintf(buf, sizeof buf, " %s=%g", param_name(e.param), static_cast<double>(e.value));
         history += buf;
       }
-      const rt::Reply reply = rig.controller.set_params(m);
+      const rt::Reply reply = rig.link.handle(m);
       history += reply.ok ? " (ack); " : " (nack); ";
     }
     if (vision_mode != 0 && d.percent(4)) {
@@ -402,7 +404,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
       const vf::Vec3 tangent = vf::unit_or_zero(d.vec3(1.0F));
       for (int k = 0; k < 3; ++k) m.point[k] = point(k);
       for (int k = 0; k < 3; ++k) m.tangent[k] = tangent(k);
-      (void)rig.controller.measurement(m, rig.now_us);
+      (void)rig.link.handle(m, rig.now_us);
     }
     detail::set_push(rig.force, push);
     detail::set_position(rig.encoders, x);

@@ -1,7 +1,7 @@
 #pragma once
 // A runtime wired to fakes of every device, with helpers to script the host
 // byte stream and read back what the runtime sent.
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include "fakes/fake_clock.hpp"
 #include "fakes/fake_encoders.hpp"

@@ -53,7 +53,8 @@ set(VF_TARGET_SUITES
   test_config_image
   test_servo
   test_runtime_loop
-  test_safety_supervisor
+  runtime/test_pipeline
+  safety/test_detectors
   test_safety_loop
   test_parameters
 )
@@ -64,10 +65,11 @@ set(VF_TARGET_SUITES
 # line 623) where the host sees some; every other runtime-loop test passes.
 set(VF_TARGET_EXCLUDE_test_runtime_loop testThatASlowOrStalledLinkNeverSendsPartOfAFrame)
 
-foreach(suite IN LISTS VF_TARGET_SUITES)
+foreach(suite_path IN LISTS VF_TARGET_SUITES)
+  get_filename_component(suite ${suite_path} NAME)
   # The runner (target_main.cpp) is compiled per suite: it takes the suite's
   # VF_TARGET_EXCLUDE_TEST below.
-  vf_test_image(${suite}-tests ${PROJECT_SOURCE_DIR}/tests/${suite}.cpp target_main.cpp)
+  vf_test_image(${suite}-tests ${PROJECT_SOURCE_DIR}/tests/${suite_path}.cpp target_main.cpp)
   target_link_libraries(${suite}-tests PRIVATE vf_target_test_support vfruntime m)
   # Suites that read a file of the source tree (test_protocol reads
   # docs/protocol.md) do so through semihosting, from the host's disk.

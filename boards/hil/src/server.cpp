@@ -192,7 +192,7 @@ void Server::start_session() {
                              board_.watchdog};
   ::new (static_cast<void*>(runtime_storage_)) runtime::Runtime(devices, board_.path, board_.tracker);
   runtime_live_ = true;
-  const runtime::ConfigError e = runtime().configure(config_);
+  const vf::ConfigError e = runtime().configure(config_);
   if (!e.ok()) {
     destroy_runtime();
     answer_ready(HilResult::Rejected, static_cast<std::uint16_t>(e.index < 0 ? 0 : e.index), e.field, e.problem);

@@ -38,7 +38,8 @@ runtime::ControllerConfig default_config(Real rate_hz) {
   // A Linux process is not real-time: under load a tick can start tens of
   // milliseconds late, and the robot here is simulated in step with the
   // ticks, so a late tick cannot hurt it. Only a stall of 100 periods
-  // latches; Runtime::overruns() still counts every late tick.
+  // latches; the device detector's worst_interval_s() shows how late any
+  // tick was.
   c.safety.overrun_factor = 100;
   return c;
 }

@@ -9,7 +9,7 @@
 #include "vf/board/host/board.hpp"
 #include "vf/board/host/hil_mode.hpp"
 #include "vf/board/host/link_device.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <vf/cli_parse.hpp>
 
@@ -76,7 +76,7 @@ int run(int argc, char** argv) {
   }
 
   vf::runtime::Runtime runtime(hb::devices(), hb::path(), hb::tracker());
-  const vf::runtime::ConfigError e = runtime.configure(hb::default_config(rate_hz));
+  const vf::ConfigError e = runtime.configure(hb::default_config(rate_hz));
   if (!e.ok()) {
     std::fprintf(stderr, "vf_firmware_host: configuration: %s %s (index %d)\n", e.field, e.problem, e.index);
     return 2;
@@ -115,7 +115,9 @@ int run(int argc, char** argv) {
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
   const auto& s = runtime.controller().state();
-  std::printf("ticks=%u overruns=%u frames_dropped=%u state=%s\n", s.tick, runtime.overruns(),
+  const vf::safety::DeviceDetector& timing = runtime.controller().device_detector();
+  std::printf("ticks=%u late_ticks=%u worst_interval_ms=%.3f frames_dropped=%u state=%s\n", s.tick,
+              timing.late_ticks(), static_cast<double>(timing.worst_interval_s()) * 1e3,
               runtime.link().decoder_counters().dropped(), vf::runtime::run_state_name(s.run_state));
   hb::close_link(link);
   return 0;

@@ -2,7 +2,7 @@
 
 #include "vf/protocol/crc16.hpp"
 #include "vf/protocol/messages.hpp"
-#include "vf/protocol/saturating.hpp"
+#include "vf/saturating.hpp"
 
 namespace vf::protocol {
 

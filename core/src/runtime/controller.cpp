@@ -3,12 +3,6 @@
 #include <cmath>
 
 namespace vf::runtime {
-namespace {
-
-using protocol::NackReason;
-using protocol::ParamId;
-
-}  // namespace
 
 const char* run_state_name(RunState s) {
   switch (s) {
@@ -73,15 +67,17 @@ ConfigError check(const ControllerConfig& c) {
   return safety::check(c.safety);
 }
 
+ReferenceConfig Controller::reference_config() const {
+  return {config_.vision_mode, config_.vision_timeout_s, config_.vision_prediction, config_.accumulate_spacing_m};
+}
+
 Controller::Controller(Path& path, ClosestPointTracker& tracker)
-    : path_(path), tracker_(tracker), reference_(path), fixture_(path, tracker), loader_(path) {
+    : path_(path), tracker_(tracker), reference_(path), fixture_(path, tracker) {
   (void)configure(ControllerConfig());
 }
 
 ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_reset) {
-  if (state_.run_state == RunState::Running || state_.run_state == RunState::Taring) {
-    return ConfigError::at("controller", "cannot be reconfigured while running");
-  }
+  if (busy()) return ConfigError::at("controller", "cannot be reconfigured while running");
   const ConfigError e = check(config);
   if (!e.ok()) return e;
   config_ = config;
@@ -89,13 +85,20 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   fixture_period_s_ = runtime::fixture_period_s(config);
   (void)sensing_.configure(config.sensing, period_s_);
   (void)servo_.configure(config.servo, period_s_);
-  (void)supervisor_.configure(config.safety, period_s_, fixture_period_s_);
+  faults_.configure(config.safety.vision_safe_mode);
+  device_detector_.configure(config.safety, period_s_);
+  motion_detector_.configure(config.safety, period_s_);
+  vision_detector_.configure(config.safety, period_s_);
+  link_detector_.configure(config.safety);
+  command_gate_.configure(config.safety, fixture_period_s_);
   install_fixture(config.fixture);
-  reference_.configure({config.vision_mode, config.vision_timeout_s, config.vision_prediction,
-                        config.accumulate_spacing_m});
+  reference_.configure(reference_config());
   fixture_phase_ = 0;
   task_ready_ = true;
-  if (watchdog_reset) latch(kFaultWatchdogReset);
+  if (watchdog_reset) {
+    faults_.report(safety::Fault::WatchdogReset);
+    state_.faults = faults_.latched();
+  }
   return e;
 }
 
@@ -104,14 +107,7 @@ void Controller::install_fixture(const FixtureConfig& config) { fixture_.install
 void Controller::on_event(RunEvent e) { state_.run_state = next_state(state_.run_state, e, after_tare_); }
 
 void Controller::on_faults() {
-  if (supervisor_.latched() != 0) on_event(RunEvent::FaultLatched);
-}
-
-void Controller::latch(std::uint32_t bits) {
-  for (std::size_t i = 0; i < safety::kFaultCount; ++i) {
-    if ((bits & (1U << i)) != 0) supervisor_.latch(static_cast<safety::Fault>(i));
-  }
-  state_.faults = supervisor_.latched();
+  if (faults_.latched() != 0) on_event(RunEvent::FaultLatched);
 }
 
 void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorPwm& motors,
@@ -119,9 +115,17 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   StateRecord& s = state_;
   ++s.tick;
   s.time_us = now_us;
-  // The safety supervisor watches every stage from here on; the
-  // motors are "driving" when they were enabled after the last tick.
-  supervisor_.begin_tick(s.tick, now_us, s.motors_enabled);
+  // The detectors watch every stage from here on; the motors are "driving"
+  // when they were enabled after the last tick.
+  const bool driving = s.motors_enabled;
+  driving_ = driving;
+  faults_.begin_tick(s.tick);
+  device_detector_.check_timing(now_us, driving, faults_);
+  if (!driving) {
+    // The next drive starts from rest: no command, no following history.
+    command_gate_.at_rest();
+    motion_detector_.at_rest();
+  }
 
   // 1. Sense: each device is read once; the device and motion detectors
   // check what was read and what it became.
@@ -132,12 +136,13 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   const SensedState& sensed =
       sensing_.update(counts, encoders.counter_bits(), encoder_status, codes, force_status);
   s.sensed = sensed;
-  supervisor_.check_devices(encoder_status, codes, config_.sensing.force_channels, force_status, s.motors_enabled);
-  supervisor_.check_sensed(sensed);
+  device_detector_.check_devices(encoder_status, codes, config_.sensing.force_channels, force_status, driving,
+                                 faults_);
+  motion_detector_.check_sensed(sensed.x_m, sensed.v_mps, sensed.f_n, faults_);
 
-  // 2. Reference: vision's age and staleness every tick, the reference
-  // itself at fixture ticks (below).
-  s.reference = reference_.observe(now_us, sensed, supervisor_);
+  // 2. Reference: vision's age and staleness every tick (the vision
+  // detector), the reference itself at fixture ticks (below).
+  s.reference = reference_.observe(now_us, sensed, vision_detector_, faults_);
 
   // The fixture rate: every fixture_rate_divisor-th tick, counted from the
   // tick that starts Running.
@@ -151,6 +156,8 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   const Real c = fixture_.config().admittance.c;
   const Real v_max = fixture_.config().scaling.v_max;
   const bool stale = reference_.vision_used() && s.reference.vision_stale;
+  const safety::Reaction stale_reaction = faults_.reaction_of(safety::Fault::VisionStale);
+  const bool outside = motion_detector_.outside();
 
   // 3. Fixture and 4. command gate, at fixture ticks and only while
   // running: the fixture has state (fine positioning, task progress) that
@@ -160,32 +167,32 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
     const FixtureInput in{sensed.x_m, sensed.f_n};
     s.fixture = fixture_.run(in, reference_.at(sensed.x_m, sensed.v_mps));
     // Stale (or no) vision: the vision safe mode, stop or isotropic-slow.
-    if (stale) s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c, v_max);
+    if (stale) s.fixture.v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
     // Non-finite, velocity and acceleration limits, the workspace wall.
-    s.fixture.v = supervisor_.filter_command(s.fixture.v, sensed.x_m, sensed.f_n);
+    s.fixture.v = command_gate_.filter(s.fixture.v, sensed.x_m, sensed.f_n, outside, faults_);
     on_faults();
   } else if (running) {
     // Between fixture ticks the servo tracks the last command; stale vision
     // and the workspace wall act at once.
-    if (stale) s.fixture.v = supervisor_.safe_command(supervisor_.vision_reaction(), sensed.f_n, c, v_max);
-    s.fixture.v = supervisor_.workspace_wall(s.fixture.v, sensed.x_m, sensed.f_n);
+    if (stale) s.fixture.v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
+    s.fixture.v = command_gate_.wall(s.fixture.v, sensed.x_m, sensed.f_n, outside);
   }
 
-  // 6. Actuation gate (before the servo: it decides whether the servo
-  // drives). A latched fault holds (zero velocity, or isotropic slow) with
-  // the servo if the motors are on, or disables them.
-  const safety::Reaction reaction = supervisor_.reaction();
-  const bool holding = s.run_state == RunState::Fault && reaction != safety::Reaction::Disable &&
-                       (running || s.motors_enabled);
-  if (holding) s.fixture.v = supervisor_.safe_command(reaction, sensed.f_n, c, v_max);
+  // 6. Actuation gate (it decides whether the servo drives): a latched
+  // fault holds (zero velocity, or isotropic slow) with the servo if the
+  // motors are on, or disables them.
+  const safety::Reaction reaction = faults_.reaction();
+  const safety::Actuation act = safety::actuation(s.run_state == RunState::Running, s.run_state == RunState::Fault,
+                                                  running, s.motors_enabled, reaction);
+  if (act.hold) s.fixture.v = command_gate_.safe_command(reaction, sensed.f_n, c, v_max);
   Vec3 duty = Vec3::Zero();
-  bool drive = s.run_state == RunState::Running || holding;
-  // 5. Servo (eq. (16)), then the gate's last word on its output.
+  bool drive = act.drive;
+  // 5. Servo (eq. (16)); a severe fault it reveals has the gate's last word.
   if (drive) {
     s.servo = servo_.step(s.fixture.v, sensed.x_m, sensed.v_mps);
-    supervisor_.check_servo(s.servo, sensed.x_m);
+    motion_detector_.check_servo(s.servo.duty, s.servo.x_d_m, sensed.x_m, faults_);
     on_faults();
-    drive = supervisor_.reaction() != safety::Reaction::Disable;
+    drive = faults_.reaction() != safety::Reaction::Disable;
     if (drive) duty = s.servo.duty;
   }
   if (!drive) {
@@ -193,7 +200,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
     s.servo = servo_.last();
   }
   if (s.run_state == RunState::Taring && !sensing_.taring()) {
-    if (after_tare_ == RunState::Running && supervisor_.latched() == 0) fixture_.reset();
+    if (after_tare_ == RunState::Running && faults_.latched() == 0) fixture_.reset();
     on_event(RunEvent::TareDone);
   }
 
@@ -208,115 +215,117 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   s.duty = duty;
   s.motors_enabled = enable;
   s.brake = !enable;
-  s.reaction = supervisor_.reaction();
-  supervisor_.end_tick();
-  s.faults = supervisor_.latched();
-  s.new_faults = supervisor_.take_new_faults();
+  s.reaction = faults_.reaction();
+  faults_.end_tick();
+  s.faults = faults_.latched();
+  s.new_faults = faults_.take_new_faults();
 }
 
-Reply Controller::command(std::uint8_t code) {
+Reply Controller::command(RunCommand c) {
   const RunState rs = state_.run_state;
-  switch (static_cast<protocol::CommandCode>(code)) {
-    case protocol::CommandCode::Start:
-      if (rs == RunState::Fault || supervisor_.latched() != 0) return Reply::nack(NackReason::Faulted);
+  switch (c) {
+    case RunCommand::Start:
+      if (rs == RunState::Fault || faults_.latched() != 0) return Reply::nack(Refusal::Faulted);
       if (rs == RunState::Running || rs == RunState::Taring) return Reply::ack();
-      if (!task_ready_ || loader_.loading()) return Reply::nack(NackReason::NoTask);
+      if (!task_ready_) return Reply::nack(Refusal::NoTask);
       sensing_.start_tare();  // tare at start: the hand is off the handle
       after_tare_ = RunState::Running;
       on_event(RunEvent::Start);
       return Reply::ack();
-    case protocol::CommandCode::Stop:
+    case RunCommand::Stop:
       on_event(RunEvent::Stop);
       // A fault that holds the position keeps the motors on only while they
       // were on: Stop ends the hold at the next tick (motors off, brake on),
       // even while the fault cannot be cleared.
       state_.motors_enabled = false;
       return Reply::ack();
-    case protocol::CommandCode::Tare:
-      if (rs == RunState::Fault) return Reply::nack(NackReason::Faulted);
+    case RunCommand::Tare:
+      if (rs == RunState::Fault) return Reply::nack(Refusal::Faulted);
       if (rs != RunState::Taring) after_tare_ = rs;
       sensing_.start_tare();
       on_event(RunEvent::Tare);
       return Reply::ack();
-    case protocol::CommandCode::ClearFault:
+    case RunCommand::ClearFault:
+      // A restarted tracker numbers its frames from anywhere, and the link's
+      // bucket starts empty: whether or not the clear succeeds, so that a
+      // refused clear can succeed once fresh measurements arrive.
+      vision_detector_.restart_sequence();
+      link_detector_.restart();
       // Only with fresh valid data: refused while a detector still fires.
-      if (!supervisor_.request_clear()) return Reply::nack(NackReason::Faulted);
+      if (!faults_.request_clear()) return Reply::nack(Refusal::Faulted);
       state_.faults = 0;
       on_event(RunEvent::ClearFault);
       return Reply::ack();
   }
-  return Reply::nack(NackReason::UnknownCommand, code);
+  return Reply::nack(Refusal::UnknownCommand, static_cast<std::uint16_t>(c));
 }
 
-Reply Controller::check_param(const protocol::ParamEntry& e) const {
-  const ParamInfo* p = settable_param(e.param);
-  if (p == nullptr) return Reply::nack(NackReason::UnknownParam);
-  const bool running = state_.run_state == RunState::Running || state_.run_state == RunState::Taring;
-  if (running && (p->live == Live::WhileStopped || (p->live == Live::StatelessFixture && !fixture_.k_d_live()))) {
-    return Reply::nack(NackReason::Busy);
+Reply Controller::check_param(const ParamChange& c) const {
+  const ParamInfo* p = settable_param(static_cast<std::uint8_t>(c.key));
+  if (p == nullptr) return Reply::nack(Refusal::UnknownParam);
+  if (busy() && (p->live == Live::WhileStopped || (p->live == Live::StatelessFixture && !fixture_.k_d_live()))) {
+    return Reply::nack(Refusal::Busy);
   }
-  // kappa and v_max: a negative value on the wire stands for infinity.
-  const Real v = p->type == ParamType::RealOrInfinity ? protocol::limit_from_wire(e.value) : e.value;
-  return param_ok(*p, v) ? Reply::ack() : Reply::nack(NackReason::OutOfRange);
+  return param_ok(*p, c.value) ? Reply::ack() : Reply::nack(Refusal::OutOfRange);
 }
 
-void Controller::apply_param(const protocol::ParamEntry& e, FixtureConfig& target) {
-  const Real v = e.value;
+void Controller::apply_param(const ParamChange& c, FixtureConfig& target) {
+  const Real v = c.value;
   ServoGains gains = servo_.config().gains;
-  switch (static_cast<ParamId>(e.param)) {
-    case ParamId::AdmittanceC: target.admittance.c = v; break;
-    case ParamId::CTau: target.admittance.c_tau = v; break;
-    case ParamId::KD: target.k_d = v; break;
-    case ParamId::ScalingS1: target.scaling.s1 = v; break;
-    case ParamId::ScalingS2: target.scaling.s2 = v; break;
-    case ParamId::ScalingKappa: target.scaling.kappa = protocol::limit_from_wire(v); break;
-    case ParamId::VMax: target.scaling.v_max = protocol::limit_from_wire(v); break;
-    case ParamId::ServoKp:
+  switch (c.key) {
+    case ParamKey::C: target.admittance.c = v; break;
+    case ParamKey::CTau: target.admittance.c_tau = v; break;
+    case ParamKey::KD: target.k_d = v; break;
+    case ParamKey::S1: target.scaling.s1 = v; break;
+    case ParamKey::S2: target.scaling.s2 = v; break;
+    case ParamKey::Kappa: target.scaling.kappa = v; break;
+    case ParamKey::VMax: target.scaling.v_max = v; break;
+    case ParamKey::ServoKp:
       gains.k_p.setConstant(v);
       (void)servo_.set_gains(gains);
       break;
-    case ParamId::ServoKv:
+    case ParamKey::ServoKv:
       gains.k_v.setConstant(v);
       (void)servo_.set_gains(gains);
       break;
-    case ParamId::TelemetryDecimation:
+    case ParamKey::TelemetryDecimation:
       config_.telemetry_decimation = static_cast<std::uint16_t>(v);
       break;
-    case ParamId::ForceCutoffHz:
+    case ParamKey::ForceCutoffHz:
       config_.sensing.force_cutoff_hz = v;
       (void)sensing_.set_cutoffs(v, config_.sensing.velocity_cutoff_hz);
       break;
-    case ParamId::VelocityCutoffHz:
+    case ParamKey::VelocityCutoffHz:
       config_.sensing.velocity_cutoff_hz = v;
       (void)sensing_.set_cutoffs(config_.sensing.force_cutoff_hz, v);
       break;
-    case ParamId::VisionTimeoutS: config_.vision_timeout_s = v; break;
-    case ParamId::ParamRampS: config_.param_ramp_s = v; break;
-    case ParamId::VisionMode: config_.vision_mode = static_cast<VisionMode>(static_cast<std::uint8_t>(v)); break;
-    case ParamId::AccumulateSpacingM: config_.accumulate_spacing_m = v; break;
-    case ParamId::MaxFollowingErrorM:
+    case ParamKey::VisionTimeoutS: config_.vision_timeout_s = v; break;
+    case ParamKey::ParamRampS: config_.param_ramp_s = v; break;
+    case ParamKey::VisionMode: config_.vision_mode = static_cast<VisionMode>(static_cast<std::uint8_t>(v)); break;
+    case ParamKey::AccumulateSpacingM: config_.accumulate_spacing_m = v; break;
+    case ParamKey::MaxFollowingErrorM:
       config_.servo.max_following_error_m = v;
       (void)servo_.set_max_following_error(v);
       break;
+    default: break;  // not settable: check_param refused it
   }
   config_.servo.gains = servo_.config().gains;
 }
 
-Reply Controller::set_params(const protocol::ParamSet& m) {
-  // All or nothing: every entry is checked before any is applied. A value
-  // that is not finite (or too large to compute with) also latches a fault.
-  const bool computable = supervisor_.check_request(m);
-  for (std::size_t i = 0; i < m.count; ++i) {
-    Reply r = check_param(m.entries[i]);
-    if (!r.ok) {
-      r.detail = static_cast<std::uint16_t>(i);
-      return r;
+Reply Controller::set_params(const ParamRequest& r) {
+  // All or nothing: every change is checked before any is applied.
+  const std::size_t n = r.count < kMaxParamChanges ? r.count : kMaxParamChanges;
+  for (std::size_t i = 0; i < n; ++i) {
+    Reply answer = check_param(r.changes[i]);
+    if (!answer.ok) {
+      answer.detail = static_cast<std::uint16_t>(i);
+      return answer;
     }
   }
-  if (!computable) return Reply::nack(NackReason::OutOfRange);
   FixtureConfig target = fixture_.ramp_target();
   const Real k_d_before = target.k_d;
-  for (std::size_t i = 0; i < m.count; ++i) apply_param(m.entries[i], target);
+  for (std::size_t i = 0; i < n; ++i) apply_param(r.changes[i], target);
+  reference_.update(reference_config());
   const bool running = state_.run_state == RunState::Running;
   if (target.k_d != k_d_before && !running) {
     install_fixture(target);  // the robot does not move, so no state is lost
@@ -330,57 +339,48 @@ Reply Controller::set_params(const protocol::ParamSet& m) {
   return Reply::ack();
 }
 
-Reply Controller::task(const protocol::TaskUpload& m) {
-  if (state_.run_state == RunState::Running || state_.run_state == RunState::Taring) {
-    return Reply::nack(NackReason::Busy);
-  }
-  // A value too large to compute with (or not finite) latches a fault. The
-  // loader still reads the part, so that the Nack names the field; a part
-  // the loader would take is refused all the same, and the upload abandoned.
-  ParamKey bad_key = ParamKey::Segment;
-  const bool computable = supervisor_.check_request(m, &bad_key);
-  const bool begin = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Begin);
-  const bool commit = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Commit);
-  Reply r = loader_.handle(m, period_s_);
-  if (begin) {
-    task_ready_ = false;
-    tracker_.reset();
-  }
-  if (!computable && r.ok) {
-    loader_.abandon();
-    const bool vertices = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Vertices);
-    const int segment = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Segment) ? m.segment.index : -1;
-    r = vertices ? Reply::nack(NackReason::TaskInvalid, m.first_vertex)
-                 : Reply::nack(NackReason::FieldInvalid, field_detail(segment, bad_key));
-  }
-  if (!computable) return r;
-  if (commit && r.ok) {
-    const int bad_vertex = supervisor_.check_path(path_);  // inside the workspace
-    if (bad_vertex >= 0) return Reply::nack(NackReason::TaskInvalid, static_cast<std::uint16_t>(bad_vertex));
-    install_fixture(loader_.committed());
-    task_ready_ = true;
-  }
-  return r;
+Reply Controller::begin_task() {
+  if (busy()) return Reply::nack(Refusal::Busy);
+  task_ready_ = false;
+  tracker_.reset();
+  return Reply::ack();
 }
 
-Reply Controller::measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
-  using Admission = safety::Supervisor::Admission;
-  const Admission a = supervisor_.admit_measurement(m, now_us);
+Reply Controller::commit_task(const FixtureConfig& config) {
+  if (busy()) return Reply::nack(Refusal::Busy);
+  // Every vertex inside the workspace.
+  const std::size_t n = path_.size() < path_.capacity() ? path_.size() : path_.capacity();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!vision_detector_.check_path_point(path_.vertex(i), faults_)) {
+      return Reply::nack(Refusal::TaskInvalid, static_cast<std::uint16_t>(i));
+    }
+  }
+  install_fixture(config);
+  task_ready_ = true;
+  return Reply::ack();
+}
+
+Reply Controller::measurement(const VisionSample& m, std::uint64_t now_us) {
+  using safety::Admission;
+  const Admission a = vision_detector_.admit(m, now_us, faults_);
   if (a == Admission::NotComputable) {
-    return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(MeasurementResult::NotFinite));
+    return Reply::nack(Refusal::OutOfRange, static_cast<std::uint16_t>(MeasurementResult::NotFinite));
   }
-  if (a != Admission::Admitted) return Reply::nack(NackReason::OutOfSequence, static_cast<std::uint16_t>(a));
+  if (a != Admission::Admitted) return Reply::nack(Refusal::OutOfSequence, static_cast<std::uint16_t>(a));
   MeasurementResult r = MeasurementResult::Accepted;
-  if (reference_.accept(m, now_us, supervisor_, &r)) return Reply::ack();
+  if (reference_.accept(m, now_us, vision_detector_, faults_, &r)) return Reply::ack();
   // Outside the workspace (r == Accepted): OutOfRange without a detail.
-  return Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(r));
+  return Reply::nack(Refusal::OutOfRange, static_cast<std::uint16_t>(r));
 }
 
-Reply Controller::camera(const protocol::CameraCalibration& m) {
-  if (state_.run_state == RunState::Running) return Reply::nack(NackReason::Busy);
-  if (!supervisor_.check_request(m)) return Reply::nack(NackReason::OutOfRange);
-  const ConfigError e = reference_.input().set_calibration(from_message(m));
-  return e.ok() ? Reply::ack() : Reply::nack(NackReason::OutOfRange, static_cast<std::uint16_t>(e.index < 0 ? 0 : e.index));
+Reply Controller::camera(const CameraCalibration& c) {
+  if (state_.run_state == RunState::Running) return Reply::nack(Refusal::Busy);
+  const ConfigError e = reference_.input().set_calibration(c);
+  return e.ok() ? Reply::ack() : Reply::nack(Refusal::OutOfRange, static_cast<std::uint16_t>(e.index < 0 ? 0 : e.index));
+}
+
+void Controller::check_link(std::uint32_t bad_frames, std::uint32_t frames_ok, std::uint64_t now_us) {
+  link_detector_.check(bad_frames, frames_ok, now_us, driving_, faults_);
 }
 
 }  // namespace vf::runtime

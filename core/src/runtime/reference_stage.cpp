@@ -13,15 +13,15 @@ void ReferenceStage::configure(const ReferenceConfig& config) {
 }
 
 const ReferenceState& ReferenceStage::observe(std::uint64_t now_us, const SensedState& sensed,
-                                              safety::Supervisor& supervisor) {
+                                              safety::VisionDetector& detector, safety::FaultLatch& faults) {
   ReferenceState& s = state_;
   if (config_.vision_mode == VisionMode::Paper) history_.push(now_us, sensed.x_m);
   s.vision = vision_.latest();
   s.vision_age_s = vision_.age_s(now_us);
   // Vision in use: the vision detector decides staleness (and latches it).
   // Vision off: only what telemetry reports.
-  s.vision_stale = vision_used() ? supervisor.check_vision(s.vision.valid, s.vision.received_us, now_us,
-                                                           config_.vision_timeout_s)
+  s.vision_stale = vision_used() ? detector.check_stale(s.vision.valid, s.vision.received_us, now_us,
+                                                        config_.vision_timeout_s, faults)
                                  : !s.vision.valid || s.vision_age_s > config_.vision_timeout_s;
   if (config_.vision_mode == VisionMode::Accumulate && vision_.take_new()) {
     const Vec3& p = s.vision.point_m;
@@ -55,11 +55,11 @@ Reference ReferenceStage::at(const Vec3& x_a, const Vec3& v_mps) const {
   return r;
 }
 
-bool ReferenceStage::accept(const protocol::TrackerMeasurement& m, std::uint64_t now_us,
-                            safety::Supervisor& supervisor, MeasurementResult* result) {
+bool ReferenceStage::accept(const VisionSample& m, std::uint64_t now_us, const safety::VisionDetector& detector,
+                            safety::FaultLatch& faults, MeasurementResult* result) {
   *result = vision_.accept(m, now_us);
   if (*result != MeasurementResult::Accepted) return false;
-  if (!supervisor.check_path_point(vision_.latest().point_m)) {
+  if (!detector.check_path_point(vision_.latest().point_m, faults)) {
     vision_.clear();  // outside the workspace: never used
     local_path_valid_ = false;
     return false;

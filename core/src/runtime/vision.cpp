@@ -16,38 +16,25 @@ ConfigError check(const CameraCalibration& c) {
   return ConfigError::none();
 }
 
-CameraCalibration from_message(const protocol::CameraCalibration& m) {
-  CameraCalibration c;
-  c.metres_per_pixel = m.metres_per_pixel;
-  for (int row = 0; row < 3; ++row) {
-    for (int col = 0; col < 3; ++col) c.rotation(row, col) = m.rotation[row * 3 + col];
-  }
-  c.offset_m = Vec3(m.offset_m[0], m.offset_m[1], m.offset_m[2]);
-  return c;
-}
-
 ConfigError VisionInput::set_calibration(const CameraCalibration& c) {
   const ConfigError e = check(c);
   if (e.ok()) calibration_ = c;
   return e;
 }
 
-MeasurementResult VisionInput::accept(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
-  const Vec3 point(m.point[0], m.point[1], m.point[2]);
-  const Vec3 tangent(m.tangent[0], m.tangent[1], m.tangent[2]);
-  const bool has_half_width = (m.flags & protocol::kHasHalfWidth) != 0;
-  if (!is_finite(point) || !is_finite(tangent) || (has_half_width && !is_finite(m.half_width))) {
-    return MeasurementResult::NotFinite;
-  }
+MeasurementResult VisionInput::accept(const VisionSample& m, std::uint64_t now_us) {
+  const Vec3& point = m.point;
+  const Vec3& tangent = m.tangent;
+  const bool has_half_width = m.has_half_width;
   if (has_half_width && m.half_width < 0) return MeasurementResult::BadHalfWidth;
   VisionMeasurement v;
-  switch (static_cast<protocol::MeasurementFrame>(m.frame)) {
-    case protocol::MeasurementFrame::Base:
+  switch (m.frame) {
+    case SampleFrame::Base:
       v.point_m = point;
       v.tangent = unit_or_zero(tangent);
       v.half_width_m = m.half_width;
       break;
-    case protocol::MeasurementFrame::Pixels: {
+    case SampleFrame::Pixels: {
       const Real mpp = calibration_.metres_per_pixel;
       if (mpp <= 0) return MeasurementResult::NoCalibration;
       const Vec3 image_point(point.x() * mpp, point.y() * mpp, 0);
@@ -56,7 +43,7 @@ MeasurementResult VisionInput::accept(const protocol::TrackerMeasurement& m, std
       v.half_width_m = m.half_width * mpp;
       break;
     }
-    default:
+    case SampleFrame::Unknown:
       return MeasurementResult::BadFrame;
   }
   if (v.tangent.isZero()) return MeasurementResult::NoTangent;

@@ -1,7 +1,7 @@
 #include "vfsim/faults/scenario.hpp"
 
 #include "toml_reader.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <cmath>
 #include <deque>
@@ -233,7 +233,7 @@ FaultRunResult run_fault_scenario(const FaultScenario& s) {
   config.safety.vision_safe_mode =
       s.vision_safe_mode == "stop" ? vf::safety::VisionSafeMode::Stop : vf::safety::VisionSafeMode::IsotropicSlow;
   config.safety.force_stuck_s = 0.25F;  // the simulated sensor has noise
-  const vf::runtime::ConfigError ce = runtime->configure(config);
+  const vf::ConfigError ce = runtime->configure(config);
   if (!ce.ok()) {
     res.passed = false;
     res.failures.push_back(std::string("configuration: ") + ce.field + " " + ce.problem);

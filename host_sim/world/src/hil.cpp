@@ -3,7 +3,7 @@
 #include "vf/board/host/link_device.hpp"
 #include "vf/closest_point.hpp"
 #include "vf/protocol/crc16.hpp"
-#include "vf/runtime/config_image.hpp"
+#include "vf/link/config_image.hpp"
 
 #include <fcntl.h>
 #include <poll.h>

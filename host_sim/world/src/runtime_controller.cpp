@@ -132,7 +132,7 @@ RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz
   tracker_ = std::make_unique<vf::ClosestPointTrackerBuffer<>>();
   fill_path(*path_, cfg.path_m);
   runtime_ = std::make_unique<vf::runtime::Runtime>(dev_->devices(), *path_, *tracker_);
-  const vf::runtime::ConfigError err = runtime_->configure(runtime_config(cfg, tick_hz, tare_s));
+  const vf::ConfigError err = runtime_->configure(runtime_config(cfg, tick_hz, tare_s));
   if (!err.ok())
     throw std::invalid_argument(std::string("the runtime rejects its configuration: ") +
                                 (err.field != nullptr ? err.field : "?") + ": " +

@@ -19,7 +19,7 @@
 #include "vf/cortex_m/semihosting.hpp"
 #include "vf/cortex_m/startup.hpp"
 #include "vf/runtime/controller.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <cmath>
 #include <new>
@@ -293,7 +293,7 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
   vf::board::host::MassDamperStage plant(plant_config());
   auto* controller = new (g_controller_storage) vf::runtime::Controller(path, tracker);
   bool ok = true;
-  const vf::runtime::ConfigError e = controller->configure(controller_config(fixture));
+  const vf::ConfigError e = controller->configure(controller_config(fixture));
   if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
   if (ok) (void)controller->command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
   Tally tally;
@@ -334,7 +334,7 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   const vf::hal::Devices devices{plant, plant, plant, serial, clock, watchdog};
   auto* runtime = new (g_runtime_storage) vf::runtime::Runtime(devices, path, tracker);
   bool ok = true;
-  const vf::runtime::ConfigError e = runtime->configure(config);
+  const vf::ConfigError e = runtime->configure(config);
   if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
   if (ok) (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
   Tally tally;

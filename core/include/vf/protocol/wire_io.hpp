@@ -2,7 +2,7 @@
 // Little-endian field I/O over a byte buffer: integers LE, float as IEEE-754
 // binary32 LE. One field list serves both directions (the Writer takes const
 // fields, the Reader fills them), so a message, and the controller's
-// configuration image (vf/runtime/config_image.hpp), is described once.
+// configuration image (vf/link/config_image.hpp), is described once.
 #include <cstddef>
 #include <cstdint>
 

@@ -15,10 +15,15 @@
 #include "vf/runtime/fixture_stage.hpp"
 #include "vf/runtime/reference_stage.hpp"
 #include "vf/runtime/reply.hpp"
+#include "vf/runtime/requests.hpp"
 #include "vf/runtime/sensing.hpp"
 #include "vf/runtime/servo.hpp"
-#include "vf/runtime/task_loader.hpp"
-#include "vf/safety/supervisor.hpp"
+#include "vf/safety/actuation_gate.hpp"
+#include "vf/safety/command_gate.hpp"
+#include "vf/safety/device_detector.hpp"
+#include "vf/safety/link_detector.hpp"
+#include "vf/safety/motion_detector.hpp"
+#include "vf/safety/vision_detector.hpp"
 
 namespace vf::runtime {
 
@@ -65,7 +70,7 @@ struct ControllerConfig {
   // Every 20th tick: 50 Hz at 1 kHz, 7.1 kB/s of Telemetry, which leaves a
   // 115,200-baud UART (11.5 kB/s) room for answers and fault reports.
   std::uint16_t telemetry_decimation = 20;
-  safety::SafetyConfig safety;  // the supervisor's thresholds (docs/safety.md)
+  safety::SafetyConfig safety;  // the detectors' and gates' thresholds (docs/safety.md)
 };
 
 ConfigError check(const ControllerConfig& c);
@@ -107,12 +112,22 @@ class Controller {
   void tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorPwm& motors,
             std::uint64_t now_us);
 
-  // Requests (from the host link or a test).
-  Reply command(std::uint8_t code);
-  Reply set_params(const protocol::ParamSet& m);
-  Reply task(const protocol::TaskUpload& m);
-  Reply measurement(const protocol::TrackerMeasurement& m, std::uint64_t now_us);
-  Reply camera(const protocol::CameraCalibration& m);
+  // Requests, between ticks (from the host link, the simulator or a test).
+  Reply command(RunCommand c);
+  Reply set_params(const ParamRequest& r);
+  // A task arrives in parts: begin_task() ends the current one (the path
+  // buffer is then written in place, so only while the robot does not
+  // move), commit_task() installs the whole configuration once every vertex
+  // of the path is inside the workspace.
+  Reply begin_task();
+  Reply commit_task(const FixtureConfig& config);
+  Reply measurement(const VisionSample& m, std::uint64_t now_us);
+  Reply camera(const CameraCalibration& c);
+  // The host link's decoder totals, once per tick before it (the link
+  // detector: bad frames, host silence).
+  void check_link(std::uint32_t bad_frames, std::uint32_t frames_ok, std::uint64_t now_us);
+  // Running or taring: the robot may move, so no task and no reconfiguration.
+  bool busy() const { return state_.run_state == RunState::Running || state_.run_state == RunState::Taring; }
 
   const StateRecord& state() const { return state_; }
   const ControllerConfig& config() const { return config_; }
@@ -121,31 +136,43 @@ class Controller {
   const FixtureConfig& fixture_config() const { return fixture_.config(); }
   const ReferenceStage& reference() const { return reference_; }
   const Path& path() const { return path_; }
-  safety::Supervisor& supervisor() { return supervisor_; }
-  const safety::Supervisor& supervisor() const { return supervisor_; }
+  // The fault latch every detector feeds; a request's translator (the host
+  // link) reports the values it could not compute with into it.
+  safety::FaultLatch& faults() { return faults_; }
+  const safety::FaultLatch& faults() const { return faults_; }
+  const safety::DeviceDetector& device_detector() const { return device_detector_; }
+  const safety::VisionDetector& vision_detector() const { return vision_detector_; }
+  const safety::LinkDetector& link_detector() const { return link_detector_; }
 
  private:
   void install_fixture(const FixtureConfig& config);
   void on_event(RunEvent e);
   void on_faults();
-  void latch(std::uint32_t bits);
-  Reply check_param(const protocol::ParamEntry& e) const;
-  void apply_param(const protocol::ParamEntry& e, FixtureConfig& target);
+  Reply check_param(const ParamChange& c) const;
+  void apply_param(const ParamChange& c, FixtureConfig& target);
+  ReferenceConfig reference_config() const;
 
   Path& path_;
   ClosestPointTracker& tracker_;
   ControllerConfig config_;
   Real period_s_ = 0.001F;          // the servo's
   Real fixture_period_s_ = 0.001F;  // the fixture stage's
+  // The stages, in the order of the tick.
   Sensing sensing_;
   ReferenceStage reference_;
   FixtureStage fixture_;
+  safety::CommandGate command_gate_;
   JointServo servo_;
-  TaskLoader loader_;
-  safety::Supervisor supervisor_;
+  // The detectors and the latch they feed.
+  safety::FaultLatch faults_;
+  safety::DeviceDetector device_detector_;
+  safety::MotionDetector motion_detector_;
+  safety::VisionDetector vision_detector_;
+  safety::LinkDetector link_detector_;
   bool task_ready_ = true;
   RunState after_tare_ = RunState::Idle;
   std::uint16_t fixture_phase_ = 0;  // servo ticks since the last fixture tick
+  bool driving_ = false;             // the motors were on at the start of the last tick
   StateRecord state_;
 };
 

@@ -13,7 +13,7 @@
 #include "vf/path.hpp"
 #include "vf/runtime/sensing.hpp"
 #include "vf/runtime/vision.hpp"
-#include "vf/safety/supervisor.hpp"
+#include "vf/safety/vision_detector.hpp"
 #include "vf/vision_prediction.hpp"
 
 namespace vf::runtime {
@@ -78,13 +78,17 @@ struct ReferenceState {
 class ReferenceStage {
  public:
   explicit ReferenceStage(Path& path) : path_(path) {}
+  // A new configuration: the prediction's history starts afresh.
   void configure(const ReferenceConfig& config);
+  // Changed parameters (vision_timeout_s, accumulate_spacing_m), history kept.
+  void update(const ReferenceConfig& config) { config_ = config; }
   const ReferenceConfig& config() const { return config_; }
   bool vision_used() const { return config_.vision_mode != VisionMode::Off; }
 
   // Every servo tick: the position history, vision staleness (the vision
   // detector decides it), and in accumulate mode the path's growth.
-  const ReferenceState& observe(std::uint64_t now_us, const SensedState& sensed, safety::Supervisor& supervisor);
+  const ReferenceState& observe(std::uint64_t now_us, const SensedState& sensed, safety::VisionDetector& detector,
+                                safety::FaultLatch& faults);
   // At a fixture tick: the reference for the tool at x_a moving at v.
   Reference at(const Vec3& x_a, const Vec3& v_mps) const;
 
@@ -93,8 +97,8 @@ class ReferenceStage {
   // workspace (latching PathInvalid when outside; never used then). In the
   // paper's mode it becomes the local path the prediction works on. True
   // when it is the new latest measurement.
-  bool accept(const protocol::TrackerMeasurement& m, std::uint64_t now_us, safety::Supervisor& supervisor,
-              MeasurementResult* result);
+  bool accept(const VisionSample& m, std::uint64_t now_us, const safety::VisionDetector& detector,
+              safety::FaultLatch& faults, MeasurementResult* result);
   VisionInput& input() { return vision_; }
   const VisionInput& input() const { return vision_; }
   const ReferenceState& state() const { return state_; }

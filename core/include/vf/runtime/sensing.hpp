@@ -3,7 +3,7 @@
 // force ADC codes -> a tared, filtered wrench in the base frame.
 #include "vf/hal/encoders.hpp"
 #include "vf/hal/force_adc.hpp"
-#include "vf/runtime/config_error.hpp"
+#include "vf/config_error.hpp"
 #include "vf/runtime/low_pass.hpp"
 
 namespace vf::runtime {

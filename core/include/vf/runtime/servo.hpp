@@ -12,7 +12,7 @@
 // 10 kHz is 10 nm: integrating an absolute x_d would lose most of each
 // step. The lead is small, so it keeps them:
 //   lead_k = lead_{k-1} + v_d T - (x_k - x_{k-1}).
-#include "vf/runtime/config_error.hpp"
+#include "vf/config_error.hpp"
 #include "vf/types.hpp"
 
 namespace vf::runtime {

@@ -2,9 +2,9 @@
 // Vision input: the latest tracker measurement, in the base frame, with its
 // age. A measurement arrives in image pixels (converted with the camera
 // calibration) or directly in the base frame.
-#include "vf/protocol/messages.hpp"
-#include "vf/runtime/config_error.hpp"
+#include "vf/config_error.hpp"
 #include "vf/types.hpp"
+#include "vf/vision_sample.hpp"
 
 namespace vf::runtime {
 
@@ -26,7 +26,6 @@ struct CameraCalibration {
 };
 
 ConfigError check(const CameraCalibration& c);
-CameraCalibration from_message(const protocol::CameraCalibration& m);
 
 struct VisionMeasurement {
   bool valid = false;             // false until the first accepted measurement
@@ -41,7 +40,7 @@ struct VisionMeasurement {
 
 enum class MeasurementResult : std::uint8_t {
   Accepted,
-  NotFinite,        // a coordinate, tangent or half-width is not finite
+  NotFinite,        // a coordinate, tangent or half-width is not computable (the vision detector's verdict)
   NoTangent,        // the tangent has no length
   NoCalibration,    // pixels without a camera calibration
   BadFrame,         // neither Base nor Pixels
@@ -54,7 +53,8 @@ class VisionInput {
   const CameraCalibration& calibration() const { return calibration_; }
 
   // Converts and holds a measurement received at now_us.
-  MeasurementResult accept(const protocol::TrackerMeasurement& m, std::uint64_t now_us);
+  // The vision detector has admitted m (every field computable).
+  MeasurementResult accept(const VisionSample& m, std::uint64_t now_us);
   const VisionMeasurement& latest() const { return latest_; }
   // Seconds since the latest measurement was received (0 when none).
   Real age_s(std::uint64_t now_us) const;

@@ -17,8 +17,8 @@
 #include "vf/closest_point.hpp"
 #include "vf/hil/devices.hpp"
 #include "vf/protocol/frame.hpp"
-#include "vf/runtime/config_image.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/config_image.hpp"
+#include "vf/link/runtime.hpp"
 
 namespace vf::hil {
 

@@ -14,7 +14,7 @@
 #include "vfsim/world/sha256.hpp"
 
 #include "vf/hal/hal.hpp"
-#include "vf/runtime/runtime.hpp"
+#include "vf/link/runtime.hpp"
 
 #include <memory>
 #include <vector>

@@ -1,8 +1,16 @@
-// The safety supervisor on its own, time-stepped and table-driven: every
-// fault of the table (docs/safety.md) is injected by its row, must latch
-// with its reaction and its tick, must stay latched while the data are good
-// again, and must clear only on an explicit request with fresh valid data.
-#include "vf/safety/supervisor.hpp"
+// The safety detectors, the fault latch and the command gate on their own,
+// time-stepped and table-driven: every fault of the table (docs/safety.md)
+// is injected by its row, must latch with its reaction and its tick, must
+// stay latched while the data are good again, and must clear only on an
+// explicit request with fresh valid data.
+#include "vf/protocol/frame.hpp"
+#include "vf/runtime/sensing.hpp"
+#include "vf/runtime/servo.hpp"
+#include "vf/safety/command_gate.hpp"
+#include "vf/safety/device_detector.hpp"
+#include "vf/safety/link_detector.hpp"
+#include "vf/safety/motion_detector.hpp"
+#include "vf/safety/vision_detector.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -15,6 +23,85 @@ using vf::Vec3;
 namespace {
 
 constexpr Real kPeriod = 0.001F;
+
+struct Counters {
+  std::uint32_t detections[kFaultCount] = {};
+  std::uint32_t clears_requested = 0;
+  std::uint32_t clears_refused = 0;
+  std::uint32_t measurements_refused = 0;
+  std::uint32_t sequence_lost = 0;
+  std::uint32_t bad_frames = 0;
+};
+
+// Every detector, the latch and the command gate, called in the order of the
+// controller's tick (vf/runtime/controller.cpp).
+struct Detectors {
+  FaultLatch latch;
+  DeviceDetector devices;
+  MotionDetector motion;
+  VisionDetector vision;
+  LinkDetector link;
+  CommandGate gate;
+  bool driving = false;
+
+  vf::ConfigError configure(const SafetyConfig& c, Real period_s) {
+    const vf::ConfigError e = check(c);
+    if (!e.ok()) return e;
+    latch.configure(c.vision_safe_mode);
+    devices.configure(c, period_s);
+    motion.configure(c, period_s);
+    vision.configure(c, period_s);
+    link.configure(c);
+    gate.configure(c, period_s);
+    return e;
+  }
+  void check_link(const vf::protocol::DecoderCounters& d, std::uint64_t now_us) {
+    link.check(d.dropped(), d.frames_ok, now_us, driving, latch);
+  }
+  void begin_tick(std::uint32_t tick, std::uint64_t now_us, bool is_driving) {
+    driving = is_driving;
+    latch.begin_tick(tick);
+    devices.check_timing(now_us, is_driving, latch);
+    if (!is_driving) {
+      gate.at_rest();
+      motion.at_rest();
+    }
+  }
+  void check_devices(std::uint8_t encoder_status, const std::int32_t (&codes)[8], std::uint8_t channels,
+                     std::uint8_t force_status, bool is_driving) {
+    devices.check_devices(encoder_status, codes, channels, force_status, is_driving, latch);
+  }
+  void check_sensed(const vf::runtime::SensedState& s) { motion.check_sensed(s.x_m, s.v_mps, s.f_n, latch); }
+  bool check_vision(bool valid, std::uint64_t received_us, std::uint64_t now_us, Real timeout_s) {
+    return vision.check_stale(valid, received_us, now_us, timeout_s, latch);
+  }
+  Vec3 filter_command(const Vec3& v, const Vec3& x, const Vec3& f) { return gate.filter(v, x, f, motion.outside(), latch); }
+  void check_servo(const vf::runtime::ServoOutput& out, const Vec3& x) { motion.check_servo(out.duty, out.x_d_m, x, latch); }
+  void end_tick() { latch.end_tick(); }
+  Admission admit_measurement(const vf::VisionSample& m, std::uint64_t now_us) { return vision.admit(m, now_us, latch); }
+  bool check_path_point(const Vec3& p) { return vision.check_path_point(p, latch); }
+  void latch_report(Fault f) { latch.report(f); }
+  bool request_clear() {
+    vision.restart_sequence();
+    link.restart();
+    return latch.request_clear();
+  }
+  std::uint32_t latched() const { return latch.latched(); }
+  Reaction reaction() const { return latch.reaction(); }
+  const FaultRecord& record(Fault f) const { return latch.record(f); }
+  std::uint32_t take_new_faults() { return latch.take_new_faults(); }
+  Vec3 safe_command(Reaction r, const Vec3& f, Real c, Real v_max) const { return gate.safe_command(r, f, c, v_max); }
+  Counters counters() const {
+    Counters c;
+    for (std::size_t i = 0; i < kFaultCount; ++i) c.detections[i] = latch.counters().detections[i];
+    c.clears_requested = latch.counters().clears_requested;
+    c.clears_refused = latch.counters().clears_refused;
+    c.measurements_refused = vision.counters().measurements_refused;
+    c.sequence_lost = vision.counters().sequence_lost;
+    c.bad_frames = link.bad_frames();
+    return c;
+  }
+};
 constexpr std::uint64_t kPeriodUs = 1000;
 
 // Everything the supervisor sees in one tick; the defaults are good data.
@@ -30,7 +117,7 @@ struct Inputs {
 };
 
 struct Harness {
-  Supervisor sup;
+  Detectors sup;
   SafetyConfig config;
   Inputs in;
   std::uint32_t tick = 0;
@@ -46,9 +133,9 @@ struct Harness {
     config.force_code_max = 32767;
     config.force_stuck_s = 0.05F;
     config.host_silence_s = 0.05F;
-    CHECK_TRUE(sup.configure(config, kPeriod, kPeriod).ok());
+    CHECK_TRUE(sup.configure(config, kPeriod).ok());
   }
-  void reconfigure() { CHECK_TRUE(sup.configure(config, kPeriod, kPeriod).ok()); }
+  void reconfigure() { CHECK_TRUE(sup.configure(config, kPeriod).ok()); }
 
   // One tick with the current inputs. Good data: a fresh vision frame each
   // tick, the force codes dithered by one LSB, the host link alive.
@@ -77,11 +164,11 @@ struct Harness {
   }
 };
 
-vf::protocol::TrackerMeasurement measurement(std::uint32_t sequence, std::uint64_t capture_us) {
-  vf::protocol::TrackerMeasurement m;
+vf::VisionSample measurement(std::uint32_t sequence, std::uint64_t capture_us) {
+  vf::VisionSample m;
   m.sequence = sequence;
   m.capture_time_us = capture_us;
-  m.tangent[0] = 1;
+  m.tangent.x() = 1;
   return m;
 }
 
@@ -99,7 +186,7 @@ const Row kRows[] = {
     {Fault::ForceTimeout, Reaction::Disable, [](Harness& h) { h.in.force_status = vf::hal::kForceTimeout; h.step(); }},
     {Fault::NonFinite, Reaction::Disable,
      [](Harness& h) { h.in.sensed.f_n.y() = std::numeric_limits<Real>::quiet_NaN(); h.step(); }},
-    {Fault::WatchdogReset, Reaction::Disable, [](Harness& h) { h.sup.latch(Fault::WatchdogReset); h.step(); }},
+    {Fault::WatchdogReset, Reaction::Disable, [](Harness& h) { h.sup.latch_report(Fault::WatchdogReset); h.step(); }},
     {Fault::ForceOutOfRange, Reaction::Disable, [](Harness& h) { h.in.codes[4] = 40000; h.step(); }},
     {Fault::ForceStale, Reaction::Disable,
      [](Harness& h) {
@@ -118,14 +205,14 @@ const Row kRows[] = {
      }},
     {Fault::VisionSequence, Reaction::Hold,
      [](Harness& h) {
-       CHECK_TRUE(h.sup.admit_measurement(measurement(10, 100), h.now_us) == Supervisor::Admission::Admitted);
-       CHECK_TRUE(h.sup.admit_measurement(measurement(15, 200), h.now_us) == Supervisor::Admission::Admitted);
+       CHECK_TRUE(h.sup.admit_measurement(measurement(10, 100), h.now_us) == Admission::Admitted);
+       CHECK_TRUE(h.sup.admit_measurement(measurement(15, 200), h.now_us) == Admission::Admitted);
        h.step();  // 4 frames lost at once > bucket of 3
      }},
     {Fault::VisionTimestamp, Reaction::Hold,
      [](Harness& h) {
-       CHECK_TRUE(h.sup.admit_measurement(measurement(1, 5000), h.now_us) == Supervisor::Admission::Admitted);
-       CHECK_TRUE(h.sup.admit_measurement(measurement(2, 4000), h.now_us) == Supervisor::Admission::TimeBackwards);
+       CHECK_TRUE(h.sup.admit_measurement(measurement(1, 5000), h.now_us) == Admission::Admitted);
+       CHECK_TRUE(h.sup.admit_measurement(measurement(2, 4000), h.now_us) == Admission::TimeBackwards);
        h.step();
      }},
     {Fault::PathInvalid, Reaction::Hold,
@@ -166,9 +253,9 @@ static_assert(sizeof kRows / sizeof kRows[0] == kFaultCount, "one row per fault 
 
 }  // namespace
 
-TEST_GROUP(SafetySupervisor){};
+TEST_GROUP(SafetyDetectors){};
 
-TEST(SafetySupervisor, testThatEveryFaultOfTheTableLatchesWithItsReactionAndStaysLatched) {
+TEST(SafetyDetectors, testThatEveryFaultOfTheTableLatchesWithItsReactionAndStaysLatched) {
   for (std::size_t r = 0; r < kFaultCount; ++r) {
     const Row& row = kRows[r];
     CHECK_EQUAL(r, fault_index(row.fault));  // the table is in order: each fault once
@@ -195,7 +282,7 @@ TEST(SafetySupervisor, testThatEveryFaultOfTheTableLatchesWithItsReactionAndStay
   }
 }
 
-TEST(SafetySupervisor, testThatAClearIsRefusedWhileTheCauseIsStillThere) {
+TEST(SafetyDetectors, testThatAClearIsRefusedWhileTheCauseIsStillThere) {
   Harness h;
   h.good_ticks(5);
   h.in.force_status = vf::hal::kForceTimeout;
@@ -209,15 +296,15 @@ TEST(SafetySupervisor, testThatAClearIsRefusedWhileTheCauseIsStillThere) {
   CHECK_EQUAL(0U, h.sup.latched());
 }
 
-TEST(SafetySupervisor, testThatAClearBeforeAnyTickIsRefused) {
+TEST(SafetyDetectors, testThatAClearBeforeAnyTickIsRefused) {
   Harness h;
-  h.sup.latch(Fault::WatchdogReset);
+  h.sup.latch_report(Fault::WatchdogReset);
   CHECK_FALSE(h.sup.request_clear());  // no fresh data yet
   h.good_ticks(1);
   CHECK_TRUE(h.sup.request_clear());
 }
 
-TEST(SafetySupervisor, testThatTheFirstCauseStaysOnRecord) {
+TEST(SafetyDetectors, testThatTheFirstCauseStaysOnRecord) {
   Harness h;
   h.good_ticks(3);
   h.in.codes[1] = 40000;
@@ -233,10 +320,10 @@ TEST(SafetySupervisor, testThatTheFirstCauseStaysOnRecord) {
   CHECK_EQUAL(2U, h.sup.counters().detections[fault_index(Fault::ForceOutOfRange)]);
 }
 
-TEST(SafetySupervisor, testThatDuplicatesAndOldMeasurementsAreRefusedAndABurstLatches) {
+TEST(SafetyDetectors, testThatDuplicatesAndOldMeasurementsAreRefusedAndABurstLatches) {
   Harness h;
   h.good_ticks(1);
-  using A = Supervisor::Admission;
+  using A = Admission;
   CHECK_TRUE(h.sup.admit_measurement(measurement(100, 1000), h.now_us) == A::Admitted);
   CHECK_TRUE(h.sup.admit_measurement(measurement(100, 1000), h.now_us) == A::Duplicate);
   CHECK_TRUE(h.sup.admit_measurement(measurement(99, 900), h.now_us) == A::Old);
@@ -249,10 +336,10 @@ TEST(SafetySupervisor, testThatDuplicatesAndOldMeasurementsAreRefusedAndABurstLa
   CHECK_EQUAL(4U, h.sup.counters().measurements_refused);
 }
 
-TEST(SafetySupervisor, testThatSequenceNumbersAreFollowedAcrossTheirWrap) {
+TEST(SafetyDetectors, testThatSequenceNumbersAreFollowedAcrossTheirWrap) {
   Harness h;
   h.good_ticks(1);
-  using A = Supervisor::Admission;
+  using A = Admission;
   CHECK_TRUE(h.sup.admit_measurement(measurement(0xFFFFFFFEU, 1), h.now_us) == A::Admitted);
   CHECK_TRUE(h.sup.admit_measurement(measurement(0xFFFFFFFFU, 2), h.now_us) == A::Admitted);
   CHECK_TRUE(h.sup.admit_measurement(measurement(0, 3), h.now_us) == A::Admitted);
@@ -260,16 +347,16 @@ TEST(SafetySupervisor, testThatSequenceNumbersAreFollowedAcrossTheirWrap) {
   CHECK_EQUAL(0U, h.sup.counters().sequence_lost);
 }
 
-TEST(SafetySupervisor, testThatASingleGapIsCountedButTolerated) {
+TEST(SafetyDetectors, testThatASingleGapIsCountedButTolerated) {
   Harness h;
   h.good_ticks(1);
-  CHECK_TRUE(h.sup.admit_measurement(measurement(1, 1), h.now_us) == Supervisor::Admission::Admitted);
-  CHECK_TRUE(h.sup.admit_measurement(measurement(3, 3), h.now_us) == Supervisor::Admission::Admitted);
+  CHECK_TRUE(h.sup.admit_measurement(measurement(1, 1), h.now_us) == Admission::Admitted);
+  CHECK_TRUE(h.sup.admit_measurement(measurement(3, 3), h.now_us) == Admission::Admitted);
   CHECK_EQUAL(1U, h.sup.counters().sequence_lost);
   CHECK_EQUAL(0U, h.sup.latched());
 }
 
-TEST(SafetySupervisor, testThatBadFramesLeakOutOfTheBucket) {
+TEST(SafetyDetectors, testThatBadFramesLeakOutOfTheBucket) {
   Harness h;
   h.link_used = true;
   h.good_ticks(1);
@@ -282,7 +369,7 @@ TEST(SafetySupervisor, testThatBadFramesLeakOutOfTheBucket) {
   CHECK_EQUAL(3U, h.sup.counters().bad_frames);
 }
 
-TEST(SafetySupervisor, testThatNonComputableValuesAreFaultsButDenormalsAreNot) {
+TEST(SafetyDetectors, testThatNonComputableValuesAreFaultsButDenormalsAreNot) {
   const Real bad[] = {std::numeric_limits<Real>::quiet_NaN(), std::numeric_limits<Real>::signaling_NaN(),
                       std::numeric_limits<Real>::infinity(), -std::numeric_limits<Real>::infinity(),
                       std::numeric_limits<Real>::max(), -std::numeric_limits<Real>::max()};
@@ -292,7 +379,7 @@ TEST(SafetySupervisor, testThatNonComputableValuesAreFaultsButDenormalsAreNot) {
   for (const Real v : fine) CHECK_TRUE(is_computable(v));
 }
 
-TEST(SafetySupervisor, testThatTheWorkspaceWallOnlyLetsTheToolBackIn) {
+TEST(SafetyDetectors, testThatTheWorkspaceWallOnlyLetsTheToolBackIn) {
   Harness h;
   h.config.workspace_max_m.x() = 0.00005F;  // a small box: no encoder jump to leave it
   h.reconfigure();
@@ -319,7 +406,7 @@ TEST(SafetySupervisor, testThatTheWorkspaceWallOnlyLetsTheToolBackIn) {
 
 // A code within force_rail_margin_codes of a rail, the margin itself
 // included, is saturated; one code further in is not.
-TEST(SafetySupervisor, testThatACodeOnTheRailMarginIsSaturatedAndOneInsideIsNot) {
+TEST(SafetyDetectors, testThatACodeOnTheRailMarginIsSaturatedAndOneInsideIsNot) {
   const std::int32_t margin = SafetyConfig().force_rail_margin_codes;
   const std::int32_t on_margin[] = {32767 - margin, -32768 + margin};
   for (const std::int32_t code : on_margin) {
@@ -335,7 +422,7 @@ TEST(SafetySupervisor, testThatACodeOnTheRailMarginIsSaturatedAndOneInsideIsNot)
 
 // An encoder step is a jump as soon as it is over max_joint_speed_mps T
 // plus the margin, not only far over it.
-TEST(SafetySupervisor, testThatAnEncoderStepJustOverItsLimitIsAJump) {
+TEST(SafetyDetectors, testThatAnEncoderStepJustOverItsLimitIsAJump) {
   const SafetyConfig defaults;
   const Real limit_m = defaults.max_joint_speed_mps * kPeriod + defaults.encoder_jump_margin_m;
   for (const Real factor : {0.8F, 1.2F}) {
@@ -347,7 +434,7 @@ TEST(SafetySupervisor, testThatAnEncoderStepJustOverItsLimitIsAJump) {
   }
 }
 
-TEST(SafetySupervisor, testThatIsotropicSlowIsBoundedAndAlongTheForce) {
+TEST(SafetyDetectors, testThatIsotropicSlowIsBoundedAndAlongTheForce) {
   Harness h;
   const Vec3 f(3, 4, 0);
   const Real no_v_max = vf::kInfinity;
@@ -367,7 +454,7 @@ TEST(SafetySupervisor, testThatIsotropicSlowIsBoundedAndAlongTheForce) {
   DOUBLES_EQUAL(0.001, static_cast<double>(h.sup.safe_command(Reaction::IsotropicSlow, f, 0.005F, 0.01F).norm()), 1e-7);
 }
 
-TEST(SafetySupervisor, testThatVisionStalenessFollowsTheMeasuredFrameRate) {
+TEST(SafetyDetectors, testThatVisionStalenessFollowsTheMeasuredFrameRate) {
   for (const int rate_hz : {30, 60}) {
     Harness h;
     h.good_ticks(1);
@@ -393,14 +480,14 @@ TEST(SafetySupervisor, testThatVisionStalenessFollowsTheMeasuredFrameRate) {
   }
 }
 
-TEST(SafetySupervisor, testThatEveryThresholdIsChecked) {
+TEST(SafetyDetectors, testThatEveryThresholdIsChecked) {
   SafetyConfig c;
   CHECK_TRUE(check(c).ok());
   c.max_velocity_mps = std::numeric_limits<Real>::quiet_NaN();
   STRCMP_EQUAL("safety.max_velocity_mps", check(c).field);
   c = SafetyConfig();
   c.workspace_min_m.y() = 0.2F;
-  const vf::runtime::ConfigError e = check(c);
+  const vf::ConfigError e = check(c);
   STRCMP_EQUAL("safety.workspace_min_m", e.field);
   CHECK_EQUAL(1, e.index);
   c = SafetyConfig();
@@ -413,11 +500,9 @@ TEST(SafetySupervisor, testThatEveryThresholdIsChecked) {
   c = SafetyConfig();
   c.overrun_factor = 1;
   STRCMP_EQUAL("safety.overrun_factor", check(c).field);
-  Supervisor s;
-  CHECK_FALSE(s.configure(SafetyConfig(), 0, kPeriod).ok());
 }
 
-TEST(SafetySupervisor, testThatCountersSaturateInsteadOfWrapping) {
+TEST(SafetyDetectors, testThatCountersSaturateInsteadOfWrapping) {
   Harness h;
   h.good_ticks(1);
   h.link_used = true;
@@ -430,7 +515,7 @@ TEST(SafetySupervisor, testThatCountersSaturateInsteadOfWrapping) {
   CHECK_EQUAL(0xFFFFFFFFU, h.sup.counters().bad_frames);
 }
 
-TEST(SafetySupervisor, testThatNamesCoverTheTable) {
+TEST(SafetyDetectors, testThatNamesCoverTheTable) {
   for (std::size_t i = 0; i < kFaultCount; ++i) {
     CHECK_TRUE(std::strcmp("unknown", fault_name(i)) != 0);
     CHECK_TRUE(std::strcmp("unknown", fault_cause(i)) != 0);

@@ -1,8 +1,10 @@
 #pragma once
-// The host side of the runtime: decodes what arrives on the host serial port
-// and hands it to the Controller (tasks, parameters, commands, tracker
-// measurements, camera calibration), answers with Ack/Nack, and sends the
-// decimated Telemetry and a FaultReport for every newly latched fault.
+// The host side of the runtime: decodes what arrives on the host serial port,
+// turns each wire message into a request of the controller's
+// (vf/link/wire_requests.hpp: commands, parameters, tracker measurements,
+// camera calibration; a task's parts through the TaskLoader), answers with
+// Ack/Nack, and sends the decimated Telemetry and a FaultReport for every
+// newly latched fault. No wire type goes below it.
 // Bounded work per tick: at most kMaxBytesPerPoll bytes are read, and frames
 // go out through a fixed queue (a frame that does not fit is dropped whole,
 // never sent in part).
@@ -12,6 +14,7 @@
 #include "vf/hal/serial_port.hpp"
 #include "vf/protocol/frame.hpp"
 #include "vf/protocol/messages.hpp"
+#include "vf/link/task_loader.hpp"
 #include "vf/runtime/controller.hpp"
 
 namespace vf::runtime {
@@ -31,7 +34,8 @@ class HostLink {
   static constexpr std::size_t kMaxBytesPerPoll = 512;
   static constexpr std::size_t kTxQueueBytes = 2048;
 
-  explicit HostLink(Controller& controller) : controller_(controller) {}
+  // The task loader writes the path buffer the controller follows.
+  HostLink(Controller& controller, Path& path) : controller_(controller), loader_(path) {}
   HostLink(const HostLink&) = delete;
   HostLink& operator=(const HostLink&) = delete;
 
@@ -44,6 +48,16 @@ class HostLink {
   const protocol::DecoderCounters& decoder_counters() const { return decoder_.counters(); }
   const protocol::SequenceCounters& sequence_counters() const { return rx_sequence_.counters(); }
   const LinkCounters& counters() const { return counters_; }
+  const TaskLoader& loader() const { return loader_; }
+
+  // One decoded request, handled as if its frame had arrived (what poll()
+  // does for each request frame; for the simulator and tests that speak the
+  // wire's types without its framing).
+  Reply handle(const protocol::Command& m);
+  Reply handle(const protocol::ParamSet& m);
+  Reply handle(const protocol::TaskUpload& m);
+  Reply handle(const protocol::CameraCalibration& m);
+  Reply handle(const protocol::TrackerMeasurement& m, std::uint64_t now_us);
 
  private:
   void dispatch(const protocol::FrameView& frame, std::uint64_t now_us);
@@ -65,6 +79,7 @@ class HostLink {
   void flush(hal::SerialPort& port);
 
   Controller& controller_;
+  TaskLoader loader_;
   protocol::FrameDecoder decoder_;
   protocol::SequenceTracker rx_sequence_;
   protocol::MessageEncoder encoder_;

@@ -2,7 +2,7 @@
 // The answer of a configuration check: ok, or which field is wrong and where.
 #include "vf/parameters.hpp"
 
-namespace vf::runtime {
+namespace vf {
 
 struct ConfigError {
   const char* field = nullptr;  // e.g. "sensing.axis.counts_per_m"; nullptr when ok
@@ -37,4 +37,4 @@ ConfigError check_rows(const RowValue (&values)[N]) {
   return ConfigError::none();
 }
 
-}  // namespace vf::runtime
+}  // namespace vf

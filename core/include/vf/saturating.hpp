@@ -4,11 +4,11 @@
 #include <cstdint>
 #include <limits>
 
-namespace vf::protocol {
+namespace vf {
 
 inline void saturating_add(std::uint32_t& counter, std::uint32_t amount = 1) {
   const std::uint32_t room = std::numeric_limits<std::uint32_t>::max() - counter;
   counter = amount > room ? std::numeric_limits<std::uint32_t>::max() : counter + amount;
 }
 
-}  // namespace vf::protocol
+}  // namespace vf

@@ -8,6 +8,7 @@
 // Controller checks); a task counts only once Commit has checked every part
 // and the vertex CRC.
 #include "vf/fixture.hpp"
+#include "vf/protocol/messages.hpp"
 #include "vf/runtime/reply.hpp"
 
 namespace vf::runtime {

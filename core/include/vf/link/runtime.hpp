@@ -5,14 +5,14 @@
 // A board owns the driver objects, the path and tracker storage and one
 // Runtime, and calls tick() from its timer (or a host loop).
 #include "vf/hal/hal.hpp"
-#include "vf/runtime/host_link.hpp"
+#include "vf/link/host_link.hpp"
 
 namespace vf::runtime {
 
 class Runtime {
  public:
   Runtime(const hal::Devices& devices, Path& path, ClosestPointTracker& tracker)
-      : devices_(devices), controller_(path, tracker), link_(controller_) {}
+      : devices_(devices), controller_(path, tracker), link_(controller_, path) {}
   Runtime(const Runtime&) = delete;
   Runtime& operator=(const Runtime&) = delete;
 
@@ -23,16 +23,11 @@ class Runtime {
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
   HostLink& link() { return link_; }
-  // Ticks that started later than 1.5 periods after the one before.
-  std::uint32_t overruns() const { return overruns_; }
 
  private:
   hal::Devices devices_;
   Controller controller_;
   HostLink link_;
-  std::uint64_t last_tick_us_ = 0;
-  bool ticked_ = false;
-  std::uint32_t overruns_ = 0;
 };
 
 }  // namespace vf::runtime

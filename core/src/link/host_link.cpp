@@ -1,14 +1,14 @@
-#include "vf/runtime/host_link.hpp"
+#include "vf/link/host_link.hpp"
+
+#include "vf/link/wire_requests.hpp"
 
 #include "vf/protocol/crc16.hpp"
-#include "vf/protocol/saturating.hpp"
+#include "vf/saturating.hpp"
 
 namespace vf::runtime {
 namespace {
 
 using protocol::MessageId;
-using protocol::NackReason;
-using protocol::saturating_add;
 
 // Telemetry stays finite whatever the state holds: a non-finite value goes
 // out as 0, and the latched non-finite fault (whose FaultReport carries the
@@ -93,34 +93,78 @@ void HostLink::reply(const protocol::FrameView& frame, const Reply& r) {
   protocol::Nack nack;
   nack.acked_id = frame.id;
   nack.acked_sequence = frame.sequence;
-  nack.reason = static_cast<std::uint8_t>(r.reason);
+  nack.reason = static_cast<std::uint8_t>(nack_reason(r.reason));
   nack.detail = r.detail;
   saturating_add(counters_.nacks_sent);
   send(nack);
 }
 
 Reply HostLink::apply_request(const protocol::FrameView& frame) {
-  const Reply malformed = Reply::nack(NackReason::Malformed);
+  const Reply malformed = Reply::nack(Refusal::Malformed);
   switch (static_cast<MessageId>(frame.id)) {
     case MessageId::Command: {
       protocol::Command m;
-      return protocol::decode_message(frame, m) ? controller_.command(m.command) : malformed;
+      return protocol::decode_message(frame, m) ? handle(m) : malformed;
     }
     case MessageId::ParamSet: {
       protocol::ParamSet m;
-      return protocol::decode_message(frame, m) ? controller_.set_params(m) : malformed;
+      return protocol::decode_message(frame, m) ? handle(m) : malformed;
     }
     case MessageId::TaskUpload: {
       protocol::TaskUpload m;
-      return protocol::decode_message(frame, m) ? controller_.task(m) : malformed;
+      return protocol::decode_message(frame, m) ? handle(m) : malformed;
     }
     case MessageId::CameraCalibration: {
       protocol::CameraCalibration m;
-      return protocol::decode_message(frame, m) ? controller_.camera(m) : malformed;
+      return protocol::decode_message(frame, m) ? handle(m) : malformed;
     }
     default: break;
   }
-  return Reply::nack(NackReason::NotAccepted, frame.id);
+  return Reply::nack(Refusal::NotAccepted, frame.id);
+}
+
+Reply HostLink::handle(const protocol::Command& m) {
+  RunCommand c = RunCommand::Stop;
+  if (!command_from_wire(m.command, c)) return Reply::nack(Refusal::UnknownCommand, m.command);
+  return controller_.command(c);
+}
+
+Reply HostLink::handle(const protocol::ParamSet& m) {
+  return controller_.set_params(params_from_wire(m, controller_.faults()));
+}
+
+Reply HostLink::handle(const protocol::CameraCalibration& m) {
+  if (controller_.state().run_state == RunState::Running) return Reply::nack(Refusal::Busy);
+  CameraCalibration c;
+  if (!camera_from_wire(m, controller_.faults(), c)) return Reply::nack(Refusal::OutOfRange);
+  return controller_.camera(c);
+}
+
+Reply HostLink::handle(const protocol::TrackerMeasurement& m, std::uint64_t now_us) {
+  return controller_.measurement(sample_from_wire(m), now_us);
+}
+
+Reply HostLink::handle(const protocol::TaskUpload& m) {
+  if (controller_.busy()) return Reply::nack(Refusal::Busy);
+  // A value too large to compute with (or not finite) latches a fault. The
+  // loader still reads the part, so that the Nack names the field; a part
+  // the loader would take is refused all the same, and the upload abandoned.
+  ParamKey bad_key = ParamKey::Segment;
+  const bool computable = check_task_values(m, controller_.faults(), &bad_key);
+  const bool begin = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Begin);
+  const bool commit = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Commit);
+  Reply r = loader_.handle(m, controller_.fixture_period_s());
+  if (begin) (void)controller_.begin_task();
+  if (!computable && r.ok) {
+    loader_.abandon();
+    const bool vertices = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Vertices);
+    const int segment = m.part == static_cast<std::uint8_t>(protocol::TaskPart::Segment) ? m.segment.index : -1;
+    r = vertices ? Reply::nack(Refusal::TaskInvalid, m.first_vertex)
+                 : Reply::nack(Refusal::FieldInvalid, field_detail(segment, bad_key));
+  }
+  if (!computable) return r;
+  if (commit && r.ok) return controller_.commit_task(loader_.committed());
+  return r;
 }
 
 void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) {
@@ -146,8 +190,7 @@ void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) 
     case MessageId::TrackerMeasurement: {
       // Measurements stream at the camera rate: only a refusal is answered.
       protocol::TrackerMeasurement m;
-      const Reply r = protocol::decode_message(frame, m) ? controller_.measurement(m, now_us)
-                                                         : Reply::nack(NackReason::Malformed);
+      const Reply r = protocol::decode_message(frame, m) ? handle(m, now_us) : Reply::nack(Refusal::Malformed);
       if (!r.ok) reply(frame, r);
       return;
     }
@@ -163,14 +206,14 @@ void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) 
     case MessageId::HilReady:
       break;
   }
-  reply(frame, Reply::nack(NackReason::NotAccepted, frame.id));
+  reply(frame, Reply::nack(Refusal::NotAccepted, frame.id));
 }
 
 void HostLink::publish(hal::SerialPort& port) {
   const StateRecord& s = controller_.state();
   for (std::size_t bit = 0; bit < kFaultBitCount; ++bit) {
     if ((s.new_faults & (1U << bit)) == 0) continue;
-    const safety::FaultRecord& r = controller_.supervisor().record(bit);
+    const safety::FaultRecord& r = controller_.faults().record(bit);
     protocol::FaultReport f;
     f.tick = r.tick;
     f.code = static_cast<std::uint16_t>(bit);

@@ -1,9 +1,8 @@
-#include "vf/runtime/task_loader.hpp"
+#include "vf/link/task_loader.hpp"
 
 namespace vf::runtime {
 namespace {
 
-using protocol::NackReason;
 
 Vec3 vec3(const float (&v)[3]) { return Vec3(v[0], v[1], v[2]); }
 
@@ -54,7 +53,7 @@ FixtureConfig shared_from_header(const protocol::WireTaskHeader& h, Real period_
 }
 
 Reply field_nack(const ConfigProblem& p) {
-  return Reply::nack(NackReason::FieldInvalid, field_detail(p.segment, p.field, !p.out_of_range));
+  return Reply::nack(Refusal::FieldInvalid, field_detail(p.segment, p.field, !p.out_of_range));
 }
 
 }  // namespace
@@ -108,7 +107,7 @@ bool segment_from_wire(const protocol::WireSegment& w, TaskSegment& out) {
 }
 
 Reply TaskLoader::handle(const protocol::TaskUpload& m, Real period_s) {
-  Reply r = Reply::nack(NackReason::Malformed);
+  Reply r = Reply::nack(Refusal::Malformed);
   switch (static_cast<protocol::TaskPart>(m.part)) {
     case protocol::TaskPart::Begin: r = begin(m.header, period_s); break;
     case protocol::TaskPart::Segment: r = segment(m.segment); break;
@@ -127,9 +126,9 @@ Reply TaskLoader::begin(const protocol::WireTaskHeader& h, Real period_s) {
   path_.clear();
   state_ = State::Idle;
   if (h.segment_count < 1 || h.segment_count > vf::kMaxTaskSegments) {
-    return Reply::nack(NackReason::OutOfRange, h.segment_count);
+    return Reply::nack(Refusal::OutOfRange, h.segment_count);
   }
-  if (h.vertex_count > path_.capacity()) return Reply::nack(NackReason::OutOfRange, h.vertex_count);
+  if (h.vertex_count > path_.capacity()) return Reply::nack(Refusal::OutOfRange, h.vertex_count);
   const ConfigProblem shared = check_shared_fields(shared_from_header(h, period_s));
   if (!shared.ok()) return field_nack(shared);
   header_ = h;
@@ -141,9 +140,9 @@ Reply TaskLoader::begin(const protocol::WireTaskHeader& h, Real period_s) {
 }
 
 Reply TaskLoader::segment(const protocol::WireSegment& s) {
-  if (state_ != State::Loading) return Reply::nack(NackReason::OutOfSequence);
-  if (s.index >= header_.segment_count) return Reply::nack(NackReason::OutOfRange, s.index);
-  if (!segment_from_wire(s, segments_[s.index])) return Reply::nack(NackReason::UnsupportedKind, s.index);
+  if (state_ != State::Loading) return Reply::nack(Refusal::OutOfSequence);
+  if (s.index >= header_.segment_count) return Reply::nack(Refusal::OutOfRange, s.index);
+  if (!segment_from_wire(s, segments_[s.index])) return Reply::nack(Refusal::UnsupportedKind, s.index);
   const ConfigProblem p = check_segment(segments_[s.index], s.index, shared_from_header(header_, 0).scaling);
   if (!p.ok()) return field_nack(p);
   received_mask_ = static_cast<std::uint8_t>(received_mask_ | (1U << s.index));
@@ -151,15 +150,15 @@ Reply TaskLoader::segment(const protocol::WireSegment& s) {
 }
 
 Reply TaskLoader::vertices(const protocol::TaskUpload& m) {
-  if (state_ != State::Loading) return Reply::nack(NackReason::OutOfSequence);
-  if (m.first_vertex != next_vertex_) return Reply::nack(NackReason::OutOfSequence, next_vertex_);
+  if (state_ != State::Loading) return Reply::nack(Refusal::OutOfSequence);
+  if (m.first_vertex != next_vertex_) return Reply::nack(Refusal::OutOfSequence, next_vertex_);
   if (static_cast<std::size_t>(m.first_vertex) + m.chunk_count > header_.vertex_count) {
-    return Reply::nack(NackReason::OutOfRange, m.first_vertex);
+    return Reply::nack(Refusal::OutOfRange, m.first_vertex);
   }
   for (std::size_t i = 0; i < m.chunk_count; ++i) {
     const auto index = static_cast<std::uint16_t>(m.first_vertex + i);
     if (path_.append(vec3(m.vertices[i])) != PathAppend::Ok) {
-      return Reply::nack(NackReason::TaskInvalid, index);
+      return Reply::nack(Refusal::TaskInvalid, index);
     }
   }
   crc_ = protocol::vertex_crc(crc_, m.vertices, m.chunk_count);
@@ -169,12 +168,12 @@ Reply TaskLoader::vertices(const protocol::TaskUpload& m) {
 
 Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s) {
   if (state_ != State::Loading || m.task_id != header_.task_id) {
-    return Reply::nack(NackReason::OutOfSequence);
+    return Reply::nack(Refusal::OutOfSequence);
   }
   const std::uint8_t all = static_cast<std::uint8_t>((1U << header_.segment_count) - 1U);
-  if (received_mask_ != all) return Reply::nack(NackReason::TaskInvalid, 0xFFFF);
+  if (received_mask_ != all) return Reply::nack(Refusal::TaskInvalid, 0xFFFF);
   if (next_vertex_ != header_.vertex_count || m.vertex_crc != crc_) {
-    return Reply::nack(NackReason::TaskInvalid, next_vertex_);
+    return Reply::nack(Refusal::TaskInvalid, next_vertex_);
   }
   FixtureConfig c = shared_from_header(header_, period_s);
   bool needs_path = false;
@@ -196,7 +195,7 @@ Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s) {
       needs_path = needs_path || uses_path(segments_[i].kind);
     }
   }
-  if (needs_path && path_.segment_count() == 0) return Reply::nack(NackReason::TaskInvalid, 0);
+  if (needs_path && path_.segment_count() == 0) return Reply::nack(Refusal::TaskInvalid, 0);
   ConfigProblem problem = check_fixture_config(c);
   // A one-segment task's own keys are those of its segment 0 on the wire.
   if (!problem.ok() && problem.segment < 0 && header_.segment_count == 1 && check_shared_fields(c).ok()) {

@@ -1,4 +1,4 @@
-#include "vf/runtime/config_image.hpp"
+#include "vf/link/config_image.hpp"
 
 #include "vf/protocol/wire_io.hpp"
 

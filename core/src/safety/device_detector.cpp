@@ -1,0 +1,73 @@
+#include "vf/safety/device_detector.hpp"
+
+#include "vf/hal/encoders.hpp"
+#include "vf/hal/force_adc.hpp"
+#include "vf/saturating.hpp"
+
+namespace vf::safety {
+
+void DeviceDetector::configure(const SafetyConfig& config, Real period_s) {
+  config_ = config;
+  period_s_ = period_s;
+  stuck_limit_ticks_ = config.force_stuck_s > 0 ? ticks_in(config.force_stuck_s, period_s, 2) : 0;
+  reset_history();
+}
+
+void DeviceDetector::reset_history() {
+  have_tick_time_ = false;
+  late_ticks_ = 0;
+  worst_interval_s_ = 0;
+  have_codes_ = false;
+  stuck_ticks_ = 0;
+}
+
+void DeviceDetector::check_timing(std::uint64_t now_us, bool driving, FaultLatch& latch) {
+  if (have_tick_time_) {
+    if (now_us < last_tick_us_) {
+      latch.detect(Fault::ClockBackwards, 0xFF, static_cast<float>(last_tick_us_ - now_us));
+    } else {
+      const Real dt_s = seconds_between(last_tick_us_, now_us);
+      if (dt_s > worst_interval_s_) worst_interval_s_ = dt_s;
+      if (dt_s > config_.overrun_factor * period_s_) {
+        saturating_add(late_ticks_);
+        if (driving) latch.detect(Fault::LoopOverrun, 0xFF, dt_s);
+      }
+    }
+  }
+  last_tick_us_ = now_us;
+  have_tick_time_ = true;
+  if (!driving) stuck_ticks_ = 0;
+}
+
+void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32_t (&codes)[hal::kMaxForceChannels],
+                                   std::uint8_t force_channels, std::uint8_t force_status, bool driving,
+                                   FaultLatch& latch) {
+  if ((encoder_status & (hal::kEncoderFault | hal::kEncoderTimeout)) != 0) {
+    latch.detect(Fault::Encoder, 0xFF, static_cast<float>(encoder_status));
+  }
+  if ((force_status & hal::kForceSaturated) != 0) latch.detect(Fault::ForceSaturated, 0xFF, 0);
+  if ((force_status & hal::kForceTimeout) != 0) latch.detect(Fault::ForceTimeout, 0xFF, 0);
+  const std::size_t channels = force_channels < hal::kMaxForceChannels ? force_channels : hal::kMaxForceChannels;
+  const std::int64_t rail_low = static_cast<std::int64_t>(config_.force_code_min) + config_.force_rail_margin_codes;
+  const std::int64_t rail_high = static_cast<std::int64_t>(config_.force_code_max) - config_.force_rail_margin_codes;
+  bool same = have_codes_;
+  for (std::size_t ch = 0; ch < channels; ++ch) {
+    const std::int32_t code = codes[ch];
+    const auto axis = static_cast<std::uint8_t>(ch);
+    if (code < config_.force_code_min || code > config_.force_code_max) {
+      latch.detect(Fault::ForceOutOfRange, axis, static_cast<float>(code));
+    } else if (code <= rail_low || code >= rail_high) {
+      latch.detect(Fault::ForceSaturated, axis, static_cast<float>(code));
+    }
+    if (code != last_codes_[ch]) same = false;
+    last_codes_[ch] = code;
+  }
+  have_codes_ = true;
+  if (stuck_limit_ticks_ == 0 || !driving) return;
+  stuck_ticks_ = same ? stuck_ticks_ + (stuck_ticks_ < stuck_limit_ticks_ ? 1U : 0U) : 0U;
+  if (stuck_ticks_ >= stuck_limit_ticks_) {
+    latch.detect(Fault::ForceStale, 0xFF, static_cast<float>(stuck_ticks_) * period_s_);
+  }
+}
+
+}  // namespace vf::safety

@@ -142,6 +142,10 @@ endif()
 add_test(NAME core_no_transcendentals
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=${firmware_libraries}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_transcendentals.cmake)
+# The folders of core/ are layers: none includes one above it, and no wire
+# type is seen below the host link.
+add_test(NAME core_layers
+  COMMAND ${CMAKE_COMMAND} -DCORE=${PROJECT_SOURCE_DIR}/core -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_core_layers.cmake)
 vf_add_suite(test_vision test_vision.cpp)
 target_link_libraries(test_vision PRIVATE vfruntime)
 vf_add_suite(test_task_upload test_task_upload.cpp)

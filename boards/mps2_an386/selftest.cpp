@@ -79,7 +79,7 @@ int main() {
     vf::semihost::write("\n");
     vf::semihost::exit(2);
   }
-  (void)runtime.controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  (void)runtime.controller().command(vf::runtime::RunCommand::Start);
 
   vf::board::start_watchdog();
   vf::board::start_control_tick(control_tick, &runtime);

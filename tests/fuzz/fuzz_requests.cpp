@@ -1,11 +1,12 @@
 // libFuzzer: the task and parameter decoders and what the runtime does with
 // them. Input: a sequence of records (one byte: which request, then its
 // payload of the size the next byte says), decoded as ParamSet, TaskUpload,
-// Command, TrackerMeasurement or CameraCalibration and handed to the
-// Controller between control ticks with fake devices. Whatever the host
+// Command, TrackerMeasurement or CameraCalibration and handed through the
+// host link's translation to the Controller between control ticks with fake
+// devices. Whatever the host
 // sends, the PWM stays finite and inside [-1, 1], and a motor is only
 // driven when no severe fault is latched.
-#include "vf/runtime/controller.hpp"
+#include "vf/link/host_link.hpp"
 
 #include "fakes/fake_encoders.hpp"
 #include "fakes/fake_force_adc.hpp"
@@ -23,6 +24,7 @@ struct Rig {
   vf::PathBuffer<256> path;
   vf::ClosestPointTrackerBuffer<256> tracker;
   vf::runtime::Controller controller{path, tracker};
+  vf::runtime::HostLink link{controller, path};
   vf_test::FakeEncoders encoders;
   vf_test::FakeForceAdc force;
   vf_test::FakeMotorPwm motors;
@@ -55,27 +57,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     switch (kind % 6) {
       case 0: {
         ParamSet m;
-        if (decode(p, n, m)) (void)rig->controller.set_params(m);
+        if (decode(p, n, m)) (void)rig->link.handle(m);
         break;
       }
       case 1: {
         TaskUpload m;
-        if (decode(p, n, m)) (void)rig->controller.task(m);
+        if (decode(p, n, m)) (void)rig->link.handle(m);
         break;
       }
       case 2: {
         Command m;
-        if (decode(p, n, m)) (void)rig->controller.command(m.command);
+        if (decode(p, n, m)) (void)rig->link.handle(m);
         break;
       }
       case 3: {
         TrackerMeasurement m;
-        if (decode(p, n, m)) (void)rig->controller.measurement(m, rig->now_us);
+        if (decode(p, n, m)) (void)rig->link.handle(m, rig->now_us);
         break;
       }
       case 4: {
         CameraCalibration m;
-        if (decode(p, n, m)) (void)rig->controller.camera(m);
+        if (decode(p, n, m)) (void)rig->link.handle(m);
         break;
       }
       default: {
@@ -95,7 +97,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         check(vf::is_finite(d) && d >= -1.0F && d <= 1.0F);
         if (!rig->motors.enabled()) check(d == 0.0F);
       }
-      if (rig->controller.supervisor().reaction() == vf::safety::Reaction::Disable) check(!rig->motors.enabled());
+      if (rig->controller.faults().reaction() == vf::safety::Reaction::Disable) check(!rig->motors.enabled());
     }
   }
   return 0;

@@ -336,7 +336,7 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   bool ok = true;
   const vf::ConfigError e = runtime->configure(config);
   if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
-  if (ok) (void)runtime->controller().command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  if (ok) (void)runtime->controller().command(vf::runtime::RunCommand::Start);
   Tally tally;
   Tally frame_ticks;  // the ticks at which a tracker frame arrives
   const std::size_t stack_base = vf::cortex_m::repaint_stack();

@@ -287,16 +287,22 @@ bool fail(const char* name, const char* what, std::uint32_t faults = 0, const ch
   return false;
 }
 
-// Full controller tick for one fixture configuration.
+// Full controller tick for one fixture configuration. With a fixture rate
+// divisor above 1 (two rates), the servo-only ticks and the ticks that also
+// run the reference and fixture stages are reported apart as well.
 __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
-                         const vf::FixtureConfig& fixture) {
+                         const vf::FixtureConfig& fixture, std::uint16_t fixture_rate_divisor = 1) {
   vf::board::host::MassDamperStage plant(plant_config());
   auto* controller = new (g_controller_storage) vf::runtime::Controller(path, tracker);
   bool ok = true;
-  const vf::ConfigError e = controller->configure(controller_config(fixture));
+  vf::runtime::ControllerConfig config = controller_config(fixture);
+  config.fixture_rate_divisor = fixture_rate_divisor;
+  const vf::ConfigError e = controller->configure(config);
   if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
-  if (ok) (void)controller->command(static_cast<std::uint8_t>(vf::protocol::CommandCode::Start));
+  if (ok) (void)controller->command(vf::runtime::RunCommand::Start);
   Tally tally;
+  Tally servo_only;
+  Tally fixture_ticks;
   std::uint64_t now_us = 0;
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
@@ -304,7 +310,10 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     const std::uint32_t start = meter_now();
     controller->tick(plant, plant, plant, now_us);
     const std::uint32_t end = meter_now();
-    if (t >= kWarmupTicks) tally.add(meter_elapsed(start, end));
+    if (t >= kWarmupTicks) {
+      tally.add(meter_elapsed(start, end));
+      (controller->state().fixture_ran ? fixture_ticks : servo_only).add(meter_elapsed(start, end));
+    }
     plant.advance();
     now_us += 1000;
   }
@@ -317,6 +326,19 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     ok = fail(name, "the task never switched to its second segment");
   }
   if (ok) print_case(name, tally, stack);
+  if (ok && fixture_rate_divisor > 1) {
+    vf::semihost::write("bench ");
+    vf::semihost::write(name);
+    vf::semihost::write(" servo_only_insns_per_tick=");
+    vf::semihost::write_unsigned(servo_only.mean_insns());
+    vf::semihost::write(" servo_only_max_insns=");
+    vf::semihost::write_unsigned(servo_only.max_counts * kInsnsPerSysTick);
+    vf::semihost::write(" fixture_tick_insns_per_tick=");
+    vf::semihost::write_unsigned(fixture_ticks.mean_insns());
+    vf::semihost::write(" fixture_tick_max_insns=");
+    vf::semihost::write_unsigned(fixture_ticks.max_counts * kInsnsPerSysTick);
+    vf::semihost::write("\n");
+  }
   g_last_tally = tally;
   controller->~Controller();
   return ok;
@@ -526,6 +548,9 @@ int main() {
   const std::uint32_t tube_64 = g_last_tally.mean_insns();
   fill_sine_path(g_path_1024, 1024, spacing_m);
   ok = run_controller_case("tube_1024", g_path_1024, g_tracker_1024, tube) && ok;
+  // Two rates: the servo at 1 kHz, the reference and fixture stages at the
+  // paper's 100 Hz.
+  ok = run_controller_case("tube_1024_fixture_100hz", g_path_1024, g_tracker_1024, tube, 10) && ok;
   fill_sine_path(g_path_4096, 4096, spacing_m);
   ok = run_controller_case("tube_4096", g_path_4096, g_tracker_4096, tube) && ok;
   // The tracker's cost must not grow with the path (goal: <= 1.1).

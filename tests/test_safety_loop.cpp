@@ -71,7 +71,7 @@ std::unique_ptr<RuntimeRig> running(vf::runtime::VisionMode mode = vf::runtime::
   push_force(*rig, 1.0F, 0.3F);
   rig->tick(2);
   CHECK_TRUE(rig->motors.enabled());
-  CHECK_FALSE(rig->runtime.controller().state().fixture.v.isZero());
+  CHECK_FALSE(rig->runtime.controller().state().v_command_mps.isZero());
   (void)rig->received();
   return rig;
 }
@@ -95,7 +95,7 @@ void check_disabled_by(RuntimeRig& rig, Fault fault, const char* what) {
   CHECK_FALSE_TEXT(rig.motors.enabled(), what);
   CHECK_TEXT(rig.motors.brake(), what);
   for (std::size_t i = 0; i < 3; ++i) CHECK_EQUAL_TEXT(0.0F, rig.motors.duty(i), what);
-  CHECK_TEXT(vf::is_finite(s.fixture.v) && vf::is_finite(s.servo.duty) && vf::is_finite(s.duty), what);
+  CHECK_TEXT(vf::is_finite(s.v_command_mps) && vf::is_finite(s.servo.duty) && vf::is_finite(s.duty), what);
   bool reported = false;
   bool telemetry_ok = true;
   std::size_t telemetry = 0;
@@ -221,7 +221,7 @@ TEST(SafetyLoop, testThatDenormalInputsKeepEveryOutputFinite) {
       rig->send(measurement_with(k, value, 2, rig->clock.now_us()));
       rig->tick(3);
       const auto& s = rig->runtime.controller().state();
-      CHECK_TRUE(vf::is_finite(s.fixture.v) && vf::is_finite(s.duty) && vf::is_finite(s.servo.x_d_m));
+      CHECK_TRUE(vf::is_finite(s.v_command_mps) && vf::is_finite(s.duty) && vf::is_finite(s.servo.x_d_m));
       CHECK_EQUAL(0U, s.faults & fault_bit(Fault::NonFinite));  // a denormal is a number
     }
     for (std::uint8_t id = 1; id <= 17; ++id) {
@@ -229,7 +229,7 @@ TEST(SafetyLoop, testThatDenormalInputsKeepEveryOutputFinite) {
       rig->send(param_with(id, value));
       rig->tick(3);
       const auto& s = rig->runtime.controller().state();
-      CHECK_TEXT(vf::is_finite(s.fixture.v) && vf::is_finite(s.duty) && vf::is_finite(s.servo.x_d_m), param_name(id));
+      CHECK_TEXT(vf::is_finite(s.v_command_mps) && vf::is_finite(s.duty) && vf::is_finite(s.servo.x_d_m), param_name(id));
       // Whatever a tiny parameter does, the PWM is finite, and it is zero
       // unless the motors are on.
       for (std::size_t i = 0; i < 3; ++i) {
@@ -267,7 +267,7 @@ int ticks_to_zero_after_vision_stops(int rate_hz, vf::safety::VisionSafeMode mod
     }
     rig->tick();
     follow_set_point(*rig);
-    CHECK_FALSE(rig->runtime.controller().state().fixture.v.isZero());
+    CHECK_FALSE(rig->runtime.controller().state().v_command_mps.isZero());
     CHECK_EQUAL(0U, rig->runtime.controller().state().faults);
   }
   // The frame just sent arrives at the next tick: count from there.
@@ -279,12 +279,12 @@ int ticks_to_zero_after_vision_stops(int rate_hz, vf::safety::VisionSafeMode mod
     const auto& s = rig->runtime.controller().state();
     const int since = static_cast<int>((rig->clock.now_us() - last_frame_us) / rig->period_us);
     if (mode == vf::safety::VisionSafeMode::Stop) {
-      const bool zero = s.fixture.v.x() == 0 && s.fixture.v.y() == 0 && s.fixture.v.z() == 0;
+      const bool zero = s.v_command_mps.x() == 0 && s.v_command_mps.y() == 0 && s.v_command_mps.z() == 0;
       if (zero && zero_at < 0) zero_at = since;
       if (zero_at >= 0) CHECK_TRUE(zero);  // stays exactly zero
     } else if (s.reference.vision_stale && zero_at < 0) {
       zero_at = since;
-      *slow_speed = s.fixture.v.norm();
+      *slow_speed = s.v_command_mps.norm();
     }
   }
   const auto& s = rig->runtime.controller().state();
@@ -324,7 +324,7 @@ TEST(SafetyLoop, testThatALatchedHoldFaultHoldsThePositionAndStaysLatchedUntilCl
   CHECK_TRUE(s.reaction == vf::safety::Reaction::Hold);
   CHECK_TRUE(s.run_state == RunState::Fault);
   CHECK_TRUE(rig->motors.enabled());
-  CHECK_TRUE(s.fixture.v.isZero());
+  CHECK_TRUE(s.v_command_mps.isZero());
   const Vec3 x_d = s.servo.x_d_m;
   push_force(*rig, 0, 0);
   rig->tick(300);
@@ -408,7 +408,7 @@ TEST(SafetyLoop, testThatABurstOfBadFramesOnTheLinkHoldsTheRobot) {
   CHECK_TRUE((s.faults & fault_bit(Fault::VisionBadFrames)) != 0);
   CHECK_TRUE(s.reaction == vf::safety::Reaction::Hold);
   CHECK_TRUE(rig->motors.enabled());
-  CHECK_TRUE(s.fixture.v.isZero());
+  CHECK_TRUE(s.v_command_mps.isZero());
 }
 
 TEST(SafetyLoop, testThatHostSilenceHoldsTheRobotWhenEnabled) {
@@ -430,7 +430,7 @@ TEST(SafetyLoop, testThatAMeasurementOutsideTheWorkspaceIsNeverUsed) {
   rig->tick();
   const auto& s = rig->runtime.controller().state();
   CHECK_TRUE((s.faults & fault_bit(Fault::PathInvalid)) != 0);
-  CHECK_TRUE(s.fixture.v.isZero());
+  CHECK_TRUE(s.v_command_mps.isZero());
   CHECK_FALSE(s.reference.vision.valid && s.reference.vision.sequence == 2);  // the refused point is not held
 }
 

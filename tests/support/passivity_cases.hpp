@@ -8,8 +8,8 @@
 // a tick commands never opposes the force the fixture was given:
 //   v . f >= -kPassivityTolerance |f| (|v| + c k_f |f|),
 // v finite, and |v| <= v_max (1 + kPassivityTolerance) when v_max is finite.
-// v is StateRecord::fixture.v, the command the servo is given (after the
-// fixture, the scaling, the supervisor's filter or safe command); f is
+// v is StateRecord::v_command_mps, the command the servo is given (after the
+// fixture, the scaling, the command gate or a safe command); f is
 // StateRecord::sensed.f_n, the tared, low-pass filtered force in the base
 // frame that the fixture's eq. (6) used, not the raw push on the handle
 // (the filter lags a push that reverses; the law can only answer what it
@@ -221,7 +221,7 @@ inline void set_position(FakeEncoders& enc, const vf::Vec3& x_m) {
 inline std::string describe(const char* what, std::uint32_t tick, const vf::runtime::StateRecord& s,
                             const TickVerdict& t, vf::Real v_max) {
   char buf[700];
-  const vf::Vec3& v = s.fixture.v;
+  const vf::Vec3& v = s.v_command_mps;
   const vf::Vec3& f = s.sensed.f_n;
   std::snprintf(buf, sizeof buf,
                 "%s at tick %u: %s (v.f or |v| = %.9g, limit %.9g), mode %s, segment %u, run_state %s, "
@@ -413,7 +413,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
     const rt::StateRecord& s = rig.controller.state();
     const vf::Real v_max = rig.controller.fixture_config().scaling.v_max;
     const vf::Real c_k_f = rig.controller.fixture_config().admittance.c * s.fixture.k_f;
-    const TickVerdict verdict = check_tick(s.fixture.v, s.sensed.f_n, v_max, s.fixture.mode, c_k_f);
+    const TickVerdict verdict = check_tick(s.v_command_mps, s.sensed.f_n, v_max, s.fixture.mode, c_k_f);
     ++r.ticks_checked;
     if (s.run_state == rt::RunState::Running) {
       ++r.ticks_running;
@@ -428,7 +428,7 @@ CaseResult run_passivity_case(Source& source, bool edgy, std::uint32_t ticks = 3
     // The tool follows the command, with a drift and jitter so that it also
     // leaves tubes and cones (within the encoder-jump limit).
     const vf::Vec3 jitter = d.vec3(3e-6F);
-    x += s.fixture.v * 0.001F + drift + jitter;
+    x += s.v_command_mps * 0.001F + drift + jitter;
   }
   r.edges = p.edges;
   return r;

@@ -41,7 +41,7 @@ protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dr
   put3(t.x_m, s.sensed.x_m);
   put3(t.v_mps, s.sensed.v_mps);
   put3(t.f_n, s.sensed.f_n);
-  put3(t.v_cmd_mps, s.fixture.v);
+  put3(t.v_cmd_mps, s.v_command_mps);
   put3(t.error_m, s.fixture.error);
   put3(t.x_d_m, s.servo.x_d_m);
   put3(t.duty, s.duty);

@@ -161,21 +161,23 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
 
   // 3. Fixture and 4. command gate, at fixture ticks and only while
   // running: the fixture has state (fine positioning, task progress) that
-  // must follow the commands actually executed.
+  // must follow the commands actually executed. v is the command as it goes
+  // through the gates; between fixture ticks it is the last one, held.
   if (fixture_tick) s.fixture = FixtureOutput();
+  Vec3 v = running ? s.v_command_mps : Vec3::Zero();
   if (s.fixture_ran) {
     const FixtureInput in{sensed.x_m, sensed.f_n};
     s.fixture = fixture_.run(in, reference_.at(sensed.x_m, sensed.v_mps));
     // Stale (or no) vision: the vision safe mode, stop or isotropic-slow.
-    if (stale) s.fixture.v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
+    v = stale ? command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max) : s.fixture.v;
     // Non-finite, velocity and acceleration limits, the workspace wall.
-    s.fixture.v = command_gate_.filter(s.fixture.v, sensed.x_m, sensed.f_n, outside, faults_);
+    v = command_gate_.filter(v, sensed.x_m, sensed.f_n, outside, faults_);
     on_faults();
   } else if (running) {
     // Between fixture ticks the servo tracks the last command; stale vision
     // and the workspace wall act at once.
-    if (stale) s.fixture.v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
-    s.fixture.v = command_gate_.wall(s.fixture.v, sensed.x_m, sensed.f_n, outside);
+    if (stale) v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
+    v = command_gate_.wall(v, sensed.x_m, sensed.f_n, outside);
   }
 
   // 6. Actuation gate (it decides whether the servo drives): a latched
@@ -184,12 +186,13 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   const safety::Reaction reaction = faults_.reaction();
   const safety::Actuation act = safety::actuation(s.run_state == RunState::Running, s.run_state == RunState::Fault,
                                                   running, s.motors_enabled, reaction);
-  if (act.hold) s.fixture.v = command_gate_.safe_command(reaction, sensed.f_n, c, v_max);
+  if (act.hold) v = command_gate_.safe_command(reaction, sensed.f_n, c, v_max);
+  s.v_command_mps = v;
   Vec3 duty = Vec3::Zero();
   bool drive = act.drive;
   // 5. Servo (eq. (16)); a severe fault it reveals has the gate's last word.
   if (drive) {
-    s.servo = servo_.step(s.fixture.v, sensed.x_m, sensed.v_mps);
+    s.servo = servo_.step(v, sensed.x_m, sensed.v_mps);
     motion_detector_.check_servo(s.servo.duty, s.servo.x_d_m, sensed.x_m, faults_);
     on_faults();
     drive = faults_.reaction() != safety::Reaction::Disable;

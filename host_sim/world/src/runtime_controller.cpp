@@ -201,7 +201,7 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
   st_.x_a = from_core(s.sensed.x_m);
   st_.f = from_core(s.sensed.f_n);
   st_.v_est = from_core(s.sensed.v_mps);
-  st_.v_cmd = from_core(s.fixture.v);
+  st_.v_cmd = from_core(s.v_command_mps);
   st_.x_d = from_core(s.servo.x_d_m);
   for (std::size_t i = 0; i < 3; ++i) st_.duty[i] = dev_->motors.enabled ? dev_->motors.duty[i] : 0.0;
   st_.error = from_core(s.fixture.error);

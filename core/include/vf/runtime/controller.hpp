@@ -86,7 +86,8 @@ struct StateRecord {
   SensedState sensed;             // stage 1
   ReferenceState reference;       // stage 2
   bool fixture_ran = false;       // stages 2-4 ran at this tick (else the last command is held)
-  FixtureOutput fixture;          // stage 3 (v: the gated command, the servo's v_d while running)
+  FixtureOutput fixture;          // stage 3, as the fixture gave it
+  Vec3 v_command_mps = Vec3::Zero();  // after the gates (4, 6): the servo's v_d
   ServoOutput servo;              // stage 5
   Vec3 duty = Vec3::Zero();       // what was written to the PWM
   bool motors_enabled = false;

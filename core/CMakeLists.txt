@@ -16,6 +16,8 @@ add_library(vfcore STATIC
   src/positioning.cpp
   src/task.cpp
   src/corner_smoothing.cpp
+  src/curvature_speed.cpp
+  src/progress_monitor.cpp
   src/protocol/crc16.cpp
   src/protocol/cobs.cpp
   src/protocol/frame.cpp

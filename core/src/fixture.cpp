@@ -202,6 +202,11 @@ FixtureOutput VirtualFixture::step(const FixtureInput& in) {
     out.s_hat_m = cp.s_m;
     out.segment = static_cast<std::uint32_t>(cp.segment);
   }
+  const CurvatureSpeedConfig& cs = config_.curvature_speed;
+  if (cs.lateral_accel_mps2 > Real(0) && path_ != nullptr && (out.mode == Mode::Curve || out.mode == Mode::Tube)) {
+    const Real k = path_curvature_near(*path_, out.segment, out.s_hat_m, cs.lookahead_m);
+    out.v = cap_speed(out.v, curvature_speed_limit(k, cs.lateral_accel_mps2), &out.clamped);
+  }
   v_previous_ = out.v;
   return out;
 }

@@ -83,6 +83,10 @@ void check_segment_fields(Check& c, const TaskSegment& s, const Scaling& scaling
     case AdvanceKind::Sphere:
       c.range(ParamKey::SwitchRadius, s.advance.radius_m);
       break;
+    case AdvanceKind::SphereOnPath:
+      c.range(ParamKey::SwitchRadius, s.advance.radius_m);
+      c.range(ParamKey::SwitchS, s.advance.s_m);
+      break;
     case AdvanceKind::ArcLength:
       c.range(ParamKey::SwitchS, s.advance.s_m);
       break;
@@ -96,6 +100,8 @@ void check_shared(Check& c, const FixtureConfig& cfg) {
   c.range(ParamKey::Kappa, cfg.scaling.kappa);
   c.range(ParamKey::VMax, cfg.scaling.v_max);
   c.range(ParamKey::ControlPeriod, cfg.control_period_s);
+  c.range(ParamKey::LateralAccel, cfg.curvature_speed.lateral_accel_mps2);
+  c.range(ParamKey::CurvatureLookahead, cfg.curvature_speed.lookahead_m);
   if (cfg.kind == FixtureKind::Task) c.range(ParamKey::BlendSamples, static_cast<Real>(cfg.task.blend_samples));
 }
 
@@ -113,7 +119,7 @@ void check_task(Check& c, const FixtureConfig& cfg) {
     check_segment_fields(c, s, cfg.scaling);
     if (s.kind == FixtureKind::Cone && s.cone.from_tube) {
       const TaskSegment* before = i > 0 ? &t.segments[i - 1] : nullptr;
-      if (before == nullptr || before->kind != FixtureKind::Tube || before->advance.kind != AdvanceKind::Sphere)
+      if (before == nullptr || before->kind != FixtureKind::Tube || (before->advance.kind != AdvanceKind::Sphere && before->advance.kind != AdvanceKind::SphereOnPath))
         c.fail(ParamKey::FromTube, "needs a tube segment before it that switches at a sphere");
       else if (!(before->advance.radius_m > before->tube.radius_m))
         c.fail(ParamKey::FromTube,
@@ -127,6 +133,9 @@ void check_task(Check& c, const FixtureConfig& cfg) {
         break;
       case AdvanceKind::ArcLength:
         if (!uses_path(s.kind)) c.fail(ParamKey::Switch, "arc_length applies to curve and tube segments");
+        break;
+      case AdvanceKind::SphereOnPath:
+        if (!uses_path(s.kind)) c.fail(ParamKey::Switch, "sphere_on_path applies to curve and tube segments");
         break;
       case AdvanceKind::Reached:
         if (s.kind != FixtureKind::Target && s.kind != FixtureKind::Cone)

@@ -71,6 +71,8 @@ constexpr ParamInfo kParams[] = {
     VF_VEC(SwitchCenter, "switch_center", "m", -10, 10),
     VF_REAL(SwitchS, "switch_s", "m", NotSettable, "[", 0, 1e3, "]"),
     VF_INT(BlendSamples, "blend_samples", "ticks", NotSettable, 0, 1000),
+    VF_REAL(LateralAccel, "curvature_speed.lateral_accel", "m/s^2", NotSettable, "[", 0, 100, "]"),
+    VF_REAL(CurvatureLookahead, "curvature_speed.lookahead", "m", NotSettable, "[", 0, 1, "]"),
     // The controller (vf/runtime/controller.hpp).
     VF_REAL(RateHz, "rate_hz", "Hz", NotSettable, "[", 100, 10000, "]"),
     VF_REAL(MaxShiftM, "vision_prediction.max_shift_m", "m", NotSettable, "[", 0, 1, "]"),

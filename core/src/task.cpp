@@ -10,6 +10,7 @@ const char* advance_kind_name(AdvanceKind k) {
     case AdvanceKind::Sphere: return "sphere";
     case AdvanceKind::ArcLength: return "arc_length";
     case AdvanceKind::Reached: return "reached";
+    case AdvanceKind::SphereOnPath: return "sphere_on_path";
   }
   return "unknown";
 }
@@ -126,6 +127,9 @@ bool TaskRunner::advance_due(const TaskSegment& seg, const ClosestPoint& cp,
       return (seg.advance.center - in.x_a).squaredNorm() <= seg.advance.radius_m * seg.advance.radius_m;
     case AdvanceKind::ArcLength: return cp.valid && cp.s_m >= seg.advance.s_m;
     case AdvanceKind::Reached: return current_.reached();
+    case AdvanceKind::SphereOnPath:
+      return cp.valid && std::fabs(cp.s_m - seg.advance.s_m) <= seg.advance.radius_m &&
+             (seg.advance.center - in.x_a).squaredNorm() <= seg.advance.radius_m * seg.advance.radius_m;
   }
   return false;
 }

@@ -4,6 +4,7 @@
 // applies the fixture's guidance, the admittance law (6) and the velocity
 // scaling (31)-(32); near a target, the fine-positioning schemes of II-B2.
 #include "vf/fixture_types.hpp"
+#include "vf/curvature_speed.hpp"
 #include "vf/parameters.hpp"
 #include "vf/task.hpp"
 
@@ -23,6 +24,9 @@ struct FixtureConfig {
   PositioningConfig positioning;  // Target and Cone: S(rho), schemes, slow-down, tolerance
   TaskConfig task;              // Task: the segments (admittance.c_tau is unused)
   Real control_period_s = 0.01F;  // T, for eq. (18); the paper's 100 Hz
+  // Curve and tube (alone or as task segments): the speed cap for the path's
+  // curvature near s_hat (vf/curvature_speed.hpp); a_lat = 0 leaves it off.
+  CurvatureSpeedConfig curvature_speed;
 };
 
 // What is wrong with a configuration: `field` is the offending key's row of

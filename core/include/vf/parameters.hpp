@@ -104,6 +104,8 @@ enum class ParamKey : std::uint8_t {
   SwitchCenter = 51,
   SwitchS = 52,
   BlendSamples = 53,
+  LateralAccel = 54,        // vf/curvature_speed.hpp
+  CurvatureLookahead = 55,
   // The controller configuration (config image, runtime::check).
   RateHz = 64,
   MaxShiftM = 65,

@@ -29,6 +29,12 @@ enum class AdvanceKind : std::uint8_t {
   Sphere,     // |center - x_a| <= radius_m (S(mu) of II-B3)
   ArcLength,  // path segments: s_hat >= s_m
   Reached,    // target and cone segments: the target is reached
+  // Path segments: switching by progress. Inside S(mu) (as Sphere) and with
+  // the path progress within mu of the target's own arc length s_m:
+  // |center - x_a| <= radius_m and |s_hat - s_m| <= radius_m. A path that
+  // passes near its target earlier (a hairpin's near leg) does not switch
+  // there.
+  SphereOnPath,
 };
 
 const char* advance_kind_name(AdvanceKind k);
@@ -36,8 +42,8 @@ const char* advance_kind_name(AdvanceKind k);
 struct Advance {
   AdvanceKind kind = AdvanceKind::Never;
   Vec3 center = Vec3::Zero();  // Sphere
-  Real radius_m = 0;           // Sphere: mu
-  Real s_m = 0;                // ArcLength
+  Real radius_m = 0;           // Sphere, SphereOnPath: mu
+  Real s_m = 0;                // ArcLength; SphereOnPath: the target's arc length
 };
 
 // One segment. kind is Target, Curve, Plane, Tube or Cone; the task shares

@@ -111,7 +111,7 @@ void fields_positioning(Io& io, C& p) {
 }
 template <class Io, class C>
 void fields_advance(Io& io, C& a) {
-  enum_field(io, a.kind, AdvanceKind::Reached);
+  enum_field(io, a.kind, AdvanceKind::SphereOnPath);
   matrix_field(io, a.center);
   io.f32(a.radius_m);
   io.f32(a.s_m);

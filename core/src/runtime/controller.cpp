@@ -78,6 +78,7 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   curvature_ = CurvatureEstimator(config.vision_prediction.curvature_min_baseline_m, config.vision_prediction.max_curvature_per_m,
                                   config.vision_prediction.curvature_smoothing);
   local_path_valid_ = false;
+  progress_ = ProgressMonitor(config.progress);
   task_ready_ = true;
   if (watchdog_reset) latch(kFaultWatchdogReset);
   return e;
@@ -147,7 +148,10 @@ FixtureOutput Controller::paper_step(const FixtureInput& in, const Vec3& v_mps) 
   cp.distance_m = (cp.point - in.x_a).norm();
   cp.valid = true;
   const Guidance g = curve_guidance(cp, in.x_a, in.f, c.k_d, c.admittance.c_tau);  // eqs. (12)-(13)
-  return apply_admittance(g, c.admittance, c.scaling, in.f);
+  out = apply_admittance(g, c.admittance, c.scaling, in.f);
+  const Real k = std::sqrt(curvature_.curvature().squaredNorm());  // slowing for the measured curvature
+  out.v = cap_speed(out.v, curvature_speed_limit(k, c.curvature_speed.lateral_accel_mps2), &out.clamped);
+  return out;
 }
 
 void Controller::take_measurement_for_prediction() {
@@ -228,6 +232,10 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
     s.fixture.v = supervisor_.filter_command(s.fixture.v, sensed.x_m, sensed.f_n);
     if (supervisor_.latched() != 0) s.run_state = RunState::Fault;
   }
+  if (!running) progress_.reset();
+  s.stalled = running && progress_.update(progress_.measure(fixture_.config(), s.fixture, sensed.x_m, sensed.v_mps,
+                                                            config_.vision_mode != VisionMode::Paper, period_s_),
+                                          period_s_, s.fixture.reached);
   // A latched fault: hold (zero velocity, or isotropic slow) with the servo
   // if the motors are on, or disable them.
   const safety::Reaction reaction = supervisor_.reaction();

@@ -35,6 +35,7 @@ protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dr
   if (s.servo.saturated != 0) flags |= protocol::kTelemetryDutySaturated;
   if (s.motors_enabled) flags |= protocol::kTelemetryMotorsEnabled;
   if (s.brake) flags |= protocol::kTelemetryBrake;
+  if (s.stalled) flags |= protocol::kTelemetryStalled;
   t.flags = flags;
   t.segment_index = s.fixture.task_segment;
   t.faults = s.faults;

@@ -25,6 +25,7 @@ bool advance_from_wire(std::uint8_t wire, AdvanceKind& kind) {
     case protocol::WireAdvance::Sphere: kind = AdvanceKind::Sphere; return true;
     case protocol::WireAdvance::ArcLength: kind = AdvanceKind::ArcLength; return true;
     case protocol::WireAdvance::Reached: kind = AdvanceKind::Reached; return true;
+    case protocol::WireAdvance::SphereOnPath: kind = AdvanceKind::SphereOnPath; return true;
   }
   return false;
 }

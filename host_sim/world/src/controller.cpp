@@ -44,6 +44,8 @@ vf::FixtureConfig make_fixture_config(const ControllerConfig& cfg) {
   f.cone.epsilon_m = real(cfg.epsilon_m > 0 ? cfg.epsilon_m : 0.0005);
   f.cone.n = cfg.shape_n;
   f.positioning = positioning_config(cfg);
+  f.curvature_speed.lateral_accel_mps2 = real(cfg.lateral_accel_m_per_s2);
+  f.curvature_speed.lookahead_m = real(cfg.curvature_lookahead_m);
   switch (cfg.fixture) {
     case FixtureChoice::None: f.kind = vf::FixtureKind::None; break;
     case FixtureChoice::CurveVision: f.kind = vf::FixtureKind::None; break;  // stepped by hand below
@@ -59,9 +61,10 @@ vf::FixtureConfig make_fixture_config(const ControllerConfig& cfg) {
       a.c_tau = real(cfg.c_tau);
       a.k_d = real(cfg.k_d);
       a.tube = f.tube;
-      a.advance.kind = vf::AdvanceKind::Sphere;
+      a.advance.kind = cfg.switch_by_progress ? vf::AdvanceKind::SphereOnPath : vf::AdvanceKind::Sphere;
       a.advance.center = to_core(cfg.target);
       a.advance.radius_m = real(cfg.switch_radius_m);
+      if (cfg.switch_by_progress) a.advance.s_m = real(cfg.target_s_m);
       vf::TaskSegment& b = f.task.segments[1];
       b.kind = tube ? vf::FixtureKind::Cone : vf::FixtureKind::Target;
       b.c_tau = real(cfg.c_tau);

@@ -135,9 +135,13 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   if (end_ == RouteEnd::Stop) {
     const Vec2d to_target = route_.point_at(route_.length_m()) - tip_seen;
     // Finishing, people stop leaning on walls, and when pushing through they
-    // push toward the mark (back again if they passed it).
+    // push toward the mark (back again if they passed it), once the route to
+    // it is short too: not across the gap of a hairpin whose other leg
+    // passes near the mark.
     probe_scale = std::min(1.0, to_target.norm() / kProbeFade_m);
-    if (p_.push_through && to_target.norm() < kProbeFade_m && to_target.norm() > 0) along_dir = to_target.normalized();
+    const bool route_short = route_.length_m() - cp.s_m < 2 * kProbeFade_m;
+    if (p_.push_through && route_short && to_target.norm() < kProbeFade_m && to_target.norm() > 0)
+      along_dir = to_target.normalized();
     const Vec2d end_point = route_.point_at(route_.length_m());
     const Vec2d end_tangent = route_.tangent_at(route_.length_m());
     const double remaining = cp.s_m >= route_.length_m() - 1e-9

@@ -2,6 +2,7 @@
 
 #include "toml_reader.hpp"
 #include "vfsim/world/child_process.hpp"
+#include "vfsim/world/guided_path.hpp"
 #include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
@@ -29,7 +30,7 @@ namespace {
 
 // The controller's knowledge of its devices: the calibration a real
 // installation would have measured.
-ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
+ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor, const Curve& guided) {
   ControllerConfig c = s.controller;
   for (std::size_t i = 0; i < 3; ++i) {
     c.counts_per_m[i] = s.robot.axes[i].encoder_counts_per_m;
@@ -47,7 +48,8 @@ ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
   // "accumulated path" way); tubes default to the printed width.
   if (c.fixture == FixtureChoice::Tube || c.fixture == FixtureChoice::CurveThenTarget ||
       c.fixture == FixtureChoice::TubeThenCone)
-    c.path_m = s.path.build().vertices();
+    c.path_m = guided.vertices();
+  if (!guided.empty()) c.target_s_m = guided.closest(c.target.head<2>()).s_m;
   if (c.tube_radius_m <= 0) c.tube_radius_m = 0.5 * s.path.width_m;
   return c;
 }
@@ -279,6 +281,11 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   const auto tri = static_cast<std::uint64_t>(trial);
 
   const Curve path = s.path.build();
+  // What the tracker measures and the fixture follows: the printed path with
+  // its corners rounded (guided_path.hpp); the printed path itself when it
+  // has none. The true error is to the printed path.
+  const Curve guided = guided_path(path, s.path.corner_radius_m);
+  const bool rounded = guided.size() != path.size();
   const Vec3d start(s.task.start_m.x(), s.task.start_m.y(), 0.0);
   Robot robot(s.robot, start);
   // A hard cone: the tool should never leave it (exits), as for a hard tube.
@@ -286,9 +293,10 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   const Vec2d cone_axis = (s.controller.target.head<2>() - s.controller.cone_start.head<2>()).normalized();
   const double cone_tan = std::tan(s.controller.cone_alpha_deg * 3.14159265358979323846 / 180.0);
   double switch_time = -1;
+  double stalled_at = -1;  // task time of the runtime's first no-progress notice
   ForceSensor sensor(s.force_sensor, derive_seed(s.seed, "force_sensor", sub, tri));
   Camera camera(s.camera, derive_seed(s.seed, "camera", sub, tri));
-  const ControllerConfig ccfg = calibrated(s, sensor);
+  const ControllerConfig ccfg = calibrated(s, sensor, guided);
   std::unique_ptr<Controller> controller_owner;
   try {
     if (opt.make_controller)
@@ -321,13 +329,13 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   std::unique_ptr<HumanOperator> human;
   double leave_s = 0, rejoin_s = 0;
   if (s.op.kind == OperatorSpec::Kind::Human) {
-    Curve route = path;
+    Curve route = guided;
     RouteEnd end = RouteEnd::Pass;
     if (s.task.kind == TaskSpec::Kind::Avoid) {
       route = detour_around(path, s.task.obstacle, s.task.obstacle_clearance_m, &leave_s, &rejoin_s);
     } else if (s.task.kind == TaskSpec::Kind::Position) {
       // Straight to the target, or along the path up to it (III-G).
-      route = s.task.along_path ? path.slice(0, path.closest(s.task.target_m).s_m)
+      route = s.task.along_path ? guided.slice(0, guided.closest(s.task.target_m).s_m)
                                 : Curve::line(s.task.start_m, s.task.target_m);
       end = RouteEnd::Stop;
     }
@@ -352,6 +360,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   bool have_latest = false;
   Vec3d sensed = Vec3d::Zero();  // the controller's last x_a (the tracker places its offsets with it)
   std::size_t hint = path.empty() ? 0 : path.closest(start.head<2>()).segment;
+  std::size_t guided_hint = guided.empty() ? 0 : guided.closest(start.head<2>()).segment;
   Sha256 hash;
 
   // Accumulators over the task phase (bounded: a run may be long).
@@ -382,7 +391,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     in.t_s = t;
     TrackerMeasurement arrived;
     const std::uint32_t captured_before = camera.frames_captured();
-    const bool delivered = camera.update(t, tip, path, s.path.width_m, &arrived);
+    const bool delivered = camera.update(t, tip, guided, s.path.width_m, &arrived);
     if (delivered) {
       in.new_measurement = true;
       in.measurement = arrived;
@@ -440,6 +449,12 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
       cp = path.closest_near(tip_after.head<2>(), hint);
       hint = cp.segment;
     }
+    // The tube is about the guided path: exits are counted from it.
+    CurvePoint cp_guided = cp;
+    if (rounded) {
+      cp_guided = guided.closest_near(tip_after.head<2>(), guided_hint);
+      guided_hint = cp_guided.segment;
+    }
     const double true_err = truth_is_target ? (tip_after.head<2>() - s.task.target_m).norm() : cp.distance_m;
     if (!taring) {
       const std::int64_t task_tick = task_ticks++;
@@ -460,7 +475,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
       true_max = std::max(true_max, true_err);
       const bool tube_fixture = s.controller.fixture == FixtureChoice::Tube ||
                                 (s.controller.fixture == FixtureChoice::TubeThenCone && st.task_segment == 0);
-      if (tube_fixture && tube_half_m > 0 && cp.distance_m > tube_half_m + 1e-6) ++m.exits;
+      if (tube_fixture && tube_half_m > 0 && cp_guided.distance_m > tube_half_m + 1e-6) ++m.exits;
       if (hard_cone) {
         const Vec2d to_target = s.controller.target.head<2>() - tip_after.head<2>();
         const double along = to_target.dot(cone_axis);
@@ -471,6 +486,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
         if (!in_tip && perp > cone_tan * std::fabs(along) + 1e-6) ++m.exits;
       }
       if (st.fine_engaged && switch_time < 0) switch_time = t_task;
+      if (st.stalled && stalled_at < 0) stalled_at = t_task;
       for (int i = 0; i < 2; ++i) {
         const double v = robot.axis(static_cast<std::size_t>(i)).velocity_m_per_s();
         const int dir = v > kReversalSpeed_m_per_s ? 1 : (v < -kReversalSpeed_m_per_s ? -1 : 0);
@@ -542,6 +558,9 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   if (!done && m.failure.empty()) {
     std::ostringstream msg;
     msg << "time limit of " << s.duration_s << " s reached before the task was done";
+    if (stalled_at >= 0)
+      msg << "; the runtime reported a stall (no progress for " << s.controller.stall_time_s << " s) at t = "
+          << stalled_at << " s";
     m.failure = msg.str();
   }
   // A metric with no samples is NaN (null in summary.json, "n/a" printed).

@@ -114,6 +114,7 @@ vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double
     c.vision_prediction.curvature_feed_forward = cfg.vision_compensated;
     c.vision_prediction.point_uses_position_at_receipt = true;
   }
+  c.progress.stall_time_s = real(cfg.stall_time_s);
   c.telemetry_decimation = static_cast<std::uint16_t>(std::max(1.0, tick_hz / 100.0));  // 100 Hz
   // The world's 12-bit offset-binary converter.
   c.safety.force_code_min = 0;
@@ -211,6 +212,7 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
   st_.fine_engaged = is_fine_positioning(s.fixture.mode);
   st_.task_segment = s.fixture.task_segment;
   st_.faults = s.faults;
+  st_.stalled = s.stalled;
   return st_;
 }
 

@@ -106,7 +106,7 @@ void read_path(const TomlReader& r, Scenario& s) {
   const std::string kind = choice(r, *t, w, "kind", {"sine", "line", "polyline"}, "sine");
   if (kind == "sine") {
     r.check_keys(*t, w, {"kind", "amplitude_m", "wavelength_m", "x_start_m", "x_end_m", "y_offset_m",
-                         "phase_x_m", "step_m", "width_m"});
+                         "phase_x_m", "step_m", "width_m", "corner_radius_m"});
     p.kind = PathSpec::Kind::Sine;
     p.amplitude_m = r.number(*t, w, "amplitude_m");
     p.wavelength_m = r.number_in(*t, w, "wavelength_m", 0.0, kInf, true);
@@ -117,18 +117,19 @@ void read_path(const TomlReader& r, Scenario& s) {
     opt(r, *t, w, "phase_x_m", p.phase_x_m);
     opt(r, *t, w, "step_m", p.step_m, 1e-7, 1e-2);
   } else if (kind == "line") {
-    r.check_keys(*t, w, {"kind", "start_m", "end_m", "width_m"});
+    r.check_keys(*t, w, {"kind", "start_m", "end_m", "width_m", "corner_radius_m"});
     p.kind = PathSpec::Kind::Line;
     p.points_m = {vec2(r, *t, w, "start_m"), vec2(r, *t, w, "end_m")};
     if ((p.points_m[0] - p.points_m[1]).norm() <= 0) r.fail(t->get("end_m"), w, "end_m", "must differ from start_m");
   } else {
-    r.check_keys(*t, w, {"kind", "points_m", "width_m"});
+    r.check_keys(*t, w, {"kind", "points_m", "width_m", "corner_radius_m"});
     p.kind = PathSpec::Kind::Polyline;
     for (const vf::Vec3& v : r.points(*t, w, "points_m", 100000))
       p.points_m.emplace_back(static_cast<double>(v.x()), static_cast<double>(v.y()));
     if (p.points_m.size() < 2) r.fail(t->get("points_m"), w, "points_m", "needs at least 2 points");
   }
   opt_nonnegative(r, *t, w, "width_m", p.width_m);
+  opt(r, *t, w, "corner_radius_m", p.corner_radius_m, 0.0, 0.1);
 }
 
 void read_task(const TomlReader& r, Scenario& s) {
@@ -166,7 +167,8 @@ void read_controller(const TomlReader& r, Scenario& s) {
   r.check_keys(*t, w, {"loop", "fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
                        "target_m", "reached_tolerance_m", "vision_timeout_s", "servo", "tube_radius_m", "epsilon_m",
                        "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning",
-                       "vision_prediction"});
+                       "vision_prediction", "switching", "lateral_accel_m_per_s2", "curvature_lookahead_m",
+                       "stall_time_s"});
   c.loop = choice(r, *t, w, "loop", {"runtime", "interim"}, "runtime") == "runtime" ? ControlLoop::Runtime
                                                                                  : ControlLoop::Interim;
   const std::string kind = choice(r, *t, w, "fixture",
@@ -224,6 +226,10 @@ void read_controller(const TomlReader& r, Scenario& s) {
   opt_positive(r, *t, w, "reached_tolerance_m", c.reached_tolerance_m);
   opt_param(r, *t, w, "vision_timeout_s", vf::ParamKey::VisionTimeoutS, c.vision_timeout_s);
   c.vision_compensated = choice(r, *t, w, "vision_prediction", {"paper", "compensated"}, "paper") == "compensated";
+  c.switch_by_progress = choice(r, *t, w, "switching", {"progress", "sphere"}, "progress") == "progress";
+  opt_param(r, *t, w, "lateral_accel_m_per_s2", vf::ParamKey::LateralAccel, c.lateral_accel_m_per_s2);
+  opt_param(r, *t, w, "curvature_lookahead_m", vf::ParamKey::CurvatureLookahead, c.curvature_lookahead_m);
+  opt(r, *t, w, "stall_time_s", c.stall_time_s, 0.0, kMaxDuration_s);
   if (const toml::table* sv = r.table(*t, "servo", "[controller.servo]", false)) {
     const char* ws = "[controller.servo]";
     r.check_keys(*sv, ws, {"k_p_N_per_m", "k_v_N_s_per_m", "velocity_filter_hz"});

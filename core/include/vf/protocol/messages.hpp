@@ -126,7 +126,7 @@ enum class WireFixtureKind : std::uint8_t {
 };
 
 // vf::AdvanceKind and vf::FineScheme on the wire.
-enum class WireAdvance : std::uint8_t { Never = 0, Sphere = 1, ArcLength = 2, Reached = 3 };
+enum class WireAdvance : std::uint8_t { Never = 0, Sphere = 1, ArcLength = 2, Reached = 3, SphereOnPath = 4 };
 enum class WireFineScheme : std::uint8_t { Free = 0, Hard = 1, Velocity = 2, Acceleration = 3 };
 // kNoSlowInsideSphere is PositioningConfig::slow_inside_sphere = false: a
 // set bit turns the reduction off, so a segment with flags 0 keeps the
@@ -244,6 +244,7 @@ enum TelemetryFlags : std::uint8_t {
   kTelemetryDutySaturated = 1U << 2,  // some axis at its duty limit
   kTelemetryMotorsEnabled = 1U << 3,
   kTelemetryBrake = 1U << 4,
+  kTelemetryStalled = 1U << 5,        // no task progress for stall_time_s (vf/progress_monitor.hpp)
 };
 
 // The decimated state record of the runtime.

@@ -6,6 +6,7 @@
 // kind is computed at configuration time with + - * / and sqrt only, so a
 // replay has the same bits on x86-64 and on a Cortex-M4F.
 #include "vf/fixture.hpp"
+#include "vf/progress_monitor.hpp"
 #include "vf/hal/motor_pwm.hpp"
 #include "vf/runtime/reply.hpp"
 #include "vf/runtime/sensing.hpp"
@@ -87,6 +88,7 @@ struct ControllerConfig {
   // 115,200-baud UART (11.5 kB/s) room for answers and fault reports.
   std::uint16_t telemetry_decimation = 20;
   safety::SafetyConfig safety;  // the supervisor's thresholds (docs/safety.md)
+  ProgressMonitorConfig progress;  // no silent stall; stall_time_s = 0: off
 };
 
 ConfigError check(const ControllerConfig& c);
@@ -109,6 +111,7 @@ struct StateRecord {
   std::uint32_t path_vertices = 0;
   std::uint32_t path_full_drops = 0;  // accumulate mode: points refused by a full path
   safety::Reaction reaction = safety::Reaction::None;  // of the latched faults
+  bool stalled = false;  // running, and no task progress for progress.stall_time_s
 };
 
 class Controller {
@@ -176,6 +179,7 @@ class Controller {
   CurvatureEstimator curvature_;
   LocalPath local_path_;
   bool local_path_valid_ = false;
+  ProgressMonitor progress_;
 };
 
 }  // namespace vf::runtime

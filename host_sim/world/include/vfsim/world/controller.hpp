@@ -93,6 +93,17 @@ struct ControllerConfig {
   // (vf::runtime::VisionPrediction). Scenarios reproduce the paper, so false
   // unless [controller] vision_prediction = "compensated".
   bool vision_compensated = false;
+  // Path-following tasks switch by progress (vf::AdvanceKind::SphereOnPath)
+  // at target_s_m, the target's arc length on path_m; false: the paper's
+  // pure sphere ([controller] switching = "sphere").
+  bool switch_by_progress = true;
+  double target_s_m = 0;
+  // Slowing for curvature (vf/curvature_speed.hpp); 0: off.
+  double lateral_accel_m_per_s2 = 0;
+  double curvature_lookahead_m = 2e-3;
+  // No silent stall (vf/progress_monitor.hpp): the notice after this long
+  // without progress; 0: off.
+  double stall_time_s = 10.0;
 };
 
 struct ControllerInput {
@@ -125,6 +136,7 @@ struct ControllerState {
   bool fine_engaged = false;           // inside the switching sphere
   std::uint8_t task_segment = 0;
   std::uint32_t faults = 0;            // bit set, see kFault*
+  bool stalled = false;                // the runtime's no-progress notice (vf/progress_monitor.hpp)
 };
 
 constexpr std::uint32_t kFaultVisionLost = 1u << 0;

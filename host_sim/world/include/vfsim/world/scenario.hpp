@@ -28,6 +28,9 @@ struct PathSpec {
   double step_m = 1e-4;
   std::vector<Vec2d> points_m;  // line: 2 points; polyline: >= 2
   double width_m = 0;           // printed line width; > 0 makes the tracker follow both edges
+  // The radius of the C1 arcs that replace corners (vertices turning by more
+  // than 10 degrees) in what is tracked and followed (guided_path.hpp); 0: none.
+  double corner_radius_m = 1e-3;
   Curve build() const;
 };
 

@@ -1,0 +1,46 @@
+#include "vfsim/world/guided_path.hpp"
+
+#include "vf/corner_smoothing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+namespace vfsim::world {
+
+double max_corner_turn_deg(const Curve& path) {
+  const std::vector<Vec2d>& v = path.vertices();
+  double worst = 0;
+  for (std::size_t i = 1; i + 1 < v.size(); ++i) {
+    const Vec2d a = (v[i] - v[i - 1]).normalized();
+    const Vec2d b = (v[i + 1] - v[i]).normalized();
+    const double turn = std::atan2(std::fabs(a.x() * b.y() - a.y() * b.x()), a.dot(b));
+    worst = std::max(worst, turn * 180.0 / 3.14159265358979323846);
+  }
+  return worst;
+}
+
+Curve guided_path(const Curve& printed, double corner_radius_m) {
+  if (!(corner_radius_m > 0) || max_corner_turn_deg(printed) <= kCornerTurnDeg) return printed;
+  // Each corner becomes at most 2^kMaxArcHalvings + 1 vertices.
+  constexpr std::size_t kCapacity = 1U << 16;
+  const std::size_t per_corner = (std::size_t{1} << vf::kMaxArcHalvings) + 1;
+  if (printed.size() * per_corner > kCapacity)
+    throw std::invalid_argument("a path with corners may have at most " + std::to_string(kCapacity / per_corner) +
+                                " vertices (this one has " + std::to_string(printed.size()) + ")");
+  auto in = std::make_unique<vf::PathBuffer<kCapacity>>();
+  auto out = std::make_unique<vf::PathBuffer<kCapacity>>();
+  for (const Vec2d& p : printed.vertices()) in->append(vf::Vec3(static_cast<vf::Real>(p.x()), static_cast<vf::Real>(p.y()), 0));
+  vf::CornerRounding rounding;
+  rounding.radius_m = static_cast<vf::Real>(corner_radius_m);
+  if (vf::round_corners(*in, rounding, *out) != vf::RoundingResult::Ok)
+    throw std::invalid_argument("cannot round the path's corners");
+  std::vector<Vec2d> vertices;
+  vertices.reserve(out->size());
+  for (std::size_t i = 0; i < out->size(); ++i)
+    vertices.emplace_back(static_cast<double>(out->vertex(i).x()), static_cast<double>(out->vertex(i).y()));
+  return Curve(std::move(vertices));
+}
+
+}  // namespace vfsim::world

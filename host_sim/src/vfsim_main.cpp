@@ -7,6 +7,7 @@
 #include "field_command.hpp"
 #include "law_command.hpp"
 #include "vfsim/world/commands.hpp"
+#include "vfsim/world/stress.hpp"
 #include "vfsim/world/tracker_process.hpp"
 #include "vfsim/world/hil.hpp"
 
@@ -118,7 +119,21 @@ int run(int argc, char** argv) {
                   "fault injection: flip a byte of this tick's HilSensing frame (its CRC fails)");
   hil->add_flag("--no-plots", hil_no_plots, "Skip the PNG plots");
 
+  std::string stress_out;
+  vfsim::world::StressCommandOptions stress_options;
+  CLI::App* stress = app.add_subcommand("stress", "Random tasks in the closed loop against the invariants (docs/stress.md)");
+  stress->add_option("--count", stress_options.count, "Tasks")->check(CLI::Range(1, 1000000))->capture_default_str();
+  stress->add_option("--seed", stress_options.seed, "Seed of the draws")->capture_default_str();
+  stress->add_option("--out", stress_out, "Output directory (failures.md, stress.json, failures/*.toml)")->required();
+  stress->add_option("--threads", stress_options.threads, "Worker threads (default: one per core)");
+  stress->add_option("--max-failures", stress_options.max_failures,
+                     "Exit 0 while at most this many tasks fail (a regression gate for known failures)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+
   VF_CLI_PARSE(app, argc, argv)
+
+  if (stress->parsed()) return vfsim::world::stress_command(stress_out, stress_options, std::cout, std::cerr);
 
   if (hil->parsed()) {
     hil_options.mode = hil_mode == "free-running" ? vf::protocol::HilMode::FreeRunning : vf::protocol::HilMode::LockStep;

@@ -22,6 +22,7 @@ add_library(vfsim_world STATIC
   src/run_command.cpp
   src/paper_command.cpp
   src/compare_command.cpp
+  src/stress_command.cpp
 )
 target_include_directories(vfsim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # vfsim_law brings the strict TOML reader (host_sim/src/toml_reader.hpp).

@@ -50,6 +50,9 @@ ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor, const 
       c.fixture == FixtureChoice::TubeThenCone)
     c.path_m = guided.vertices();
   if (!guided.empty()) c.target_s_m = guided.closest(c.target.head<2>()).s_m;
+  // Progress is judged on the task's scale: a micro path of 1.2 mm (Table V)
+  // advances by less than 0.5 mm in 10 s.
+  c.stall_progress_m = std::min(c.stall_progress_m, 0.05 * guided.length_m());
   if (c.tube_radius_m <= 0) c.tube_radius_m = 0.5 * s.path.width_m;
   return c;
 }

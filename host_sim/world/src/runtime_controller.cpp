@@ -115,6 +115,7 @@ vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double
     c.vision_prediction.point_uses_position_at_receipt = true;
   }
   c.progress.stall_time_s = real(cfg.stall_time_s);
+  c.progress.min_progress_m = real(cfg.stall_progress_m);
   c.telemetry_decimation = static_cast<std::uint16_t>(std::max(1.0, tick_hz / 100.0));  // 100 Hz
   // The world's 12-bit offset-binary converter.
   c.safety.force_code_min = 0;

@@ -104,6 +104,7 @@ struct ControllerConfig {
   // No silent stall (vf/progress_monitor.hpp): the notice after this long
   // without progress; 0: off.
   double stall_time_s = 10.0;
+  double stall_progress_m = 0.5e-3;  // smaller gains are no progress (calibrated: at most 5% of the path)
 };
 
 struct ControllerInput {

@@ -212,6 +212,8 @@ constexpr ScenarioKey kScenarioKeys[] = {
     {"cone_alpha_deg", ParamKey::ConeAlphaDeg},
     {"switch_radius_m", ParamKey::SwitchRadius},
     {"vision_timeout_s", ParamKey::VisionTimeoutS},
+    {"lateral_accel_m_per_s2", ParamKey::LateralAccel},
+    {"curvature_lookahead_m", ParamKey::CurvatureLookahead},
     {"encoder_counts_per_m", ParamKey::CountsPerM, "robot"},
 };
 

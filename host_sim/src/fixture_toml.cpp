@@ -168,7 +168,9 @@ vf::AdvanceKind advance_kind(const TomlReader& r, const toml::table& t, const st
   if (s == "sphere") return vf::AdvanceKind::Sphere;
   if (s == "arc_length") return vf::AdvanceKind::ArcLength;
   if (s == "reached") return vf::AdvanceKind::Reached;
-  r.fail(t.get("switch"), where, "switch", "unknown switch \"" + s + "\" (known: never, sphere, arc_length, reached)");
+  if (s == "sphere_on_path") return vf::AdvanceKind::SphereOnPath;
+  r.fail(t.get("switch"), where, "switch",
+         "unknown switch \"" + s + "\" (known: never, sphere, arc_length, reached, sphere_on_path)");
 }
 
 // [[task.segment]] tables, in order.
@@ -240,7 +242,8 @@ void read_task(const TomlReader& r, FixtureFile& file) {
     if (seg.kind == vf::FixtureKind::Target || seg.kind == vf::FixtureKind::Cone)
       read_positioning(r, t, where, seg.positioning, cfg);
     seg.advance.kind = advance_kind(r, t, where);
-    if (seg.advance.kind == vf::AdvanceKind::Sphere) {
+    const bool sphere = seg.advance.kind == vf::AdvanceKind::Sphere || seg.advance.kind == vf::AdvanceKind::SphereOnPath;
+    if (sphere) {
       seg.advance.radius_m = real(r, t, where, "switch_radius", vf::ParamKey::SwitchRadius);
       if (r.has(t, "switch_center")) {
         seg.advance.center = r.vec3_param(t, where, "switch_center", vf::ParamKey::SwitchCenter);
@@ -251,14 +254,14 @@ void read_task(const TomlReader& r, FixtureFile& file) {
           r.fail(&t, where, "switch_center", "missing: give it, or follow with a segment that has a target");
         seg.advance.center = r.vec3_param(*next, "[[task.segment]] #" + std::to_string(i + 1), "target", vf::ParamKey::Target);
       }
-    } else if (seg.advance.kind == vf::AdvanceKind::ArcLength) {
-      seg.advance.s_m = real(r, t, where, "switch_s", vf::ParamKey::SwitchS);
     }
+    const bool takes_s = seg.advance.kind == vf::AdvanceKind::ArcLength || seg.advance.kind == vf::AdvanceKind::SphereOnPath;
+    if (takes_s) seg.advance.s_m = real(r, t, where, "switch_s", vf::ParamKey::SwitchS);
     for (const char* k : {"switch_radius", "switch_center"})
-      if (seg.advance.kind != vf::AdvanceKind::Sphere && r.has(t, k))
-        r.fail(t.get(k), where, k, "applies to switch = \"sphere\" only");
-    if (seg.advance.kind != vf::AdvanceKind::ArcLength && r.has(t, "switch_s"))
-      r.fail(t.get("switch_s"), where, "switch_s", "applies to switch = \"arc_length\" only");
+      if (!sphere && r.has(t, k))
+        r.fail(t.get(k), where, k, "applies to switch = \"sphere\" and \"sphere_on_path\" only");
+    if (!takes_s && r.has(t, "switch_s"))
+      r.fail(t.get("switch_s"), where, "switch_s", "applies to switch = \"arc_length\" and \"sphere_on_path\" only");
   }
   const toml::table* fixture = r.table(r.root(), "fixture", "[fixture]", true);
   if (needs_path) {

@@ -249,7 +249,7 @@ std::string describe(const Frame& f) {
     std::snprintf(b, sizeof b,
                   "telemetry tick=%u t=%.6fs state=%s mode=%s seg=%u x=%s v=%s f=%s v_cmd=%s e=%s x_d=%s "
                   "duty=%s k_f=%.4g c_tau=%.4g s_hat=%.6g vision_seq=%u vision_age=%.3fs path=%u "
-                  "dropped=%u faults=%s%s%s%s",
+                  "dropped=%u faults=%s%s%s%s%s",
                   t.tick, static_cast<double>(t.time_us) * 1e-6,
                   vf::runtime::run_state_name(static_cast<vf::runtime::RunState>(t.run_state)),
                   vf::mode_name(static_cast<vf::Mode>(t.mode)), t.segment_index, vec(t.x_m).c_str(),
@@ -259,7 +259,8 @@ std::string describe(const Frame& f) {
                   static_cast<double>(t.vision_age_s), t.path_vertices, t.frames_dropped,
                   fault_bits(t.faults).c_str(), (t.flags & vf::protocol::kTelemetryClamped) ? " clamped" : "",
                   (t.flags & vf::protocol::kTelemetryVisionStale) ? " vision-stale" : "",
-                  (t.flags & vf::protocol::kTelemetryDutySaturated) ? " saturated" : "");
+                  (t.flags & vf::protocol::kTelemetryDutySaturated) ? " saturated" : "",
+                  (t.flags & vf::protocol::kTelemetryStalled) ? " stalled" : "");
   } else if (f.as(ack)) {
     std::snprintf(b, sizeof b, "ack %s seq=%u", vf::protocol::message_name(ack.acked_id), ack.acked_sequence);
   } else if (f.as(nack)) {

@@ -18,9 +18,9 @@ using vf::runtime::kMaxConfigImage;
 
 // What the field list produces, and the struct it describes on x86-64 and
 // on the Cortex-M4F (size_t, and so TaskConfig, differ).
-constexpr std::size_t kExpectedImageBytes = 1870;
-constexpr std::size_t kExpectedStructBytes64 = 2096;
-constexpr std::size_t kExpectedStructBytes32 = 2080;
+constexpr std::size_t kExpectedImageBytes = 1886;
+constexpr std::size_t kExpectedStructBytes64 = 2112;
+constexpr std::size_t kExpectedStructBytes32 = 2096;
 
 std::uint8_t g_image[kMaxConfigImage];
 std::uint8_t g_again[kMaxConfigImage];

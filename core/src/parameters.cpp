@@ -106,6 +106,9 @@ constexpr ParamInfo kParams[] = {
     VF_REAL(BucketLimit, "safety.bucket_limit", "events", NotSettable, "[", 0, 1000, "]"),
     VF_REAL(BucketLeakPerS, "safety.bucket_leak_per_s", "1/s", NotSettable, "[", 0, 1000, "]"),
     VF_REAL(HostSilenceS, "safety.host_silence_s", "s", NotSettable, "[", 0, 60, "]"),
+    // The no-progress notice (vf/progress_monitor.hpp).
+    VF_REAL(StallTimeS, "progress.stall_time_s", "s", NotSettable, "[", 0, 3600, "]"),
+    VF_REAL(MinProgressM, "progress.min_progress_m", "m", NotSettable, "[", 0, 1, "]"),
     // Structure.
     VF_KEY(Kind, "kind", "is not a kind this fixture or segment can have"),
     VF_KEY(Switch, "switch", "is not a switch this segment can have"),

@@ -139,6 +139,9 @@ enum class ParamKey : std::uint8_t {
   BucketLimit = 91,
   BucketLeakPerS = 92,
   HostSilenceS = 93,
+  // The no-progress notice (vf/progress_monitor.hpp).
+  StallTimeS = 94,
+  MinProgressM = 95,
   // Keys without a numeric range, named by problems of structure.
   Kind = 96,
   Switch = 97,

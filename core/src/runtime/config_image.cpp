@@ -143,6 +143,8 @@ void fields_fixture(Io& io, C& f) {
   count_field(io, f.task.count, kMaxTaskSegments);
   io.u16(f.task.blend_samples);
   io.f32(f.control_period_s);
+  io.f32(f.curvature_speed.lateral_accel_mps2);
+  io.f32(f.curvature_speed.lookahead_m);
 }
 template <class Io, class C>
 void fields_sensing(Io& io, C& s) {
@@ -215,6 +217,8 @@ void fields_config(Io& io, C& c) {
   io.f32(c.param_ramp_s);
   io.u16(c.telemetry_decimation);
   fields_safety(io, c.safety);
+  io.f32(c.progress.stall_time_s);
+  io.f32(c.progress.min_progress_m);
 }
 
 }  // namespace

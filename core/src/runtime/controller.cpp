@@ -51,6 +51,8 @@ ConfigError check(const ControllerConfig& c) {
       {ParamKey::MaxCurvaturePerM, vp.max_curvature_per_m},
       {ParamKey::CurvatureSmoothing, vp.curvature_smoothing},
       {ParamKey::TelemetryDecimation, static_cast<Real>(c.telemetry_decimation)},
+      {ParamKey::StallTimeS, c.progress.stall_time_s},
+      {ParamKey::MinProgressM, c.progress.min_progress_m},
   };
   e = check_rows(scalars);
   if (!e.ok()) return e;

@@ -8,7 +8,7 @@
 
 namespace vf::runtime {
 
-constexpr std::uint8_t kConfigImageVersion = 1;
+constexpr std::uint8_t kConfigImageVersion = 2;
 // Larger than any image (a test checks the real size against it).
 constexpr std::size_t kMaxConfigImage = 4096;
 

@@ -300,6 +300,8 @@ bool set_controller(ControllerConfig& c, ParamKey k, float v) {
     case ParamKey::BucketLimit: s.bucket_limit = v; return true;
     case ParamKey::BucketLeakPerS: s.bucket_leak_per_s = v; return true;
     case ParamKey::HostSilenceS: s.host_silence_s = v; return true;
+    case ParamKey::StallTimeS: c.progress.stall_time_s = v; return true;
+    case ParamKey::MinProgressM: c.progress.min_progress_m = v; return true;
     default: return false;
   }
 }

@@ -71,6 +71,8 @@ constexpr ParamInfo kParams[] = {
     VF_VEC(SwitchCenter, "switch_center", "m", -10, 10),
     VF_REAL(SwitchS, "switch_s", "m", NotSettable, "[", 0, 1e3, "]"),
     VF_INT(BlendSamples, "blend_samples", "ticks", NotSettable, 0, 1000),
+    VF_REAL(LateralAccel, "curvature_speed.lateral_accel", "m/s^2", NotSettable, "[", 0, 100, "]"),
+    VF_REAL(CurvatureLookahead, "curvature_speed.lookahead", "m", NotSettable, "[", 0, 1, "]"),
     // The controller (vf/runtime/controller.hpp).
     VF_REAL(RateHz, "rate_hz", "Hz", NotSettable, "[", 100, 10000, "]"),
     VF_INT(FixtureRateDivisor, "fixture_rate_divisor", "ticks", NotSettable, 1, 100),
@@ -105,6 +107,9 @@ constexpr ParamInfo kParams[] = {
     VF_REAL(BucketLimit, "safety.bucket_limit", "events", NotSettable, "[", 0, 1000, "]"),
     VF_REAL(BucketLeakPerS, "safety.bucket_leak_per_s", "1/s", NotSettable, "[", 0, 1000, "]"),
     VF_REAL(HostSilenceS, "safety.host_silence_s", "s", NotSettable, "[", 0, 60, "]"),
+    // The no-progress notice (vf/progress_monitor.hpp).
+    VF_REAL(StallTimeS, "progress.stall_time_s", "s", NotSettable, "[", 0, 3600, "]"),
+    VF_REAL(MinProgressM, "progress.min_progress_m", "m", NotSettable, "[", 0, 1, "]"),
     // Structure.
     VF_KEY(Kind, "kind", "is not a kind this fixture or segment can have"),
     VF_KEY(Switch, "switch", "is not a switch this segment can have"),

@@ -29,6 +29,9 @@ struct FixtureInput {
   // p(s_hat) and delta_p for the curve and tube fixtures, instead of the
   // path tracker's. Other kinds do not use it.
   const ClosestPoint* reference = nullptr;
+  // The measured curvature there (1/m), for slowing before a bend
+  // (vf/curvature_speed.hpp): a stored path's own is used otherwise.
+  Real reference_curvature_per_m = 0;
 };
 
 struct FixtureOutput {

@@ -104,6 +104,8 @@ enum class ParamKey : std::uint8_t {
   SwitchCenter = 51,
   SwitchS = 52,
   BlendSamples = 53,
+  LateralAccel = 54,        // vf/curvature_speed.hpp
+  CurvatureLookahead = 55,
   // The controller configuration (config image, runtime::check).
   RateHz = 64,
   MaxShiftM = 65,
@@ -145,6 +147,9 @@ enum class ParamKey : std::uint8_t {
   FromTube = 98,
   Segment = 99,
   Geometry = 100,  // a geometry slot on the wire that the segment's kind does not use
+  // The no-progress notice (vf/progress_monitor.hpp).
+  StallTimeS = 101,
+  MinProgressM = 102,
 };
 
 enum class ParamType : std::uint8_t {

@@ -111,7 +111,7 @@ void fields_positioning(Io& io, C& p) {
 }
 template <class Io, class C>
 void fields_advance(Io& io, C& a) {
-  enum_field(io, a.kind, AdvanceKind::Reached);
+  enum_field(io, a.kind, AdvanceKind::SphereOnPath);
   matrix_field(io, a.center);
   io.f32(a.radius_m);
   io.f32(a.s_m);
@@ -143,6 +143,8 @@ void fields_fixture(Io& io, C& f) {
   count_field(io, f.task.count, kMaxTaskSegments);
   io.u16(f.task.blend_samples);
   io.f32(f.control_period_s);
+  io.f32(f.curvature_speed.lateral_accel_mps2);
+  io.f32(f.curvature_speed.lookahead_m);
 }
 template <class Io, class C>
 void fields_sensing(Io& io, C& s) {
@@ -216,6 +218,8 @@ void fields_config(Io& io, C& c) {
   io.u16(c.telemetry_decimation);
   fields_safety(io, c.safety);
   io.u16(c.fixture_rate_divisor);
+  io.f32(c.progress.stall_time_s);
+  io.f32(c.progress.min_progress_m);
 }
 
 }  // namespace

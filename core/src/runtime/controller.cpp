@@ -61,6 +61,8 @@ ConfigError check(const ControllerConfig& c) {
       {ParamKey::MaxCurvaturePerM, vp.max_curvature_per_m},
       {ParamKey::CurvatureSmoothing, vp.curvature_smoothing},
       {ParamKey::TelemetryDecimation, static_cast<Real>(c.telemetry_decimation)},
+      {ParamKey::StallTimeS, c.progress.stall_time_s},
+      {ParamKey::MinProgressM, c.progress.min_progress_m},
   };
   e = check_rows(scalars);
   if (!e.ok()) return e;
@@ -93,6 +95,7 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   command_gate_.configure(config.safety, fixture_period_s_);
   install_fixture(config.fixture);
   reference_.configure(reference_config());
+  progress_ = ProgressMonitor(config.progress);
   fixture_phase_ = 0;
   task_ready_ = true;
   if (watchdog_reset) {
@@ -179,6 +182,12 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
     if (stale) v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
     v = command_gate_.wall(v, sensed.x_m, sensed.f_n, outside);
   }
+
+  // No silent stall: a notice, not a fault (the command is untouched).
+  if (!running) progress_.reset();
+  s.stalled = running && progress_.update(progress_.measure(fixture_.config(), s.fixture, sensed.x_m, sensed.v_mps,
+                                                            config_.vision_mode != VisionMode::Paper, period_s_),
+                                          period_s_, s.fixture.reached);
 
   // 6. Actuation gate (it decides whether the servo drives): a latched
   // fault holds (zero velocity, or isotropic slow) with the servo if the

@@ -33,7 +33,10 @@ FixtureOutput FixtureStage::run(const FixtureInput& in, const Reference& referen
     return out;
   }
   FixtureInput with_reference = in;
-  if (reference.from_vision) with_reference.reference = &reference.measured;
+  if (reference.from_vision) {
+    with_reference.reference = &reference.measured;
+    with_reference.reference_curvature_per_m = reference.curvature_per_m;
+  }
   return fixture_.step(with_reference);
 }
 

@@ -52,6 +52,7 @@ Reference ReferenceStage::at(const Vec3& x_a, const Vec3& v_mps) const {
   }
   cp.distance_m = (cp.point - x_a).norm();
   cp.valid = true;
+  r.curvature_per_m = std::sqrt(curvature_.curvature().squaredNorm());
   return r;
 }
 

@@ -12,6 +12,7 @@
 // configuration time with + - * / and sqrt only, so a replay has the same
 // bits on x86-64 and on a Cortex-M4F.
 #include "vf/hal/motor_pwm.hpp"
+#include "vf/progress_monitor.hpp"
 #include "vf/runtime/fixture_stage.hpp"
 #include "vf/runtime/reference_stage.hpp"
 #include "vf/runtime/reply.hpp"
@@ -71,6 +72,7 @@ struct ControllerConfig {
   // 115,200-baud UART (11.5 kB/s) room for answers and fault reports.
   std::uint16_t telemetry_decimation = 20;
   safety::SafetyConfig safety;  // the detectors' and gates' thresholds (docs/safety.md)
+  ProgressMonitorConfig progress;  // no silent stall; stall_time_s = 0: off
 };
 
 ConfigError check(const ControllerConfig& c);
@@ -93,6 +95,7 @@ struct StateRecord {
   bool motors_enabled = false;
   bool brake = true;
   safety::Reaction reaction = safety::Reaction::None;  // of the latched faults
+  bool stalled = false;           // running, and no task progress for progress.stall_time_s
 };
 
 // Every change of the run state, in one place: what happens to state `s`
@@ -172,6 +175,7 @@ class Controller {
   safety::LinkDetector link_detector_;
   bool task_ready_ = true;
   RunState after_tare_ = RunState::Idle;
+  ProgressMonitor progress_;
   std::uint16_t fixture_phase_ = 0;  // servo ticks since the last fixture tick
   bool driving_ = false;             // the motors were on at the start of the last tick
   StateRecord state_;

@@ -64,6 +64,7 @@ struct Reference {
   // Vision is used and stale: there is no current reference.
   bool stale = false;
   ClosestPoint measured;
+  Real curvature_per_m = 0;  // from successive measurements (vf::CurvatureEstimator)
 };
 
 // What the stage saw this tick (telemetry).

@@ -103,9 +103,6 @@ TEST(TrackerProcess, testThatAMissingOrWrongVftrackFailsTheRunNamingItAndLeavesN
 TEST(TrackerProcess, testThatScenariosItCannotReproduceAreRefusedWithTheReason) {
   Scenario s = shipped("baseline_macro_10mms");
   STRCMP_EQUAL("", tracker_process_problem(s).c_str());
-  s.controller.loop = ControlLoop::Interim;
-  CHECK_TRUE(tracker_process_problem(s).find("runtime loop") != std::string::npos);
-  s.controller.loop = ControlLoop::Runtime;
   s.study.sweep_key = "camera.frame_rate_hz";
   CHECK_TRUE(tracker_process_problem(s).find("sweeps camera.frame_rate_hz") != std::string::npos);
   CHECK_THROWS(vfsim::ConfigError, run_once(s, 0, 0, with_tracker(VFTRACK_EXE)));

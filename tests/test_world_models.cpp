@@ -210,7 +210,7 @@ TEST(WorldSensors, testThatFramesArriveAtTheFrameRateAfterTheLatency) {
   const Curve path = Curve::line(Vec2d(-0.1, 0.001), Vec2d(0.1, 0.001));
   int frames = 0;
   for (int k = 0; k < 2000; ++k) {
-    TrackerMeasurement m;
+    ImageMeasurement m;
     const double t = k * 1e-3;
     if (cam.update(t, Vec3d::Zero(), path, 0.0, &m)) {
       ++frames;
@@ -231,7 +231,7 @@ TEST(WorldSensors, testThatTheTrackerMeasuresTheTubeHalfWidthFromBothEdges) {
   p.edge_noise_px = 0;
   Camera cam(p, 2);
   const Curve path = Curve::line(Vec2d(-0.1, 0), Vec2d(0.1, 0));
-  TrackerMeasurement m;
+  ImageMeasurement m;
   for (int k = 0; k < 200; ++k)
     if (cam.update(k * 1e-3, Vec3d(0, 0.0005, 0), path, 0.0034, &m)) break;
   CHECK(m.has_width);
@@ -244,7 +244,7 @@ TEST(WorldSensors, testThatDropoutsLoseFrames) {
   p.dropout_probability = 0.5;
   Camera cam(p, 9);
   const Curve path = Curve::line(Vec2d(-0.1, 0), Vec2d(0.1, 0));
-  TrackerMeasurement m;
+  ImageMeasurement m;
   int arrived = 0;
   for (int k = 0; k < 10000; ++k) arrived += cam.update(k * 1e-3, Vec3d::Zero(), path, 0.0, &m) ? 1 : 0;
   CHECK(cam.frames_dropped() > 100 && cam.frames_dropped() < 200);

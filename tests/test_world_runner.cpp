@@ -9,9 +9,13 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +26,48 @@ namespace {
 
 Scenario shipped(const std::string& name) {
   return load_scenario(std::string(VF_SOURCE_DIR) + "/host_sim/scenarios/" + name + ".toml");
+}
+
+// The columns of a golden trace.csv the cross-check compares.
+struct GoldenTrace {
+  std::vector<double> t_s, tip_x_m, tip_y_m;
+};
+
+GoldenTrace read_golden_trace(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read " + file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) header.push_back(c);
+  }
+  const auto column = [&](const char* name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw std::runtime_error(file + ": no column " + name);
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t t = column("t_s"), x = column("tip_x_m"), y = column("tip_y_m");
+  GoldenTrace g;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
+    g.t_s.push_back(std::stod(cells.at(t)));
+    g.tip_x_m.push_back(std::stod(cells.at(x)));
+    g.tip_y_m.push_back(std::stod(cells.at(y)));
+  }
+  return g;
+}
+
+// A number of a summary.json: the value after `"key": `.
+double golden_summary_number(const std::string& file, const std::string& key) {
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("\"" + key + "\": ");
+  if (at == std::string::npos) throw std::runtime_error(file + ": no " + key);
+  return std::stod(text.substr(at + key.size() + 4));
 }
 
 RunOptions fast() {
@@ -123,14 +169,31 @@ TEST(WorldRunner, testThatTheRuntimeLoopStreamsTheSameTelemetryForTheSameSeed) {
   LONGS_EQUAL(0, a.metrics.faults);
 }
 
-TEST(WorldRunner, testThatTheRuntimeAndInterimLoopsTrackAlike) {
+TEST(WorldRunner, testThatTheRuntimeLoopTracksTheGoldenStandInTrace) {
+  // tests/golden/interim_controller: the world's former stand-in controller
+  // (vfcore's fixture step and a double-precision servo) on this scenario.
+  // The runtime must finish as it did, with the same mean vision error
+  // within 0.1 px, and keep the tool tip within 0.05 mm of where it had it
+  // (it is 0.0097 mm at most: the trace is sampled at 10 Hz).
+  const std::string golden = std::string(VF_SOURCE_DIR) + "/tests/golden/interim_controller/";
+  const GoldenTrace trace = read_golden_trace(golden + "trace_every_100_ticks.csv");
+  const double golden_mean_error_px = golden_summary_number(golden + "summary.json", "mean_error_px");
+  CHECK_TRUE(trace.t_s.size() > 150);
   Scenario s = shipped("baseline_macro_10mms");
-  const RunResult runtime = run_once(s, 0, 0, fast());
-  s.controller.loop = ControlLoop::Interim;
-  const RunResult interim = run_once(s, 0, 0, fast());
-  CHECK(runtime.metrics.completed && interim.metrics.completed);
-  DOUBLES_EQUAL(interim.metrics.mean_error_px, runtime.metrics.mean_error_px, 0.1);
-  CHECK(interim.metrics.telemetry_sha256.empty());  // no host link in the stand-in
+  RunOptions o;
+  o.record_trace = true;
+  const RunResult runtime = run_once(s, 0, 0, o);
+  CHECK(runtime.metrics.completed);
+  DOUBLES_EQUAL(golden_mean_error_px, runtime.metrics.mean_error_px, 0.1);
+  double worst_m = 0;
+  for (std::size_t k = 0; k < trace.t_s.size(); ++k) {
+    const auto row = static_cast<std::size_t>(std::llround(trace.t_s[k] * s.tick_hz));
+    if (row >= runtime.trace.size()) break;
+    DOUBLES_EQUAL(trace.t_s[k], runtime.trace[row].t_s, 1e-9);
+    worst_m = std::max(worst_m, std::hypot(runtime.trace[row].tip_x_m - trace.tip_x_m[k],
+                                           runtime.trace[row].tip_y_m - trace.tip_y_m[k]));
+  }
+  CHECK_TEXT(worst_m < 5e-5, ("the tool tip is " + std::to_string(worst_m * 1e3) + " mm from the golden trace's").c_str());
 }
 
 TEST(WorldRunner, testThatTheBoundedMetricStateGivesTheWholeRunsMeans) {
@@ -178,7 +241,7 @@ TEST(WorldRunner, testThatTheBoundedMetricStateGivesTheWholeRunsMeans) {
 TEST(WorldRunner, testThatAnErrorInOneRunOfAThreadedStudyIsThrownToTheCaller) {
   Scenario s = shipped("table1_user_study");  // 8 subjects x 4 conditions x 3 trials
   RunOptions o = fast();
-  o.make_controller = [](const ControllerConfig&, const Scenario& sc) -> std::unique_ptr<Controller> {
+  o.make_controller = [](const ControllerSpec&, const Scenario& sc) -> std::unique_ptr<ControllerUnderTest> {
     throw std::invalid_argument("no controller for " + sc.name);
   };
   // On a worker thread this ended the program (std::terminate).

@@ -137,30 +137,6 @@ vfsim::world::PathSpec parse_path_spec(const std::string& spec) {
   return p;
 }
 
-// The tracker's answer in the base frame, with the tool position the
-// controller reported last: the measured offset then acts as e directly
-// (the paper's way, as the in-process world does).
-proto::TrackerMeasurement to_wire(const vfsim::world::TrackerMeasurement& m, const vfsim::world::Camera& camera,
-                                  const Vec3d& tool_m, double epoch_s) {
-  const Vec2d point = tool_m.head<2>() + camera.offset_from_image(m.point_px);
-  const Vec2d tangent = camera.direction_from_image(m.tangent).normalized();
-  proto::TrackerMeasurement w;
-  w.sequence = m.sequence;
-  w.capture_time_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, m.capture_time_s + epoch_s) * 1e6));
-  w.frame = static_cast<std::uint8_t>(proto::MeasurementFrame::Base);
-  w.point[0] = static_cast<float>(point.x());
-  w.point[1] = static_cast<float>(point.y());
-  w.point[2] = static_cast<float>(tool_m.z());
-  w.tangent[0] = static_cast<float>(tangent.x());
-  w.tangent[1] = static_cast<float>(tangent.y());
-  w.tangent[2] = 0.0F;
-  if (m.has_width) {
-    w.flags = proto::kHasHalfWidth;
-    w.half_width = static_cast<float>(m.half_width_px * camera.params().pixel_footprint_m);
-  }
-  return w;
-}
-
 struct Model {
   vfsim::world::PathSpec path_spec;
   vfsim::world::Curve path;
@@ -272,14 +248,14 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
                        clock.jumped() ? "the clock jumped to" : "the first Telemetry is at", t_s,
                        static_cast<unsigned>(t.tick));
       }
-      vfsim::world::TrackerMeasurement m;
+      vfsim::world::ImageMeasurement m;
       const bool arrived = camera.update(camera_t_s, seen, path, path_spec.width_m, &m);
       // A dropped frame, or the path out of the image: a real tracker reports nothing.
       if (!arrived || !m.path_visible) {
         if (!answer_nothing(f)) return 1;
         continue;
       }
-      if (!link.send(to_wire(m, camera, tool, clock.epoch_s()))) {
+      if (!link.send(camera.geometry().base_frame_message(m, tool, clock.epoch_s()))) {
         std::fprintf(stderr, "vftrack: cannot write to %s\n", o.device.c_str());
         return 1;
       }

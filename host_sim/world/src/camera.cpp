@@ -1,40 +1,65 @@
 #include "vfsim/world/camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vfsim::world {
 
-Camera::Camera(const CameraParams& p, std::uint64_t seed) : p_(p), rng_(seed) {
+CameraGeometry::CameraGeometry(const CameraParams& p) : p_(p) {
   const double a = p_.rotation_deg * 3.14159265358979323846 / 180.0;
   cos_ = std::cos(a);
   sin_ = std::sin(a);
-  // The camera's frame clock is not aligned with the control clock.
-  next_capture_s_ = rng_.uniform(0.0, 1.0 / p_.frame_rate_hz);
 }
 
-Vec2d Camera::to_image_px(const Vec2d& p_m, const Vec2d& tool_tip_m) const {
+Vec2d CameraGeometry::to_image_px(const Vec2d& p_m, const Vec2d& tool_tip_m) const {
   const Vec2d d = (p_m - tool_tip_m) / p_.pixel_footprint_m;
   // Image axes are the base axes rotated by rotation_deg: coordinates are R' d.
   return Vec2d(cos_ * d.x() + sin_ * d.y(), -sin_ * d.x() + cos_ * d.y()) - p_.mark_offset_px;
 }
 
-Vec2d Camera::offset_from_image(const Vec2d& px) const {
+Vec2d CameraGeometry::offset_from_image(const Vec2d& px) const {
   const Vec2d q = px + p_.mark_offset_px;
   return p_.pixel_footprint_m * Vec2d(cos_ * q.x() - sin_ * q.y(), sin_ * q.x() + cos_ * q.y());
 }
 
-Vec2d Camera::direction_from_image(const Vec2d& u) const {
+Vec2d CameraGeometry::direction_from_image(const Vec2d& u) const {
   return Vec2d(cos_ * u.x() - sin_ * u.y(), sin_ * u.x() + cos_ * u.y());
 }
 
-bool Camera::in_view(const Vec2d& px) const {
+bool CameraGeometry::in_view(const Vec2d& px) const {
   // px is relative to the mark; the mark is at centre + offset.
   const Vec2d q = px + p_.mark_offset_px;
   return std::fabs(q.x()) <= 0.5 * p_.width_px && std::fabs(q.y()) <= 0.5 * p_.height_px;
 }
 
-TrackerMeasurement Camera::measure(double t_s, const Vec2d& tip, const Curve& path, double width_m) {
-  TrackerMeasurement m;
+vf::protocol::TrackerMeasurement CameraGeometry::base_frame_message(const ImageMeasurement& m, const Vec3d& tool_m,
+                                                                    double epoch_s) const {
+  const Vec2d point = tool_m.head<2>() + offset_from_image(m.point_px);
+  const Vec2d tangent = direction_from_image(m.tangent).normalized();
+  vf::protocol::TrackerMeasurement w;
+  w.sequence = m.sequence;
+  w.capture_time_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, m.capture_time_s + epoch_s) * 1e6));
+  w.frame = static_cast<std::uint8_t>(vf::protocol::MeasurementFrame::Base);
+  w.point[0] = static_cast<float>(point.x());
+  w.point[1] = static_cast<float>(point.y());
+  w.point[2] = static_cast<float>(tool_m.z());
+  w.tangent[0] = static_cast<float>(tangent.x());
+  w.tangent[1] = static_cast<float>(tangent.y());
+  w.tangent[2] = 0.0F;
+  if (m.has_width) {
+    w.flags = vf::protocol::kHasHalfWidth;
+    w.half_width = static_cast<float>(m.half_width_px * p_.pixel_footprint_m);
+  }
+  return w;
+}
+
+Camera::Camera(const CameraParams& p, std::uint64_t seed) : p_(p), geometry_(p), rng_(seed) {
+  // The camera's frame clock is not aligned with the control clock.
+  next_capture_s_ = rng_.uniform(0.0, 1.0 / p_.frame_rate_hz);
+}
+
+ImageMeasurement Camera::measure(double t_s, const Vec2d& tip, const Curve& path, double width_m) {
+  ImageMeasurement m;
   m.sequence = sequence_;
   m.capture_time_s = t_s;
   m.arrival_time_s = t_s + p_.latency_s;
@@ -72,11 +97,11 @@ TrackerMeasurement Camera::measure(double t_s, const Vec2d& tip, const Curve& pa
 }
 
 bool Camera::update(double t_s, const Vec3d& tool_tip_m, const Curve& path, double path_width_m,
-                    TrackerMeasurement* arrived) {
+                    ImageMeasurement* arrived) {
   // Capture every frame that is due (at most one per tick at sane rates).
   while (t_s >= next_capture_s_) {
     const Vec2d tip = tool_tip_m.head<2>();
-    TrackerMeasurement m = measure(next_capture_s_, tip, path, path_width_m);
+    ImageMeasurement m = measure(next_capture_s_, tip, path, path_width_m);
     ++sequence_;
     next_capture_s_ += 1.0 / p_.frame_rate_hz;
     if (p_.dropout_probability > 0 && rng_.uniform() < p_.dropout_probability) {

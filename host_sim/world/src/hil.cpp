@@ -182,7 +182,7 @@ HilTarget::~HilTarget() {
 
 // ------------------------------------------------------------ controller
 
-HilController::HilController(const ControllerConfig& cfg, double tick_hz, double tare_s, const HilOptions& opt)
+HilController::HilController(const ControllerSpec& cfg, double tick_hz, double tare_s, const HilOptions& opt)
     : opt_(opt), target_(std::make_unique<HilTarget>(opt)), feed_(cfg) {
   if (!opt.host_stream_path.empty()) {
     host_stream_ = std::fopen(opt.host_stream_path.c_str(), "wb");
@@ -246,7 +246,7 @@ bool HilController::read_frame(int fd, vf::protocol::FrameDecoder& d, std::vecto
   }
 }
 
-void HilController::configure(const ControllerConfig& cfg, double tick_hz, double tare_s) {
+void HilController::configure(const ControllerSpec& cfg, double tick_hz, double tare_s) {
   namespace p = vf::protocol;
   std::uint8_t image[vf::runtime::kMaxConfigImage];
   const std::size_t size = vf::runtime::encode_config(runtime_config(cfg, tick_hz, tare_s), image, sizeof image);

@@ -76,11 +76,11 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     const HilOptions hil = *opt.hil;
     const std::string log = out_dir + "/firmware.log";
     const std::string stream = out_dir + "/host_link.bin";
-    run_options.make_controller = [hil, log, stream](const ControllerConfig& c, const Scenario& sc) {
+    run_options.make_controller = [hil, log, stream](const ControllerSpec& c, const Scenario& sc) {
       HilOptions o = hil;
       if (o.log_path.empty()) o.log_path = log;
       if (o.host_stream_path.empty()) o.host_stream_path = stream;
-      return std::unique_ptr<Controller>(std::make_unique<HilController>(c, sc.tick_hz, sc.tare_s, o));
+      return std::unique_ptr<ControllerUnderTest>(std::make_unique<HilController>(c, sc.tick_hz, sc.tare_s, o));
     };
     run_options.keep_partial_on_error = true;
     run_threads = 1;

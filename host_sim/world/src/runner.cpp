@@ -29,8 +29,8 @@ namespace {
 
 // The controller's knowledge of its devices: the calibration a real
 // installation would have measured.
-ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
-  ControllerConfig c = s.controller;
+ControllerSpec calibrated(const Scenario& s, const ForceSensor& sensor) {
+  ControllerSpec c = s.controller;
   for (std::size_t i = 0; i < 3; ++i) {
     c.counts_per_m[i] = s.robot.axes[i].encoder_counts_per_m;
     c.peak_force_N[i] = s.robot.axes[i].peak_force_N();
@@ -41,8 +41,7 @@ ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
   if (s.robot.planar) c.force_calibration.bottomRows<4>().setZero();
   c.force_zero_code = sensor.zero_code();
   c.force_sensor_to_base = sensor.sensor_to_base();
-  c.camera_footprint_m = s.camera.pixel_footprint_m;
-  c.camera_rotation_deg = s.camera.rotation_deg;
+  c.camera = s.camera;
   // Path-based fixtures get the printed path in the base frame (the runtime's
   // "accumulated path" way); tubes default to the printed width.
   if (c.fixture == FixtureChoice::Tube || c.fixture == FixtureChoice::CurveThenTarget ||
@@ -52,7 +51,7 @@ ControllerConfig calibrated(const Scenario& s, const ForceSensor& sensor) {
   return c;
 }
 
-LearnedGain learned_gain(const ControllerConfig& c) {
+LearnedGain learned_gain(const ControllerSpec& c) {
   LearnedGain g;
   g.c = c.c;
   g.s1 = c.s1;
@@ -288,19 +287,17 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   double switch_time = -1;
   ForceSensor sensor(s.force_sensor, derive_seed(s.seed, "force_sensor", sub, tri));
   Camera camera(s.camera, derive_seed(s.seed, "camera", sub, tri));
-  const ControllerConfig ccfg = calibrated(s, sensor);
-  std::unique_ptr<Controller> controller_owner;
+  const ControllerSpec ccfg = calibrated(s, sensor);
+  std::unique_ptr<ControllerUnderTest> controller_owner;
   try {
     if (opt.make_controller)
       controller_owner = opt.make_controller(ccfg, s);
-    else if (ccfg.loop == ControlLoop::Runtime)
-      controller_owner = std::make_unique<RuntimeController>(ccfg, s.tick_hz, s.tare_s, opt.hash_trace);
     else
-      controller_owner = std::make_unique<InterimController>(ccfg);
+      controller_owner = std::make_unique<RuntimeController>(ccfg, s.tick_hz, s.tare_s, opt.hash_trace);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(s.file + ": [controller]: " + e.what());
   }
-  Controller& controller = *controller_owner;
+  ControllerUnderTest& controller = *controller_owner;
   std::unique_ptr<TrackerProcess> tracker;
   if (!opt.tracker_vftrack.empty()) {
     const std::string problem = tracker_process_problem(s);
@@ -348,7 +345,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   const bool truth_is_target = s.task.kind == TaskSpec::Kind::Position;
   const double tube_half_m = 0.5 * s.path.width_m;
 
-  TrackerMeasurement latest;
+  ImageMeasurement latest;
   bool have_latest = false;
   Vec3d sensed = Vec3d::Zero();  // the controller's last x_a (the tracker places its offsets with it)
   std::size_t hint = path.empty() ? 0 : path.closest(start.head<2>()).segment;
@@ -380,7 +377,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     // Camera: frames captured now arrive after the latency.
     ControllerInput in;
     in.t_s = t;
-    TrackerMeasurement arrived;
+    ImageMeasurement arrived;
     const std::uint32_t captured_before = camera.frames_captured();
     const bool delivered = camera.update(t, tip, path, s.path.width_m, &arrived);
     if (delivered) {

@@ -84,7 +84,7 @@ struct RuntimeController::Devices {
   vf::hal::Devices devices() { return {encoders, force, motors, link, clock, watchdog}; }
 };
 
-vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double tick_hz, double tare_s) {
+vf::runtime::ControllerConfig runtime_config(const ControllerSpec& cfg, double tick_hz, double tare_s) {
   vf::runtime::ControllerConfig c;
   c.rate_hz = real(tick_hz);
   for (std::size_t i = 0; i < 3; ++i) c.sensing.axis[i].counts_per_m = real(cfg.counts_per_m[i]);
@@ -123,7 +123,7 @@ vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double
   return c;
 }
 
-RuntimeController::RuntimeController(const ControllerConfig& cfg, double tick_hz, double tare_s,
+RuntimeController::RuntimeController(const ControllerSpec& cfg, double tick_hz, double tare_s,
                                      bool hash_telemetry)
     : cfg_(cfg), dev_(std::make_unique<Devices>()), feed_(cfg) {
   dev_->link.hash = hash_telemetry;
@@ -145,8 +145,8 @@ bool is_fine_positioning(vf::Mode m) {
          m == vf::Mode::SnapAcceleration || m == vf::Mode::Reached;
 }
 
-HostLinkFeed::HostLinkFeed(const ControllerConfig& cfg)
-    : footprint_m_(cfg.camera_footprint_m), rotation_deg_(cfg.camera_rotation_deg) {}
+HostLinkFeed::HostLinkFeed(const ControllerSpec& cfg)
+    : camera_(cfg.camera) {}
 
 void HostLinkFeed::append(const ControllerInput& in, const Vec3d& x_a, std::vector<std::uint8_t>& out) {
   std::uint8_t buf[vf::protocol::kMaxWireFrame];
@@ -159,28 +159,9 @@ void HostLinkFeed::append(const ControllerInput& in, const Vec3d& x_a, std::vect
     started_ = true;
   }
   if (!in.new_measurement || !in.measurement.path_visible) return;
-  const TrackerMeasurement& m = in.measurement;
   // The tracker converts to the base frame with the robot's position now,
   // which makes the measured offset act as e directly (the paper's way).
-  const double a = rotation_deg_ * 3.14159265358979323846 / 180.0;
-  const double ca = std::cos(a), sa = std::sin(a);
-  const Vec2d off = footprint_m_ * Vec2d(ca * m.point_px.x() - sa * m.point_px.y(),
-                                         sa * m.point_px.x() + ca * m.point_px.y());
-  const Vec2d tan = Vec2d(ca * m.tangent.x() - sa * m.tangent.y(), sa * m.tangent.x() + ca * m.tangent.y()).normalized();
-  vf::protocol::TrackerMeasurement msg;
-  msg.sequence = m.sequence;
-  msg.capture_time_us = static_cast<std::uint64_t>(std::llround(m.capture_time_s * 1e6));
-  msg.frame = static_cast<std::uint8_t>(vf::protocol::MeasurementFrame::Base);
-  msg.point[0] = static_cast<float>(x_a.x() + off.x());
-  msg.point[1] = static_cast<float>(x_a.y() + off.y());
-  msg.point[2] = static_cast<float>(x_a.z());
-  msg.tangent[0] = static_cast<float>(tan.x());
-  msg.tangent[1] = static_cast<float>(tan.y());
-  msg.tangent[2] = 0.0F;
-  if (m.has_width) {
-    msg.flags = vf::protocol::kHasHalfWidth;
-    msg.half_width = static_cast<float>(m.half_width_px * footprint_m_);
-  }
+  const vf::protocol::TrackerMeasurement msg = camera_.base_frame_message(in.measurement, x_a);
   const std::size_t n = encoder_.encode(msg, buf, sizeof buf);
   out.insert(out.end(), buf, buf + n);
 }

@@ -162,13 +162,13 @@ void read_task(const TomlReader& r, Scenario& s) {
 void read_controller(const TomlReader& r, Scenario& s) {
   const toml::table* t = r.table(r.root(), "controller", "[controller]", true);
   const char* w = "[controller]";
-  ControllerConfig& c = s.controller;
+  ControllerSpec& c = s.controller;
   r.check_keys(*t, w, {"loop", "fixture", "c", "c_tau", "k_d", "s1", "s2_s_per_m", "kappa_m_per_s", "v_max_m_per_s",
                        "target_m", "reached_tolerance_m", "vision_timeout_s", "servo", "tube_radius_m", "epsilon_m",
                        "shape_n", "cone_alpha_deg", "cone_start_m", "switch_radius_m", "positioning",
                        "vision_prediction"});
-  c.loop = choice(r, *t, w, "loop", {"runtime", "interim"}, "runtime") == "runtime" ? ControlLoop::Runtime
-                                                                                 : ControlLoop::Interim;
+  (void)choice(r, *t, w, "loop", {"runtime"}, "runtime");
+  c.loop = ControlLoop::Runtime;
   const std::string kind = choice(r, *t, w, "fixture",
                                   {"none", "curve", "target", "tube", "cone", "curve_then_target", "tube_then_cone"}, "curve");
   c.fixture = kind == "none" ? FixtureChoice::None

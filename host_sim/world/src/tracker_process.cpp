@@ -50,14 +50,9 @@ std::string find_vftrack() {
 }
 
 std::string tracker_process_problem(const Scenario& s) {
-  if (s.controller.loop != ControlLoop::Runtime)
-    return "needs the runtime loop ([controller] loop = \"runtime\"): the interim loop has no serial link";
   const std::string& k = s.study.sweep_key;
   if (k.rfind("camera.", 0) == 0 || k.rfind("path.", 0) == 0 || k.rfind("scenario.", 0) == 0)
     return "the study sweeps " + k + ", which vftrack reads from the scenario file unswept";
-  if (!s.camera.mark_offset_px.isZero())
-    return "[camera] mark_offset_px is not zero: vftrack's base-frame conversion adds it and the in-process "
-           "tracker's does not, so the two would differ";
   return "";
 }
 

@@ -9,6 +9,8 @@
 #include "vfsim/world/curve.hpp"
 #include "vfsim/world/random.hpp"
 
+#include "vf/protocol/messages.hpp"
+
 #include <cstdint>
 #include <deque>
 
@@ -30,7 +32,7 @@ struct CameraParams {
 
 // What the tracker reports for one frame, in image pixels: the coordinates are
 // relative to the tool mark, in the image frame (x right, y up).
-struct TrackerMeasurement {
+struct ImageMeasurement {
   std::uint32_t sequence = 0;
   double capture_time_s = 0;
   double arrival_time_s = 0;
@@ -44,6 +46,32 @@ struct TrackerMeasurement {
   double true_error_px = 0;          // ground truth (not sent to a controller)
 };
 
+// The camera's geometry, the one model of it: where a base-frame point of the
+// task plane appears in the image of a camera whose mark looks at the tool
+// tip, and back. Image axes are the base axes rotated by rotation_deg.
+class CameraGeometry {
+ public:
+  explicit CameraGeometry(const CameraParams& p);
+
+  // A base-frame point as seen in the image, in pixels relative to the mark.
+  Vec2d to_image_px(const Vec2d& p_m, const Vec2d& tool_tip_m) const;
+  // The inverse: an image vector (relative to the mark) as a base-frame offset, m.
+  Vec2d offset_from_image(const Vec2d& px) const;
+  Vec2d direction_from_image(const Vec2d& image_dir) const;
+  bool in_view(const Vec2d& px) const;
+  // The tracker's answer as the firmware's host link carries it: in the base
+  // frame, placed with the tool position `tool_m` the controller reported
+  // last, so that the measured offset acts as e directly (the paper's way);
+  // the capture time on the clock that starts `epoch_s` before the world's.
+  vf::protocol::TrackerMeasurement base_frame_message(const ImageMeasurement& m, const Vec3d& tool_m,
+                                                      double epoch_s = 0.0) const;
+  const CameraParams& params() const { return p_; }
+
+ private:
+  CameraParams p_;
+  double cos_ = 1, sin_ = 0;
+};
+
 class Camera {
  public:
   Camera(const CameraParams& p, std::uint64_t seed);
@@ -53,31 +81,32 @@ class Camera {
   // time has come, if any. `path_width_m` > 0 makes the tracker follow both
   // edges of a thick path.
   bool update(double t_s, const Vec3d& tool_tip_m, const Curve& path, double path_width_m,
-              TrackerMeasurement* arrived);
+              ImageMeasurement* arrived);
 
-  // Geometry: a base-frame point of the task plane as seen in the image of a
-  // camera whose mark looks at `tool_tip_m`, in pixels relative to the mark.
-  Vec2d to_image_px(const Vec2d& p_m, const Vec2d& tool_tip_m) const;
-  // The inverse: an image vector (relative to the mark) as a base-frame offset, m.
-  Vec2d offset_from_image(const Vec2d& px) const;
-  Vec2d direction_from_image(const Vec2d& image_dir) const;
-  bool in_view(const Vec2d& px) const;
+  // Geometry (CameraGeometry): a base-frame point of the task plane as seen
+  // in the image of a camera whose mark looks at `tool_tip_m`, in pixels
+  // relative to the mark, and back.
+  Vec2d to_image_px(const Vec2d& p_m, const Vec2d& tool_tip_m) const { return geometry_.to_image_px(p_m, tool_tip_m); }
+  Vec2d offset_from_image(const Vec2d& px) const { return geometry_.offset_from_image(px); }
+  Vec2d direction_from_image(const Vec2d& image_dir) const { return geometry_.direction_from_image(image_dir); }
+  bool in_view(const Vec2d& px) const { return geometry_.in_view(px); }
+  const CameraGeometry& geometry() const { return geometry_; }
   const CameraParams& params() const { return p_; }
   std::uint32_t frames_captured() const { return sequence_; }
   std::uint32_t frames_dropped() const { return dropped_; }
 
  private:
-  TrackerMeasurement measure(double t_s, const Vec2d& tip, const Curve& path, double width_m);
+  ImageMeasurement measure(double t_s, const Vec2d& tip, const Curve& path, double width_m);
 
   CameraParams p_;
+  CameraGeometry geometry_;
   Random rng_;
-  double cos_ = 1, sin_ = 0;
   double next_capture_s_ = 0;
   std::uint32_t sequence_ = 0;
   std::uint32_t dropped_ = 0;
   std::size_t hint_ = 0;
   bool have_hint_ = false;
-  std::deque<TrackerMeasurement> in_flight_;
+  std::deque<ImageMeasurement> in_flight_;
 };
 
 }  // namespace vfsim::world

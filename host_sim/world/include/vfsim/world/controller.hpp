@@ -1,13 +1,10 @@
 #pragma once
-// The controller the world runs in lock-step. The world talks to it only in
-// device terms: encoder counts and ADC codes in, tracker measurements in,
-// PWM duties out, so that the firmware's runtime tick can take the
-// place of InterimController through the host board's HAL.
-//
-// InterimController is the stand-in until that tick exists: sensing (counts to
-// metres, codes to newtons with tare), the fixture step of vfcore (the paper's
-// way: the tracker's tangent and offset act directly as delta_p and e), and a
-// PD + velocity feed-forward joint servo with the structure of eq. (16).
+// The controller the world runs in lock-step, as the world sees it: the
+// scenario's [controller] table with the installation's calibration
+// (ControllerSpec), and the firmware under test (ControllerUnderTest: the
+// runtime in process, runtime_controller.hpp, or over serial links, hil.hpp).
+// The world talks to it only in device terms: encoder counts and ADC codes
+// in, image measurements in, PWM duties out.
 #include "vfsim/world/camera.hpp"
 #include "vfsim/world/force_sensor.hpp"
 
@@ -15,7 +12,6 @@
 
 #include <array>
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,21 +39,22 @@ struct PositioningChoice {
   int smoothing_samples = 5;
 };
 
-struct ServoGains {
+struct ServoSpec {
   double k_p_N_per_m = 2.0e5;
   double k_v_N_s_per_m = 1500.0;
   double velocity_filter_hz = 150.0;  // encoder velocity estimate
 };
 
+// [controller] loop: the firmware's runtime tick through the sim board's
+// memory drivers (boards/sim) is the one control loop.
 enum class ControlLoop : std::uint8_t {
-  Runtime,  // the firmware's runtime tick through world-backed HAL drivers
-  Interim,  // the world's stand-in: vfcore's fixture step plus a simple servo
+  Runtime,
 };
 
 // kappa and v_max at or above this: no knee, no clamp (the core's infinity).
 constexpr double kNoLimit = 1e9;
 
-struct ControllerConfig {
+struct ControllerSpec {
   ControlLoop loop = ControlLoop::Runtime;
   FixtureChoice fixture = FixtureChoice::CurveVision;
   double c = 1.0;                 // (m/s)/N
@@ -78,15 +75,14 @@ struct ControllerConfig {
   Vec3d cone_start = Vec3d::Zero();
   double switch_radius_m = 0.010; // tasks: mu of S(mu) (III-G: 10 mm)
   PositioningChoice positioning;
-  ServoGains servo;
+  ServoSpec servo;
   // What the controller knows of its devices (its calibration).
   std::array<double, 3> counts_per_m{2e6, 2e6, 2e6};
   std::array<double, 3> peak_force_N{500, 500, 500};
   Mat6d force_calibration = Mat6d::Identity();
   std::int32_t force_zero_code = 2048;
   Eigen::Matrix3d force_sensor_to_base = Eigen::Matrix3d::Identity();
-  double camera_footprint_m = 0.066e-3;
-  double camera_rotation_deg = 0.0;
+  CameraParams camera;            // the tracker's camera (footprint, rotation, mark)
   double vision_timeout_s = 0.5;  // older measurements stop guidance (a fault)
   // Runtime loop, vision fixture only: false is the paper's scheme,
   // true the runtime's latency compensation and curvature feed-forward
@@ -102,7 +98,7 @@ struct ControllerInput {
   bool force_saturated = false;
   bool taring = false;                 // operator hands off: collect the bias
   bool new_measurement = false;
-  TrackerMeasurement measurement;      // valid when new_measurement
+  ImageMeasurement measurement;      // valid when new_measurement
   // --tracker process (tracker_process.hpp): the frames vftrack answered
   // with, for the firmware's host link as they came over the pty.
   const std::vector<std::uint8_t>* link_bytes = nullptr;
@@ -124,16 +120,12 @@ struct ControllerState {
   bool target_reached = false;
   bool fine_engaged = false;           // inside the switching sphere
   std::uint8_t task_segment = 0;
-  std::uint32_t faults = 0;            // bit set, see kFault*
+  std::uint32_t faults = 0;            // latched, bit i = vf::safety fault i
 };
 
-constexpr std::uint32_t kFaultVisionLost = 1u << 0;
-constexpr std::uint32_t kFaultForceSaturated = 1u << 1;
-constexpr std::uint32_t kFaultPwmSaturated = 1u << 2;
-
-class Controller {
+class ControllerUnderTest {
  public:
-  virtual ~Controller() = default;
+  virtual ~ControllerUnderTest() = default;
   virtual const ControllerState& step(const ControllerInput& in, double dt_s) = 0;
   // SHA-256 of the bytes the controller sent on its host link (its
   // telemetry stream); empty when it has no link.
@@ -142,36 +134,11 @@ class Controller {
   virtual bool brake() const { return false; }
 };
 
-// The vfcore fixture configuration a ControllerConfig describes (shared by
-// both controllers, so they run the same fixture).
-vf::FixtureConfig make_fixture_config(const ControllerConfig& cfg);
+// The vfcore fixture configuration a ControllerSpec describes (the in-process
+// runtime and the HIL firmware run the same fixture).
+vf::FixtureConfig make_fixture_config(const ControllerSpec& cfg);
 // The world's dense path thinned into a core path buffer.
 void fill_path(vf::Path& path, const std::vector<Vec2d>& vertices);
 
-class InterimController final : public Controller {
- public:
-  // Throws std::invalid_argument naming the problem when vfcore rejects the
-  // fixture configuration (check_fixture_config).
-  explicit InterimController(const ControllerConfig& cfg);
-  const ControllerState& step(const ControllerInput& in, double dt_s) override;
-
- private:
-  ControllerConfig cfg_;
-  ControllerState st_;
-  bool initialised_ = false;
-  Vec3d x_prev_ = Vec3d::Zero();
-  Vec6d tare_sum_ = Vec6d::Zero();
-  std::uint32_t tare_n_ = 0;
-  Vec6d tare_codes_ = Vec6d::Zero();
-  double last_vision_s_ = -1e9;
-  Vec2d e_vision_ = Vec2d::Zero();
-  Vec2d t_vision_ = Vec2d::UnitX();
-  vf::FixtureConfig fixture_cfg_;
-  std::unique_ptr<vf::PathBuffer<>> path_;
-  std::unique_ptr<vf::ClosestPointTrackerBuffer<>> tracker_;
-  std::unique_ptr<vf::VirtualFixture> fixture_;
-  double filter_dt_s_ = -1;
-  double filter_alpha_ = 0;
-};
 
 }  // namespace vfsim::world

@@ -60,12 +60,12 @@ class HilTarget {
   std::string description_;
 };
 
-class HilController final : public Controller {
+class HilController final : public ControllerUnderTest {
  public:
   // Starts the target and configures the firmware with runtime_config(cfg)
   // and the path; throws std::invalid_argument when the firmware rejects
   // the configuration, std::runtime_error when the target fails.
-  HilController(const ControllerConfig& cfg, double tick_hz, double tare_s, const HilOptions& opt);
+  HilController(const ControllerSpec& cfg, double tick_hz, double tare_s, const HilOptions& opt);
   ~HilController() override;
   const ControllerState& step(const ControllerInput& in, double dt_s) override;
   std::string telemetry_sha256() override;
@@ -79,7 +79,7 @@ class HilController final : public Controller {
   void write_all(int fd, const std::uint8_t* data, std::size_t size, const char* what);
   bool read_frame(int fd, vf::protocol::FrameDecoder& d, std::vector<std::uint8_t>& pending, double timeout_s,
                   const char* what);
-  void configure(const ControllerConfig& cfg, double tick_hz, double tare_s);
+  void configure(const ControllerSpec& cfg, double tick_hz, double tare_s);
   void drain_host_link(std::uint32_t total, double timeout_s);
   void take_host_bytes(const std::uint8_t* data, std::size_t n);
 

@@ -75,7 +75,7 @@ struct RunOptions {
   std::string tracker_vftrack;
   // Another controller than the scenario's (vfsim hil: the firmware over
   // serial links). Gets the calibrated configuration; empty: the scenario's.
-  std::function<std::unique_ptr<Controller>(const ControllerConfig&, const Scenario&)> make_controller;
+  std::function<std::unique_ptr<ControllerUnderTest>(const ControllerSpec&, const Scenario&)> make_controller;
   // A run that stops on an error (a HIL target gone) ends with the failure
   // recorded and its trace kept, instead of throwing.
   bool keep_partial_on_error = false;

@@ -21,10 +21,10 @@
 
 namespace vfsim::world {
 
-// The runtime configuration a world ControllerConfig stands for. One place,
+// The runtime configuration a world ControllerSpec stands for. One place,
 // so that the in-process runtime and the HIL firmware (HilController) run
 // the same configuration.
-vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double tick_hz, double tare_s);
+vf::runtime::ControllerConfig runtime_config(const ControllerSpec& cfg, double tick_hz, double tare_s);
 
 // The fixture is inside the switching sphere S(rho) (fine positioning).
 bool is_fine_positioning(vf::Mode m);
@@ -34,23 +34,22 @@ bool is_fine_positioning(vf::Mode m);
 // in-process and the HIL controller both send exactly these bytes.
 class HostLinkFeed {
  public:
-  explicit HostLinkFeed(const ControllerConfig& cfg);
+  explicit HostLinkFeed(const ControllerSpec& cfg);
   // Appends this tick's frames; x_a is the position the controller reported
   // last (the tracker places the measured offset with it).
   void append(const ControllerInput& in, const Vec3d& x_a, std::vector<std::uint8_t>& out);
 
  private:
-  double footprint_m_;
-  double rotation_deg_;
+  CameraGeometry camera_;
   vf::protocol::MessageEncoder encoder_;
   bool started_ = false;
 };
 
-class RuntimeController final : public Controller {
+class RuntimeController final : public ControllerUnderTest {
  public:
   // `tare_s`: the Start command's tare (the hands-off time of the scenario).
   // Throws std::invalid_argument when the runtime rejects the configuration.
-  RuntimeController(const ControllerConfig& cfg, double tick_hz, double tare_s, bool hash_telemetry = true);
+  RuntimeController(const ControllerSpec& cfg, double tick_hz, double tare_s, bool hash_telemetry = true);
   ~RuntimeController() override;
   const ControllerState& step(const ControllerInput& in, double dt_s) override;
   std::string telemetry_sha256() override;
@@ -60,7 +59,7 @@ class RuntimeController final : public Controller {
  private:
   struct Devices;
 
-  ControllerConfig cfg_;
+  ControllerSpec cfg_;
   std::unique_ptr<Devices> dev_;
   std::unique_ptr<vf::PathBuffer<>> path_;
   std::unique_ptr<vf::ClosestPointTrackerBuffer<>> tracker_;

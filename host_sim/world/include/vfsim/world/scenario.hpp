@@ -87,7 +87,7 @@ struct Scenario {
   RobotParams robot;
   ForceSensorParams force_sensor;
   CameraParams camera;
-  ControllerConfig controller;
+  ControllerSpec controller;
   OperatorSpec op;
   StudySpec study;
   std::vector<PaperRow> paper;

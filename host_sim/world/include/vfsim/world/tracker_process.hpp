@@ -50,8 +50,7 @@ std::string find_vftrack();
 
 // Why a scenario cannot run with the process tracker and give the in-process
 // tracker's results (empty: it can): vftrack reads the path, camera and seed
-// from the scenario file, so a study may not sweep them, and the firmware's
-// loop must be the runtime's (the interim loop has no serial link).
+// from the scenario file, so a study may not sweep them.
 std::string tracker_process_problem(const Scenario& s);
 
 class TrackerProcess {

@@ -5,7 +5,7 @@ add_library(vfsim_faults STATIC
   src/scenario.cpp
 )
 target_include_directories(vfsim_faults PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vfsim_faults PUBLIC vfruntime vfsim_law PRIVATE vf_warnings)
+target_link_libraries(vfsim_faults PUBLIC vfruntime vfsim_law vf_board_sim PRIVATE vf_warnings)
 target_compile_definitions(vfsim_faults PUBLIC
   VFSIM_FAULT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios/faults")
 

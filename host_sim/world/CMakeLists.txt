@@ -24,7 +24,7 @@ add_library(vfsim_world STATIC
 )
 target_include_directories(vfsim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # vfsim_law brings the strict TOML reader (host_sim/src/toml_reader.hpp).
-target_link_libraries(vfsim_world PUBLIC vfcore vfruntime vfsim_law vfboard_host tomlplusplus::tomlplusplus PRIVATE vf_warnings)
+target_link_libraries(vfsim_world PUBLIC vfcore vfruntime vfsim_law vfboard_host vf_board_sim tomlplusplus::tomlplusplus PRIVATE vf_warnings)
 target_compile_definitions(vfsim_world PRIVATE
   VFSIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/host_sim/plots/plot_run.py"
   VFSIM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")

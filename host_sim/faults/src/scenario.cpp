@@ -1,10 +1,10 @@
 #include "vfsim/faults/scenario.hpp"
 
 #include "toml_reader.hpp"
+#include "vf/board/sim/board.hpp"
 #include "vf/runtime/runtime.hpp"
 
 #include <cmath>
-#include <deque>
 #include <memory>
 
 namespace vfsim::faults {
@@ -13,108 +13,23 @@ namespace {
 using vf::hal::kAxisCount;
 using vf::hal::kMaxForceChannels;
 
-// The simulated stage: per axis a mass with viscous damping, driven by the
-// motor (duty x newtons_per_duty when enabled) and the operator's hand; the
-// holding brake is friction of up to brake_force_n.
-struct Stage {
-  double mass_kg = 0.5;
-  double damping_ns_per_m = 5;
-  double newtons_per_duty = 20;  // = ServoConfig default
-  double brake_force_n = 50;
-  double x[3] = {0, 0, 0};
-  double v[3] = {0, 0, 0};
-
-  void step(const float (&duty)[3], bool enabled, bool brake, const double (&hand_n)[3], double dt) {
-    for (int i = 0; i < 3; ++i) {
-      double f = hand_n[i] - damping_ns_per_m * v[i];
-      if (enabled) f += static_cast<double>(duty[i]) * newtons_per_duty;
-      double dv = f / mass_kg * dt;
-      if (brake) {
-        // Friction opposes the motion and cannot reverse it.
-        const double stop = brake_force_n / mass_kg * dt;
-        const double next = v[i] + dv;
-        dv = std::fabs(next) <= stop ? -v[i] : dv - std::copysign(stop, next);
-      }
-      v[i] += dv;
-      x[i] += v[i] * dt;
-    }
+// The operator's hand on the sim board's 6-channel sensor: 1 mN per code,
+// +-2 codes of noise; the encoders: the stage's position at 1 um per count.
+// The runtime reads each device once a tick, so they are set before it.
+void sense(const vf::board::sim::Plant& stage, const double (&hand_n)[3], Draw& noise,
+           vf::board::sim::MemoryEncoders& encoders, vf::board::sim::MemoryForceAdc& force) {
+  for (std::size_t i = 0; i < kAxisCount; ++i)
+    encoders.set_count(i, static_cast<std::uint32_t>(static_cast<std::int64_t>(std::llround(stage.position_m(i) * 1e6))));
+  for (std::size_t i = 0; i < kMaxForceChannels; ++i) {
+    const double f = i < 3 ? hand_n[i] : 0.0;
+    force.set_code(i, static_cast<std::int32_t>(std::lround(f * 1000.0)) + static_cast<std::int32_t>(noise.between(-2, 2)));
   }
-};
+}
 
-class StageEncoders final : public vf::hal::Encoders {
- public:
-  explicit StageEncoders(const Stage& s) : stage_(s) {}
-  std::uint8_t read(std::uint32_t (&counts)[kAxisCount]) override {
-    for (std::size_t i = 0; i < kAxisCount; ++i) {
-      counts[i] = static_cast<std::uint32_t>(static_cast<std::int64_t>(std::llround(stage_.x[i] * 1e6)));
-    }
-    return vf::hal::kEncoderOk;
-  }
-  std::uint8_t counter_bits() const override { return 32; }
-
- private:
-  const Stage& stage_;
-};
-
-// The operator's hand on a 6-channel sensor, 1 mN per code, +-2 codes of noise.
-class HandForce final : public vf::hal::ForceAdc {
- public:
-  HandForce(const double (&hand_n)[3], std::uint64_t seed) : hand_(hand_n), draw_(seed) {}
-  std::uint8_t read(std::int32_t (&codes)[kMaxForceChannels]) override {
-    for (std::size_t i = 0; i < kMaxForceChannels; ++i) {
-      const double f = i < 3 ? hand_[i] : 0.0;
-      codes[i] = static_cast<std::int32_t>(std::lround(f * 1000.0)) + static_cast<std::int32_t>(draw_.between(-2, 2));
-    }
-    return vf::hal::kForceOk;
-  }
-  std::uint8_t channel_count() const override { return 6; }
-
- private:
-  const double (&hand_)[3];
-  Draw draw_;
-};
-
-class MotorRecorder final : public vf::hal::MotorPwm {
- public:
-  void write(const float (&d)[kAxisCount]) override {
-    for (std::size_t i = 0; i < kAxisCount; ++i) duty[i] = d[i];
-  }
-  void set_enabled(bool e) override { enabled = e; }
-  void set_brake(bool b) override { brake = b; }
-  float duty[3] = {0, 0, 0};
-  bool enabled = false;
-  bool brake = true;
-};
-
-class MemoryPort final : public vf::hal::SerialPort {
- public:
-  std::size_t read(std::uint8_t* data, std::size_t capacity) override {
-    std::size_t n = 0;
-    while (n < capacity && !rx.empty()) {
-      data[n++] = rx.front();
-      rx.pop_front();
-    }
-    return n;
-  }
-  std::size_t write(const std::uint8_t* data, std::size_t size) override {
-    tx.insert(tx.end(), data, data + size);
-    return size;
-  }
-  bool take_overrun() override { return false; }
-  std::deque<std::uint8_t> rx;
+// What the host link carries to the test: every byte the firmware sends.
+struct Recorder final : vf::board::sim::ByteSink {
   std::vector<std::uint8_t> tx;
-};
-
-class SimClock final : public vf::hal::Clock {
- public:
-  std::uint64_t now_us() const override { return now; }
-  std::uint64_t now = 0;
-};
-
-class SimWatchdog final : public vf::hal::Watchdog {
- public:
-  void kick() override {}
-  bool caused_last_reset() const override { return false; }
+  void put(const std::uint8_t* data, std::size_t size) override { tx.insert(tx.end(), data, data + size); }
 };
 
 int fault_code(const std::string& name) {
@@ -207,18 +122,17 @@ FaultScenario load_fault_scenario(const std::string& path) {
 
 FaultRunResult run_fault_scenario(const FaultScenario& s) {
   FaultRunResult res;
-  Stage stage;
+  // The sim board behind the injectors, around the mass-damper stage.
+  auto board = std::make_unique<vf::board::sim::Board>();
+  vf::board::sim::MassDamperPlant stage;
   double hand_n[3] = {0, 0, 0};
-  StageEncoders plain_encoders(stage);
-  HandForce plain_force(hand_n, s.seed * 3 + 1);
-  FaultyEncoders encoders(plain_encoders, s.seed * 3 + 2);
-  FaultyForceAdc force(plain_force, s.seed * 3 + 3);
-  MotorRecorder motors;
-  MemoryPort port;
-  FaultySerialPort link(port, LinkFaultConfig{}, s.seed * 3 + 4);
-  SimClock clock;
-  SimWatchdog watchdog;
-  const vf::hal::Devices devices{encoders, force, motors, link, clock, watchdog};
+  Draw force_noise(s.seed * 3 + 1);
+  Recorder sent;
+  board->host_link.set_sink(&sent);
+  FaultyEncoders encoders(board->encoders, s.seed * 3 + 2);
+  FaultyForceAdc force(board->force, s.seed * 3 + 3);
+  FaultySerialPort link(board->host_link, LinkFaultConfig{}, s.seed * 3 + 4);
+  const vf::hal::Devices devices{encoders, force, board->motors, link, board->clock, board->watchdog};
   auto path = std::make_unique<vf::PathBuffer<1024>>();
   auto tracker = std::make_unique<vf::ClosestPointTrackerBuffer<1024>>();
   auto runtime = std::make_unique<vf::runtime::Runtime>(devices, *path, *tracker);
@@ -242,7 +156,7 @@ FaultRunResult run_fault_scenario(const FaultScenario& s) {
   auto send = [&](const auto& m) {
     std::uint8_t wire[vf::protocol::kMaxWireFrame];
     const std::size_t n = host.encode(m, wire, sizeof wire);
-    port.rx.insert(port.rx.end(), wire, wire + n);
+    if (!board->host_link.push_rx(wire, n)) throw ConfigError(s.name + ": the host link to the firmware is full");
   };
   vf::protocol::Command start;
   start.command = static_cast<std::uint8_t>(vf::protocol::CommandCode::Start);
@@ -274,7 +188,7 @@ FaultRunResult run_fault_scenario(const FaultScenario& s) {
   double next_frame_s = 0;
   bool ever_faulted = false;
   for (std::uint32_t k = 1; k <= ticks; ++k) {
-    clock.now = static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * dt * 1e6));
+    board->clock.set_us(static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * dt * 1e6)));
     const double t = static_cast<double>(k) * dt;
     if (k >= operator_tick) {
       for (int i = 0; i < 3; ++i) hand_n[i] = s.operator_force_n[i];
@@ -284,22 +198,25 @@ FaultRunResult run_fault_scenario(const FaultScenario& s) {
       next_frame_s += 1.0 / s.vision_rate_hz;
       vf::protocol::TrackerMeasurement m;
       m.sequence = ++sequence;
-      m.capture_time_us = clock.now;
-      m.point[0] = static_cast<float>(stage.x[0]);  // the path is the x axis
+      m.capture_time_us = board->clock.now_us();
+      m.point[0] = static_cast<float>(stage.position_m(0));  // the path is the x axis
       m.tangent[0] = 1;
       if (vision.apply(m)) send(m);
     }
+    sense(stage, hand_n, force_noise, board->encoders, board->force);
     runtime->tick();
-    stage.step(motors.duty, motors.enabled, motors.brake, hand_n, dt);
+    stage.step(vf::board::sim::actuation(board->motors), hand_n, dt);
     const auto& st = runtime->controller().state();
     if (st.faults != 0) ever_faulted = true;
-    if (k >= operator_tick) res.max_path_error_m = std::fmax(res.max_path_error_m, std::fabs(stage.x[1]));
+    if (k >= operator_tick) res.max_path_error_m = std::fmax(res.max_path_error_m, std::fabs(stage.position_m(1)));
     if (k >= stop_tick) {
-      const double speed = std::sqrt(stage.v[0] * stage.v[0] + stage.v[1] * stage.v[1] + stage.v[2] * stage.v[2]);
+      const double speed = std::sqrt(stage.velocity_mps(0) * stage.velocity_mps(0) +
+                                     stage.velocity_mps(1) * stage.velocity_mps(1) +
+                                     stage.velocity_mps(2) * stage.velocity_mps(2));
       res.max_speed_after_stop_mps = std::fmax(res.max_speed_after_stop_mps, speed);
     }
-    for (; decoded < port.tx.size(); ++decoded) {
-      if (!decoder.push(port.tx[decoded])) continue;
+    for (; decoded < sent.tx.size(); ++decoded) {
+      if (!decoder.push(sent.tx[decoded])) continue;
       const vf::protocol::FrameView& f = decoder.frame();
       vf::protocol::FaultReport fr;
       vf::protocol::Telemetry tm;

@@ -88,6 +88,13 @@ void Robot::step(const std::array<double, 3>& duty, const Vec3d& handle_force_N,
   flex_m_ += flex_k_ * (target - flex_m_);
 }
 
+void Robot::step(const vf::board::sim::Actuation& a, const double (&hand_force_n)[3], double dt_s) {
+  set_brake(a.brake);
+  const std::array<double, 3> duty{a.enabled ? a.duty[0] : 0.0, a.enabled ? a.duty[1] : 0.0,
+                                   a.enabled ? a.duty[2] : 0.0};
+  step(duty, Vec3d(hand_force_n[0], hand_force_n[1], hand_force_n[2]), dt_s);
+}
+
 Vec3d Robot::encoder_position_m() const {
   return {axes_[0].position_m(), axes_[1].position_m(), axes_[2].position_m()};
 }

@@ -427,8 +427,12 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     }
     const ControllerState& st = *st_ptr;
     sensed = st.x_a;
-    robot.set_brake(controller.brake());
-    robot.step(st.duty, f_hand, dt);
+    vf::board::sim::Actuation actuation;
+    for (std::size_t i = 0; i < 3; ++i) actuation.duty[i] = st.duty[i];
+    actuation.enabled = true;  // st.duty is 0 on an axis whose bridge is off
+    actuation.brake = controller.brake();
+    const double hand_n[3] = {f_hand.x(), f_hand.y(), f_hand.z()};
+    robot.step(actuation, hand_n, dt);
 
     // Ground truth and metrics.
     const Vec3d tip_after = robot.tool_tip_m();

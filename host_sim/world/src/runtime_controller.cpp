@@ -1,5 +1,7 @@
 #include "vfsim/world/runtime_controller.hpp"
 
+#include "vf/board/sim/board.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -12,76 +14,19 @@ vf::Real real(double x) { return static_cast<vf::Real>(x); }
 Vec3d from_core(const vf::Vec3& v) { return v.cast<double>(); }
 }  // namespace
 
-// The world-backed HAL drivers.
+// The sim board, its host link's transmitted bytes hashed (the telemetry
+// stream's SHA-256).
 struct RuntimeController::Devices {
-  struct WorldEncoders final : vf::hal::Encoders {
-    std::array<std::int64_t, 3> counts{};
-    std::uint8_t read(std::uint32_t (&out)[vf::hal::kAxisCount]) override {
-      // A 32-bit hardware counter: the low 32 bits of the count.
-      for (std::size_t i = 0; i < 3; ++i) out[i] = static_cast<std::uint32_t>(counts[i]);
-      return vf::hal::kEncoderOk;
+  struct HashSink final : vf::board::sim::ByteSink {
+    Sha256 hash;
+    bool enabled = true;
+    void put(const std::uint8_t* data, std::size_t size) override {
+      if (enabled) hash.update(data, size);
     }
-    std::uint8_t counter_bits() const override { return 32; }
   };
-  struct WorldForceAdc final : vf::hal::ForceAdc {
-    AdcCodes codes{};
-    bool saturated = false;
-    std::uint8_t read(std::int32_t (&out)[vf::hal::kMaxForceChannels]) override {
-      for (std::size_t i = 0; i < vf::hal::kMaxForceChannels; ++i) out[i] = i < kForceChannels ? codes[i] : 0;
-      return saturated ? vf::hal::kForceSaturated : vf::hal::kForceOk;
-    }
-    std::uint8_t channel_count() const override { return static_cast<std::uint8_t>(kForceChannels); }
-  };
-  struct WorldMotors final : vf::hal::MotorPwm {
-    std::array<double, 3> duty{};
-    bool enabled = false;
-    bool brake = true;
-    void write(const float (&d)[vf::hal::kAxisCount]) override {
-      for (std::size_t i = 0; i < 3; ++i) duty[i] = std::clamp(static_cast<double>(d[i]), -1.0, 1.0);
-    }
-    void set_enabled(bool e) override { enabled = e; }
-    void set_brake(bool b) override { brake = b; }
-  };
-  // In-process link: bytes to the firmware queue up; bytes from it are hashed.
-  struct WorldLink final : vf::hal::SerialPort {
-    std::vector<std::uint8_t> rx;
-    std::size_t rx_head = 0;
-    Sha256 tx_hash;
-    bool hash = true;
-    std::uint64_t tx_bytes = 0;
-    std::size_t read(std::uint8_t* data, std::size_t capacity) override {
-      const std::size_t n = std::min(capacity, rx.size() - rx_head);
-      std::copy(rx.begin() + static_cast<std::ptrdiff_t>(rx_head),
-                rx.begin() + static_cast<std::ptrdiff_t>(rx_head + n), data);
-      rx_head += n;
-      if (rx_head == rx.size()) {
-        rx.clear();
-        rx_head = 0;
-      }
-      return n;
-    }
-    std::size_t write(const std::uint8_t* data, std::size_t size) override {
-      if (hash) tx_hash.update(data, size);
-      tx_bytes += size;
-      return size;
-    }
-    bool take_overrun() override { return false; }
-  };
-  struct WorldClock final : vf::hal::Clock {
-    std::uint64_t us = 0;
-    std::uint64_t now_us() const override { return us; }
-  };
-  struct WorldWatchdog final : vf::hal::Watchdog {
-    void kick() override {}
-    bool caused_last_reset() const override { return false; }
-  };
-  WorldEncoders encoders;
-  WorldForceAdc force;
-  WorldMotors motors;
-  WorldLink link;
-  WorldClock clock;
-  WorldWatchdog watchdog;
-  vf::hal::Devices devices() { return {encoders, force, motors, link, clock, watchdog}; }
+  vf::board::sim::Board board;
+  HashSink tx_hash;
+  std::vector<std::uint8_t> rx;  // this tick's bytes for the firmware
 };
 
 vf::runtime::ControllerConfig runtime_config(const ControllerSpec& cfg, double tick_hz, double tare_s) {
@@ -126,11 +71,12 @@ vf::runtime::ControllerConfig runtime_config(const ControllerSpec& cfg, double t
 RuntimeController::RuntimeController(const ControllerSpec& cfg, double tick_hz, double tare_s,
                                      bool hash_telemetry)
     : cfg_(cfg), dev_(std::make_unique<Devices>()), feed_(cfg) {
-  dev_->link.hash = hash_telemetry;
+  dev_->tx_hash.enabled = hash_telemetry;
+  dev_->board.host_link.set_sink(&dev_->tx_hash);
   path_ = std::make_unique<vf::PathBuffer<>>();
   tracker_ = std::make_unique<vf::ClosestPointTrackerBuffer<>>();
   fill_path(*path_, cfg.path_m);
-  runtime_ = std::make_unique<vf::runtime::Runtime>(dev_->devices(), *path_, *tracker_);
+  runtime_ = std::make_unique<vf::runtime::Runtime>(dev_->board.devices(), *path_, *tracker_);
   const vf::runtime::ConfigError err = runtime_->configure(runtime_config(cfg, tick_hz, tare_s));
   if (!err.ok())
     throw std::invalid_argument(std::string("the runtime rejects its configuration: ") +
@@ -168,13 +114,19 @@ void HostLinkFeed::append(const ControllerInput& in, const Vec3d& x_a, std::vect
 
 const ControllerState& RuntimeController::step(const ControllerInput& in, double dt_s) {
   (void)dt_s;
-  dev_->clock.us = static_cast<std::uint64_t>(std::llround(in.t_s * 1e6));
-  dev_->encoders.counts = in.counts;
-  dev_->force.codes = in.force_codes;
-  dev_->force.saturated = in.force_saturated;
-  feed_.append(in, st_.x_a, dev_->link.rx);
-  if (in.link_bytes != nullptr)
-    dev_->link.rx.insert(dev_->link.rx.end(), in.link_bytes->begin(), in.link_bytes->end());
+  vf::board::sim::Board& b = dev_->board;
+  b.clock.set_us(static_cast<std::uint64_t>(std::llround(in.t_s * 1e6)));
+  // The low 32 bits of the count: a 32-bit hardware counter.
+  for (std::size_t i = 0; i < 3; ++i) b.encoders.set_count(i, static_cast<std::uint32_t>(in.counts[i]));
+  for (std::size_t i = 0; i < vf::hal::kMaxForceChannels; ++i) b.force.set_code(i, i < kForceChannels ? in.force_codes[i] : 0);
+  b.force.set_channel_count(static_cast<std::uint8_t>(kForceChannels));
+  b.force.set_status(in.force_saturated ? vf::hal::kForceSaturated : vf::hal::kForceOk);
+  dev_->rx.clear();
+  feed_.append(in, st_.x_a, dev_->rx);
+  if (in.link_bytes != nullptr) dev_->rx.insert(dev_->rx.end(), in.link_bytes->begin(), in.link_bytes->end());
+  if (!b.host_link.push_rx(dev_->rx.data(), dev_->rx.size()))
+    throw std::runtime_error("the firmware's host link is full: " + std::to_string(b.host_link.rx_pending()) +
+                             " bytes unread");
   runtime_->tick();
 
   const vf::runtime::StateRecord& s = runtime_->controller().state();
@@ -183,7 +135,8 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
   st_.v_est = from_core(s.sensed.v_mps);
   st_.v_cmd = from_core(s.fixture.v);
   st_.x_d = from_core(s.servo.x_d_m);
-  for (std::size_t i = 0; i < 3; ++i) st_.duty[i] = dev_->motors.enabled ? dev_->motors.duty[i] : 0.0;
+  for (std::size_t i = 0; i < 3; ++i)
+    st_.duty[i] = b.motors.enabled() ? static_cast<double>(b.motors.duty(i)) : 0.0;
   st_.error = from_core(s.fixture.error);
   st_.c_tau_eff = static_cast<double>(s.fixture.c_tau_eff);
   st_.mode = s.fixture.mode;
@@ -196,13 +149,13 @@ const ControllerState& RuntimeController::step(const ControllerInput& in, double
 }
 
 std::string RuntimeController::telemetry_sha256() {
-  if (!dev_->link.hash) return "";
-  Sha256 copy = dev_->link.tx_hash;
+  if (!dev_->tx_hash.enabled) return "";
+  Sha256 copy = dev_->tx_hash.hash;
   return copy.hex();
 }
 
-bool RuntimeController::brake() const { return dev_->motors.brake; }
+bool RuntimeController::brake() const { return dev_->board.motors.brake(); }
 
-std::uint64_t RuntimeController::telemetry_bytes() const { return dev_->link.tx_bytes; }
+std::uint64_t RuntimeController::telemetry_bytes() const { return dev_->board.host_link.tx_bytes(); }
 
 }  // namespace vfsim::world

@@ -8,6 +8,8 @@
 // compliance between the handle and the tool tip (docs/world-models.md).
 #include "vfsim/world/curve.hpp"
 
+#include "vf/board/sim/plant.hpp"
+
 #include <array>
 #include <cstdint>
 
@@ -77,11 +79,17 @@ struct RobotParams {
   bool planar = true;
 };
 
-class Robot {
+// The sim board's plant interface: what the firmware's motors drive.
+class Robot final : public vf::board::sim::Plant {
  public:
   explicit Robot(const RobotParams& p = RobotParams{}, const Vec3d& x0 = Vec3d::Zero());
 
   void step(const std::array<double, 3>& duty, const Vec3d& handle_force_N, double dt_s);
+  // The brake as the actuation says, then the duties (0 on an axis whose
+  // bridge is off) with the hand's force on the handle.
+  void step(const vf::board::sim::Actuation& a, const double (&hand_force_n)[3], double dt_s) override;
+  double position_m(std::size_t axis) const override { return axes_[axis].position_m(); }
+  double velocity_mps(std::size_t axis) const override { return axes_[axis].velocity_m_per_s(); }
 
   Vec3d encoder_position_m() const;    // exact (unquantised) screw-side position
   Vec3d carriage_position_m() const;   // after backlash

@@ -40,7 +40,7 @@ namespace {
 // period per tick (so scheduling jitter of the test machine is no overrun).
 class DeviceThread {
  public:
-  explicit DeviceThread(int fd, std::uint16_t telemetry_decimation = 10) : port_(fd), stage_(hb::stage_config()) {
+  explicit DeviceThread(int fd, std::uint16_t telemetry_decimation = 10) : port_(fd) {
     vf::runtime::ControllerConfig c = hb::default_config();
     c.telemetry_decimation = telemetry_decimation;
     (void)runtime_.configure(c);
@@ -59,20 +59,20 @@ class DeviceThread {
       clock_.advance_us(1000);
       runtime_.tick();
       const bool running = runtime_.controller().state().run_state == vf::runtime::RunState::Running;
-      stage_.set_hand_force(running ? vf::Vec3(hand_x_.load(), 0, 0) : vf::Vec3::Zero());
-      stage_.advance();
-      x_ = stage_.position_m().x();
+      stage_.set_hand_force_n(running ? static_cast<double>(hand_x_.load()) : 0.0, 0.0, 0.0);
+      stage_.advance(1e-3);
+      x_ = static_cast<float>(stage_.position_m(0));
       std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
   }
 
   hb::PosixSerialPort port_;
-  hb::MassDamperStage stage_;
+  vf::board::sim::SimStage stage_;
   vf_test::FakeClock clock_;
   vf_test::FakeWatchdog watchdog_;
   vf::PathBuffer<1024> path_;
   vf::ClosestPointTrackerBuffer<1024> tracker_;
-  vf::hal::Devices devices_{stage_, stage_, stage_, port_, clock_, watchdog_};
+  vf::hal::Devices devices_{stage_.encoders, stage_.force, stage_.motors, port_, clock_, watchdog_};
   vf::runtime::Runtime runtime_{devices_, path_, tracker_};
   std::atomic<bool> stop_{false};
   std::atomic<float> hand_x_{0};

@@ -1,6 +1,6 @@
 # MPS2 AN386 (Cortex-M4F) as QEMU's mps2-an386 models it: the CI target.
 # Encoders, force and PWM come over the HIL link; the self-test
-# image closes the loop around a built-in simulated plant instead.
+# image closes the loop around the sim board's stage instead.
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../cortex_m ${CMAKE_BINARY_DIR}/boards/cortex_m)
 
 find_program(VF_QEMU_SYSTEM_ARM qemu-system-arm REQUIRED)
@@ -17,12 +17,8 @@ set(CMAKE_CROSSCOMPILING_EMULATOR "${VF_QEMU_MPS2_AN386};-kernel" CACHE STRING
 # Not for the unit tests: icount makes QEMU about 1.5x slower.
 set(VF_QEMU_MPS2_AN386_ICOUNT ${VF_QEMU_MPS2_AN386} -icount shift=0,sleep=off CACHE INTERNAL "")
 
-# The self-test's simulated plant is the host board's eq. (16) stage
-# (portable: HAL and core only), built here from the same source.
 vf_define_board(mps2_an386 LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
-  SOURCES board.cpp cmsdk_uart.cpp cmsdk_watchdog.cpp
-          ${PROJECT_SOURCE_DIR}/boards/host/src/mass_damper_stage.cpp)
-target_include_directories(vf_board_mps2_an386 PUBLIC ${PROJECT_SOURCE_DIR}/boards/host/include)
+  SOURCES board.cpp cmsdk_uart.cpp cmsdk_watchdog.cpp)
 
 add_subdirectory(${PROJECT_SOURCE_DIR}/boards/hil ${CMAKE_BINARY_DIR}/boards/hil)
 # The HIL image (docs/hil.md): encoders, force and motors on UART1.
@@ -35,8 +31,9 @@ set(VF_HOST_VFSIM ${PROJECT_SOURCE_DIR}/build/host/host_sim/vfsim CACHE FILEPATH
 include(${PROJECT_SOURCE_DIR}/tests/hil/hil_checks.cmake)
 vf_hil_checks(hil_qemu qemu $<TARGET_FILE:mps2_an386-hil> ${VF_HOST_VFSIM})
 
+# The self-test closes the loop around the sim board's stage (boards/sim).
 vf_firmware_image(mps2_an386-selftest selftest.cpp)
-target_link_libraries(mps2_an386-selftest PRIVATE vfruntime)
+target_link_libraries(mps2_an386-selftest PRIVATE vfruntime vf_board_sim)
 # UART0 carries the binary telemetry: to null, so the log shows the verdict.
 add_test(NAME mps2_an386_selftest
   COMMAND ${VF_QEMU_MPS2_AN386_ICOUNT} -serial null -kernel $<TARGET_FILE:mps2_an386-selftest>)

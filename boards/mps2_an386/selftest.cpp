@@ -1,14 +1,15 @@
 // Self-test image (mps2_an386-selftest.elf): the firmware's whole runtime --
 // host link on UART0, sense, fixture, scaling, eq. (16) servo, PWM,
-// telemetry, watchdog -- ticks from SysTick at 1 kHz around the built-in
-// simulated plant (the eq. (16) stage). A hand pushes along a straight
+// telemetry, watchdog -- ticks from SysTick at 1 kHz around the sim board's
+// eq. (16) stage (vf::board::sim::SimStage: its encoders, force sensor and
+// motors are memory drivers). A hand pushes along a straight
 // 1,024-vertex path and sideways; the curve fixture must carry the tool along
 // the path and hold it near it, with no fault. Pass/fail is the semihosting
 // exit code, so CTest runs it under QEMU. Its sizes are the board's firmware
 // figures (docs/benchmarks.md).
 #include "board.hpp"
 
-#include "vf/board/host/mass_damper_stage.hpp"
+#include "vf/board/sim/stage.hpp"
 #include "vf/cortex_m/registers.hpp"
 #include "vf/cortex_m/semihosting.hpp"
 #include "vf/cortex_m/startup.hpp"
@@ -24,11 +25,13 @@ using vf::Vec3;
 
 constexpr std::uint32_t kTareTicks = 200;  // hand off the handle: tare (100) and settle
 constexpr std::uint32_t kTicks = 2200;     // then 2 s of pushing
-const Vec3 kHandForce_n(2.0F, 0.5F, 0.0F);
+constexpr double kHandForceX_n = 2.0;
+constexpr double kHandForceY_n = 0.5;
+constexpr double kPeriod_s = 1.0 / vf::board::kControlRateHz;
 
 vf::PathBuffer<vf::kDefaultPathCapacity> g_path;
 vf::ClosestPointTrackerBuffer<vf::kDefaultPathCapacity> g_tracker;
-vf::board::host::MassDamperStage g_plant{vf::board::host::StageConfig{}};
+vf::board::sim::SimStage g_stage;
 Real g_max_lateral_error_m = 0;
 alignas(vf::runtime::Runtime) unsigned char g_runtime_storage[sizeof(vf::runtime::Runtime)];
 
@@ -36,10 +39,11 @@ alignas(vf::runtime::Runtime) unsigned char g_runtime_storage[sizeof(vf::runtime
 void control_tick(void* context) {
   auto& runtime = *static_cast<vf::runtime::Runtime*>(context);
   const std::uint32_t tick = vf::cortex_m::control_tick().ticks();
-  g_plant.set_hand_force(tick < kTareTicks ? Vec3(Vec3::Zero()) : kHandForce_n);
+  const bool pushing = tick >= kTareTicks;
+  g_stage.set_hand_force_n(pushing ? kHandForceX_n : 0.0, pushing ? kHandForceY_n : 0.0, 0.0);
   runtime.tick();
-  g_plant.advance();
-  const Real lateral = std::fabs(g_plant.position_m().y());
+  g_stage.advance(kPeriod_s);
+  const auto lateral = static_cast<Real>(std::fabs(g_stage.position_m(1)));
   if (lateral > g_max_lateral_error_m) g_max_lateral_error_m = lateral;
 }
 
@@ -57,7 +61,7 @@ int main() {
     const Real x = 0.09F * static_cast<Real>(i) / static_cast<Real>(vf::kDefaultPathCapacity - 1);
     (void)g_path.append(Vec3(x, 0, 0));
   }
-  const vf::hal::Devices devices{g_plant, g_plant, g_plant, vf::board::host_link(),
+  const vf::hal::Devices devices{g_stage.encoders, g_stage.force, g_stage.motors, vf::board::host_link(),
                                  vf::board::control_tick(), vf::board::watchdog()};
   // The runtime is large (the controller holds whole fixture and task
   // configurations): static storage, not the stack.
@@ -91,7 +95,7 @@ int main() {
   // the force filter's lag; the sideways 0.5 N, scaled by c_tau = 0.1 and
   // opposed by k_d e, leaves well under 1 mm.
   const vf::runtime::StateRecord& state = runtime.controller().state();
-  const Real advanced_m = g_plant.position_m().x();
+  const auto advanced_m = static_cast<Real>(g_stage.position_m(0));
   say("selftest advanced_x_um=", static_cast<unsigned long>(std::lround(advanced_m * 1e6F)), "\n");
   say("selftest max_lateral_error_um=", static_cast<unsigned long>(std::lround(g_max_lateral_error_m * 1e6F)), "\n");
   say("selftest faults=", state.faults, "\n");

@@ -2,7 +2,7 @@
 # simulated plant. Portable (HAL only, no heap), so host tools and the
 # firmware images link the same library.
 if(NOT TARGET vf_board_sim)
-  add_library(vf_board_sim STATIC src/memory_drivers.cpp src/plant.cpp src/board.cpp)
+  add_library(vf_board_sim STATIC src/memory_drivers.cpp src/plant.cpp src/stage.cpp src/board.cpp)
   target_include_directories(vf_board_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(vf_board_sim PUBLIC vfhal PRIVATE vf_warnings)
   target_compile_options(vf_board_sim PRIVATE -fno-exceptions -fno-rtti)

@@ -95,7 +95,7 @@ endforeach()
 # board's simulated plant and SysTick.
 if(VF_BOARD STREQUAL "mps2_an386")
   vf_firmware_image(vf-bench bench/bench.cpp)
-  target_link_libraries(vf-bench PRIVATE vfruntime m)
+  target_link_libraries(vf-bench PRIVATE vfruntime vf_board_sim m)
   add_test(NAME vf_bench COMMAND ${VF_QEMU_MPS2_AN386_ICOUNT} -kernel $<TARGET_FILE:vf-bench>)
   set_tests_properties(vf_bench PROPERTIES TIMEOUT 300 LABELS target)
 endif()

@@ -2,27 +2,18 @@
 
 namespace vf::hil {
 
-std::uint8_t SensingDevices::read(std::uint32_t (&counts)[hal::kAxisCount]) {
-  for (std::size_t i = 0; i < hal::kAxisCount; ++i) counts[i] = sensing_.encoder_counts[i];
-  return static_cast<std::uint8_t>(sensing_.encoder_status | (timed_out_ ? static_cast<unsigned>(hal::kEncoderTimeout) : 0U));
+void SensingInput::set(const protocol::HilSensing& s) {
+  sensing_ = s;
+  for (std::size_t i = 0; i < hal::kAxisCount; ++i) encoders.set_count(i, s.encoder_counts[i]);
+  for (std::size_t i = 0; i < hal::kMaxForceChannels; ++i) force.set_code(i, s.force_codes[i]);
+  force.set_channel_count(s.force_channels);
+  encoders.set_status(s.encoder_status);
+  force.set_status(s.force_status);
 }
 
-std::uint8_t SensingDevices::read(std::int32_t (&codes)[hal::kMaxForceChannels]) {
-  for (std::size_t i = 0; i < hal::kMaxForceChannels; ++i) codes[i] = sensing_.force_codes[i];
-  return static_cast<std::uint8_t>(sensing_.force_status | (timed_out_ ? static_cast<unsigned>(hal::kForceTimeout) : 0U));
-}
-
-std::uint8_t SensingDevices::channel_count() const {
-  return sensing_.force_channels <= hal::kMaxForceChannels ? sensing_.force_channels
-                                                           : static_cast<std::uint8_t>(hal::kMaxForceChannels);
-}
-
-void ActuationRecord::write(const float (&duty)[hal::kAxisCount]) {
-  // A driver never trusts its input (hal/motor_pwm.hpp); NaN becomes 0.
-  for (std::size_t i = 0; i < hal::kAxisCount; ++i) {
-    const float d = duty[i];
-    duty_[i] = d > 1.0F ? 1.0F : (d < -1.0F ? -1.0F : (d == d ? d : 0.0F));
-  }
+void SensingInput::set_timed_out() {
+  encoders.set_status(static_cast<std::uint8_t>(sensing_.encoder_status | static_cast<unsigned>(hal::kEncoderTimeout)));
+  force.set_status(static_cast<std::uint8_t>(sensing_.force_status | static_cast<unsigned>(hal::kForceTimeout)));
 }
 
 void GatedSerialPort::reset(std::uint32_t timeout_us) {

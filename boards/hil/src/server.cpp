@@ -179,13 +179,13 @@ void Server::start_session() {
   }
   destroy_runtime();
   board_.tracker.reset();
-  sensing_ = SensingDevices();
-  motors_ = ActuationRecord();
-  world_clock_.set(0);
+  sensing_ = SensingInput();
+  motors_ = board::sim::MemoryMotorPwm();
+  world_clock_.set_us(0);
   gate_.reset(start_.timeout_us);
   const bool lock_step = mode == protocol::HilMode::LockStep;
-  const hal::Devices devices{sensing_,
-                             sensing_,
+  const hal::Devices devices{sensing_.encoders,
+                             sensing_.force,
                              motors_,
                              lock_step ? static_cast<hal::SerialPort&>(gate_) : board_.host_link,
                              lock_step ? static_cast<hal::Clock&>(world_clock_) : board_.clock,
@@ -254,7 +254,7 @@ void Server::run_lock_step() {
     if (n == Next::Stop || n == Next::Setup) return;
     if (n == Next::Frame) {
       sensing_.set(m);
-      world_clock_.set(m.time_us);
+      world_clock_.set_us(m.time_us);
       gate_.allow(m.host_rx_bytes);
       expected_tick = m.tick + 1U;
       tick_and_answer(m.tick, false);
@@ -264,7 +264,7 @@ void Server::run_lock_step() {
     // the world would have had.
     ++sensing_timeouts_;
     sensing_.set_timed_out();
-    world_clock_.set(world_clock_.now_us() + period_us);
+    world_clock_.set_us(world_clock_.now_us() + period_us);
     tick_and_answer(expected_tick, true);
     ++expected_tick;
   }

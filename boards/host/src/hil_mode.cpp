@@ -33,10 +33,11 @@ PosixSerialPort g_hil_link;
 
 }  // namespace
 
-int run_hil(int hil_fd, const volatile std::sig_atomic_t& stop) {
+int run_hil(Board& board, int hil_fd, const volatile std::sig_atomic_t& stop) {
   g_hil_link.attach(hil_fd);
-  HostPlatform platform(host_link(), g_hil_link, stop);
-  static hil::Server server(hil::Board{host_link(), g_hil_link, clock(), watchdog(), path(), tracker(), platform});
+  HostPlatform platform(board.host_link, g_hil_link, stop);
+  static hil::Server server(
+      hil::Board{board.host_link, g_hil_link, board.clock, board.watchdog, board.path, board.tracker, platform});
   server.run();
   std::printf("hil: sessions=%u ticks=%u sensing_timeouts=%u bad_frames=%u\n", server.sessions(), server.ticks(),
               server.sensing_timeouts(), server.bad_frames());

@@ -54,7 +54,8 @@ int run(int argc, char** argv) {
   }
   if (!link.peer.empty()) std::printf("link: %s\n", link.peer.c_str());
   std::fflush(stdout);
-  hb::host_link().attach(link.fd);
+  hb::Board& board = hb::initialize();
+  board.host_link.attach(link.fd);
   link.fd = -1;  // the port owns it now
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -69,20 +70,19 @@ int run(int argc, char** argv) {
     std::fflush(stdout);
     const int fd = hil.fd;
     hil.fd = -1;  // the HIL port owns it
-    const int rc = hb::run_hil(fd, g_stop);
+    const int rc = hb::run_hil(board, fd, g_stop);
     hb::close_link(hil);
     hb::close_link(link);
     return rc;
   }
 
-  vf::runtime::Runtime runtime(hb::devices(), hb::path(), hb::tracker());
+  vf::runtime::Runtime runtime(board.devices(), board.path, board.tracker);
   const vf::runtime::ConfigError e = runtime.configure(hb::default_config(rate_hz));
   if (!e.ok()) {
     std::fprintf(stderr, "vf_firmware_host: configuration: %s %s (index %d)\n", e.field, e.problem, e.index);
     return 2;
   }
-  hb::stage() = hb::MassDamperStage(hb::stage_config(rate_hz));
-  const vf::Vec3 hand(hand_force[0], hand_force[1], hand_force[2]);
+  const double period_s = 1.0 / static_cast<double>(rate_hz);
 
   const long period_ns = static_cast<long>(1e9 / static_cast<double>(rate_hz));
   timespec next{};
@@ -92,9 +92,11 @@ int run(int argc, char** argv) {
     runtime.tick();
     // The operator's hand is off the handle until the tare is done.
     const bool running = runtime.controller().state().run_state == vf::runtime::RunState::Running;
-    hb::stage().set_hand_force(running ? hand : vf::Vec3::Zero());
-    hb::stage().advance();
-    if (hb::host_link().closed()) {
+    board.stage.set_hand_force_n(running ? static_cast<double>(hand_force[0]) : 0.0,
+                                 running ? static_cast<double>(hand_force[1]) : 0.0,
+                                 running ? static_cast<double>(hand_force[2]) : 0.0);
+    board.stage.advance(period_s);
+    if (board.host_link.closed()) {
       // A listening socket serves one host at a time: wait for the next one
       // (the simulated world waits too). Any other link ends the run.
       const bool listening = link_spec.find("-listen:") != std::string::npos;
@@ -104,7 +106,7 @@ int run(int argc, char** argv) {
         std::fprintf(stderr, "vf_firmware_host: %s\n", again.error.c_str());
         break;
       }
-      hb::host_link().attach(again.fd);
+      board.host_link.attach(again.fd);
       clock_gettime(CLOCK_MONOTONIC, &next);
     }
     next.tv_nsec += period_ns;

@@ -1,7 +1,7 @@
 // On-target benchmark (vf-bench.elf, a firmware-class image: the heap trap is
 // linked). Runs each fixture kind's full control tick -- sense, fixture,
 // scaling, servo, PWM (vf::runtime::Controller::tick) -- and the bare eq. (6)
-// against the built-in simulated plant, and prints
+// against the sim board's stage (boards/sim), and prints
 //   bench <case> insns_per_tick=<N> max_insns=<M> stack_bytes=<S>
 // The vision cases tick the whole runtime in VisionMode::Paper,
 // fed with tracker frames over the host link, once with the paper's scheme
@@ -13,7 +13,8 @@
 // case checks the conversion against a loop of known length.
 #include "board.hpp"
 
-#include "vf/board/host/mass_damper_stage.hpp"
+#include "vf/board/sim/memory_drivers.hpp"
+#include "vf/board/sim/stage.hpp"
 
 #include "vf/cortex_m/registers.hpp"
 #include "vf/cortex_m/semihosting.hpp"
@@ -115,29 +116,9 @@ void calibrate() {
   g_empty_counts = static_cast<std::uint32_t>(empty);
 }
 
-// --- devices the runtime wants besides the plant ---------------------------
-class NullSerial final : public vf::hal::SerialPort {
- public:
-  std::size_t read(std::uint8_t*, std::size_t) override { return 0; }
-  std::size_t write(const std::uint8_t*, std::size_t size) override { return size; }
-  bool take_overrun() override { return false; }
-};
-class TickClock final : public vf::hal::Clock {
- public:
-  std::uint64_t now_us() const override { return now_us_; }
-  void advance(std::uint64_t us) { now_us_ += us; }
-
- private:
-  std::uint64_t now_us_ = 0;
-};
-class NullWatchdog final : public vf::hal::Watchdog {
- public:
-  void kick() override { ++kicks_; }
-  bool caused_last_reset() const override { return false; }
-
- private:
-  std::uint32_t kicks_ = 0;
-};
+// --- devices the runtime wants besides the stage: the sim board's ----------
+// (static: the memory serial port's buffer does not belong on the stack).
+vf::board::sim::MemorySerialPort g_null_serial;
 
 // --- the paths ---------------------------------------------------------------
 constexpr Real kPathLength_m = 0.1F;
@@ -261,11 +242,17 @@ vf::runtime::ControllerConfig controller_config(const vf::FixtureConfig& fixture
 // The hand: off the handle while the controller tares, then pushing forward
 // along x with a sideways component, as in the paper's path-following task.
 const Vec3 kHandForce_n(2.0F, 0.4F, 0.1F);
+constexpr double kPeriod_s = 1.0 / static_cast<double>(kRateHz);
 
-vf::board::host::StageConfig plant_config() {
-  vf::board::host::StageConfig p;
-  p.period_s = 1.0F / kRateHz;
-  return p;
+void set_hand(vf::board::sim::SimStage& stage, bool on) {
+  stage.set_hand_force_n(on ? static_cast<double>(kHandForce_n.x()) : 0.0,
+                         on ? static_cast<double>(kHandForce_n.y()) : 0.0,
+                         on ? static_cast<double>(kHandForce_n.z()) : 0.0);
+}
+
+Vec3 position_of(const vf::board::sim::SimStage& stage) {
+  return Vec3(static_cast<Real>(stage.position_m(0)), static_cast<Real>(stage.position_m(1)),
+              static_cast<Real>(stage.position_m(2)));
 }
 
 bool fail(const char* name, const char* what, std::uint32_t faults = 0, const char* detail = nullptr) {
@@ -290,7 +277,7 @@ bool fail(const char* name, const char* what, std::uint32_t faults = 0, const ch
 // Full controller tick for one fixture configuration.
 __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
                          const vf::FixtureConfig& fixture) {
-  vf::board::host::MassDamperStage plant(plant_config());
+  vf::board::sim::SimStage plant;
   auto* controller = new (g_controller_storage) vf::runtime::Controller(path, tracker);
   bool ok = true;
   const vf::runtime::ConfigError e = controller->configure(controller_config(fixture));
@@ -300,19 +287,19 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
   std::uint64_t now_us = 0;
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
-    plant.set_hand_force(t < kWarmupTicks / 2 ? Vec3::Zero() : kHandForce_n);
+    set_hand(plant, t >= kWarmupTicks / 2);
     const std::uint32_t start = meter_now();
-    controller->tick(plant, plant, plant, now_us);
+    controller->tick(plant.encoders, plant.force, plant.motors, now_us);
     const std::uint32_t end = meter_now();
     if (t >= kWarmupTicks) tally.add(meter_elapsed(start, end));
-    plant.advance();
+    plant.advance(kPeriod_s);
     now_us += 1000;
   }
   const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
   if (ok && controller->state().run_state != vf::runtime::RunState::Running) {
     ok = fail(name, "the controller is not running (fault or still taring)", controller->state().faults);
   }
-  if (ok && plant.position_m().x() <= 0.001F) ok = fail(name, "the tool did not move along the path");
+  if (ok && plant.position_m(0) <= 0.001) ok = fail(name, "the tool did not move along the path");
   if (ok && fixture.kind == vf::FixtureKind::Task && controller->state().fixture.task_segment < 1) {
     ok = fail(name, "the task never switched to its second segment");
   }
@@ -326,12 +313,11 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
 // With a tracker feed, its frames arrive on the host link.
 __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
                       const vf::runtime::ControllerConfig& config, TrackerFeed* tracker_feed = nullptr) {
-  vf::board::host::MassDamperStage plant(plant_config());
-  NullSerial null_serial;
-  vf::hal::SerialPort& serial = tracker_feed != nullptr ? static_cast<vf::hal::SerialPort&>(*tracker_feed) : null_serial;
-  TickClock clock;
-  NullWatchdog watchdog;
-  const vf::hal::Devices devices{plant, plant, plant, serial, clock, watchdog};
+  vf::board::sim::SimStage plant;
+  vf::hal::SerialPort& serial = tracker_feed != nullptr ? static_cast<vf::hal::SerialPort&>(*tracker_feed) : g_null_serial;
+  vf::board::sim::SimClock clock;
+  vf::board::sim::SimWatchdog watchdog;
+  const vf::hal::Devices devices{plant.encoders, plant.force, plant.motors, serial, clock, watchdog};
   auto* runtime = new (g_runtime_storage) vf::runtime::Runtime(devices, path, tracker);
   bool ok = true;
   const vf::runtime::ConfigError e = runtime->configure(config);
@@ -341,20 +327,20 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   Tally frame_ticks;  // the ticks at which a tracker frame arrives
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
-    plant.set_hand_force(t < kWarmupTicks / 2 ? Vec3::Zero() : kHandForce_n);
-    const bool frame = tracker_feed != nullptr && tracker_feed->before_tick(clock.now_us(), plant.position_m());
+    set_hand(plant, t >= kWarmupTicks / 2);
+    const bool frame = tracker_feed != nullptr && tracker_feed->before_tick(clock.now_us(), position_of(plant));
     const std::uint32_t start = meter_now();
     runtime->tick();
     const std::uint32_t end = meter_now();
     if (t >= kWarmupTicks) tally.add(meter_elapsed(start, end));
     if (t >= kWarmupTicks && frame) frame_ticks.add(meter_elapsed(start, end));
-    plant.advance();
-    clock.advance(1000);
+    plant.advance(kPeriod_s);
+    clock.advance_us(1000);
   }
   const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
   const vf::runtime::StateRecord& s = runtime->controller().state();
   if (ok && s.run_state != vf::runtime::RunState::Running) ok = fail(name, "the runtime is not running", s.faults);
-  if (ok && plant.position_m().x() <= 0.001F) ok = fail(name, "the tool did not move along the path");
+  if (ok && plant.position_m(0) <= 0.001) ok = fail(name, "the tool did not move along the path");
   // Every frame reached the controller and was taken (a refused one is
   // answered with a Nack), and the last is current.
   if (ok && tracker_feed != nullptr) {
@@ -437,15 +423,15 @@ __attribute__((noinline)) void run_parts(const vf::FixtureConfig& curve, const v
     codes[0] = static_cast<std::int32_t>(t);
     sink = sensing.update(counts, 32, 0, codes, 0).f_n.x();
   });
-  // The simulated plant's HAL calls (in place of drivers).
-  vf::board::host::MassDamperStage plant(plant_config());
-  plant.set_hand_force(kHandForce_n);
+  // The sim board's memory drivers' HAL calls (in place of hardware drivers).
+  vf::board::sim::SimStage plant;
+  set_hand(plant, true);
   run_part("part_plant_io", [&](std::uint32_t) {
     std::uint32_t c[vf::hal::kAxisCount];
     std::int32_t k[vf::hal::kMaxForceChannels];
-    vf::hal::Encoders& encoders = plant;
-    vf::hal::ForceAdc& force = plant;
-    vf::hal::MotorPwm& motors = plant;
+    vf::hal::Encoders& encoders = plant.encoders;
+    vf::hal::ForceAdc& force = plant.force;
+    vf::hal::MotorPwm& motors = plant.motors;
     (void)encoders.read(c);
     (void)force.read(k);
     const float duty[vf::hal::kAxisCount] = {0.1F, 0.2F, 0.3F};

@@ -3,6 +3,7 @@
 // and MotorPwm whose hardware is a simulated world at the other end of a
 // serial port. Portable: they see only the HAL and the protocol, so the same
 // code runs on the host board, on QEMU's MPS2 and on the STM32F4.
+#include "vf/board/sim/memory_drivers.hpp"
 #include "vf/hal/hal.hpp"
 #include "vf/protocol/messages.hpp"
 
@@ -15,51 +16,26 @@ inline std::uint64_t elapsed_us(const hal::Clock& clock, std::uint64_t start_us)
   return now > start_us ? now - start_us : 0U;
 }
 
-// Encoders and force ADC: the latest HilSensing, with the timeout status
-// when the session found none in time for this tick.
-class SensingDevices final : public hal::Encoders, public hal::ForceAdc {
+// Encoders and force ADC: the sim board's memory drivers, holding the
+// latest HilSensing, with the timeout status when the session found none in
+// time for this tick. Motor PWM and the lock-step clock are the sim board's
+// MemoryMotorPwm (what the tick wrote goes back in the HilActuation) and
+// SimClock (the world's time, from the HilSensing of the tick).
+class SensingInput {
  public:
-  void set(const protocol::HilSensing& s) {
-    sensing_ = s;
-    timed_out_ = false;
+  SensingInput() {  // nothing has arrived yet
+    force.set_channel_count(sensing_.force_channels);
+    set_timed_out();
   }
-  void set_timed_out() { timed_out_ = true; }
+  void set(const protocol::HilSensing& s);
+  void set_timed_out();
   const protocol::HilSensing& sensing() const { return sensing_; }
 
-  std::uint8_t read(std::uint32_t (&counts)[hal::kAxisCount]) override;
-  std::uint8_t counter_bits() const override { return 32; }
-  std::uint8_t read(std::int32_t (&codes)[hal::kMaxForceChannels]) override;
-  std::uint8_t channel_count() const override;
+  board::sim::MemoryEncoders encoders;
+  board::sim::MemoryForceAdc force;
 
  private:
   protocol::HilSensing sensing_;
-  bool timed_out_ = true;  // nothing has arrived yet
-};
-
-// Motor PWM: what the tick wrote, sent back in the HilActuation.
-class ActuationRecord final : public hal::MotorPwm {
- public:
-  void write(const float (&duty)[hal::kAxisCount]) override;
-  void set_enabled(bool enabled) override { enabled_ = enabled; }
-  void set_brake(bool engaged) override { brake_ = engaged; }
-  const float (&duty() const)[hal::kAxisCount] { return duty_; }
-  bool enabled() const { return enabled_; }
-  bool brake() const { return brake_; }
-
- private:
-  float duty_[hal::kAxisCount] = {0, 0, 0};
-  bool enabled_ = false;
-  bool brake_ = true;
-};
-
-// Lock-step time: the world's clock, from the HilSensing of the tick.
-class WorldClock final : public hal::Clock {
- public:
-  void set(std::uint64_t us) { us_ = us; }
-  std::uint64_t now_us() const override { return us_; }
-
- private:
-  std::uint64_t us_ = 0;
 };
 
 // What a board provides besides its ports and clock.

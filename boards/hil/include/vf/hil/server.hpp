@@ -86,9 +86,9 @@ class Server {
   bool pending_setup_ = false;  // a setup frame ended the last session: handle it first
 
   // The session running.
-  SensingDevices sensing_;
-  ActuationRecord motors_;
-  WorldClock world_clock_;
+  SensingInput sensing_;
+  board::sim::MemoryMotorPwm motors_;
+  board::sim::SimClock world_clock_;
   GatedSerialPort gate_;
   alignas(runtime::Runtime) unsigned char runtime_storage_[sizeof(runtime::Runtime)] = {};
   bool runtime_live_ = false;

@@ -6,8 +6,10 @@
 
 namespace vf::board::host {
 
-// Serves HIL sessions on `hil_fd` (the host link is host_link(), attached
+struct Board;
+
+// Serves HIL sessions on `hil_fd` (the host link is the board's, attached
 // already) until `stop` is set or a link hangs up.
-int run_hil(int hil_fd, const volatile std::sig_atomic_t& stop);
+int run_hil(Board& board, int hil_fd, const volatile std::sig_atomic_t& stop);
 
 }  // namespace vf::board::host

@@ -165,6 +165,8 @@ if(TARGET vfsim AND TARGET vf_firmware_host)
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/hil_host_process_baseline_vftrack "-DHIL_ARGS=--tracker;process"
             "-DCHECKS=completed==ON;faults==0" -P ${CMAKE_CURRENT_SOURCE_DIR}/hil/compare.cmake)
 endif()
+vf_add_suite(test_sim_board test_sim_board.cpp)
+target_link_libraries(test_sim_board PRIVATE vf_board_sim)
 if(TARGET vf_hil)
   vf_add_suite(test_hil_server test_hil_server.cpp)
   target_link_libraries(test_hil_server PRIVATE vf_hil)

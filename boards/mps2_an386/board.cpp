@@ -8,20 +8,18 @@ namespace {
 
 constexpr std::uint32_t kUartIrqMask = 0x3FU | (1U << 12);  // UART0-2 RX/TX, combined overrun
 
-mps2::CmsdkUart g_uart0(kUart0Base);
-mps2::CmsdkUart g_uart1(kUart1Base);
-mps2::CmsdkWatchdog g_watchdog;
+Board g_board;
+mps2::CmsdkUart& g_uart0 = g_board.host_link;
+mps2::CmsdkUart& g_uart1 = g_board.hil_link;
 
 }  // namespace
 
-mps2::CmsdkUart& host_link() { return g_uart0; }
-mps2::CmsdkUart& hil_link() { return g_uart1; }
-mps2::CmsdkWatchdog& watchdog() { return g_watchdog; }
-void start_watchdog(std::uint32_t timeout_clocks) { g_watchdog.init(timeout_clocks); }
+void start_watchdog(std::uint32_t timeout_clocks) { g_board.watchdog.init(timeout_clocks); }
 
-void initialize() {
+Board& initialize() {
   g_uart0.init(kPeripheralClockHz, kLinkBaud);
   g_uart1.init(kPeripheralClockHz, kLinkBaud);
+  return g_board;
 }
 
 void start_control_tick(TickFunction tick, void* context) {
@@ -52,8 +50,8 @@ void sleep_until_link_input() {
 // The link UARTs' interrupts only wake the core from WFI
 // (sleep_until_link_input): acknowledge them, the drivers poll.
 extern "C" void vf_uart_interrupt() {
-  vf::board::host_link().clear_interrupts();
-  vf::board::hil_link().clear_interrupts();
+  vf::board::g_uart0.clear_interrupts();
+  vf::board::g_uart1.clear_interrupts();
 }
 
 // The AN386 external interrupts: 0-5 UART0-2 RX/TX, 12 the UARTs' combined

@@ -20,11 +20,15 @@ constexpr std::uintptr_t kUart1Base = 0x40005000U;  // HIL link (encoders, force
 constexpr std::uintptr_t kWatchdogBase = 0x40008000U;
 constexpr std::uint32_t kWatchdogTimeoutClocks = kPeripheralClockHz / 20U;  // 50 ms
 
-mps2::CmsdkUart& host_link();
-mps2::CmsdkUart& hil_link();
-// Started by start_watchdog(), not by initialize(): a test image that
-// stops ticking must be able to finish without being reset.
-mps2::CmsdkWatchdog& watchdog();
+// The board's driver objects (the control tick, also its hal::Clock, is
+// control_tick()).
+struct Board {
+  mps2::CmsdkUart host_link{kUart0Base};  // the protocol
+  mps2::CmsdkUart hil_link{kUart1Base};   // encoders, force, PWM of a simulated world
+  // Started by start_watchdog(), not by initialize(): a test image that
+  // stops ticking must be able to finish without being reset.
+  mps2::CmsdkWatchdog watchdog;
+};
 void start_watchdog(std::uint32_t timeout_clocks = kWatchdogTimeoutClocks);
 
 // The control tick: SysTick calls `tick(context)` kControlRateHz times a
@@ -39,6 +43,6 @@ void enable_link_wakeup();
 void sleep_until_link_input();
 
 // Brings up the UARTs. Call first thing in main().
-void initialize();
+Board& initialize();
 
 }  // namespace vf::board

@@ -14,8 +14,9 @@ namespace {
 // that the delivery of the next byte needs (docs/hil.md).
 class BarePlatform final : public vf::hil::Platform {
  public:
+  vf::board::Board* board = nullptr;
   void wait_for_input(std::uint32_t) override {
-    vf::board::watchdog().kick();
+    board->watchdog.kick();
     vf::board::sleep_until_link_input();
   }
 };
@@ -27,7 +28,8 @@ BarePlatform g_platform;
 }  // namespace
 
 int main() {
-  vf::board::initialize();
+  vf::board::Board& board = vf::board::initialize();
+  g_platform.board = &board;
   // SysTick keeps the clock for the server's time-outs; the ticks themselves
   // come from the world (lock-step) or from the server's own schedule.
   vf::board::start_control_tick(nullptr, nullptr);
@@ -36,9 +38,8 @@ int main() {
   // be a false alarm of the test rig, not of the firmware.
   vf::board::start_watchdog(2U * vf::board::kPeripheralClockHz);
   vf::board::enable_link_wakeup();
-  static vf::hil::Server server(vf::hil::Board{vf::board::host_link(), vf::board::hil_link(),
-                                               vf::board::control_tick(), vf::board::watchdog(), g_path, g_tracker,
-                                               g_platform});
+  static vf::hil::Server server(vf::hil::Board{board.host_link, board.hil_link, vf::board::control_tick(),
+                                               board.watchdog, g_path, g_tracker, g_platform});
   server.run();
   return 0;
 }

@@ -56,13 +56,13 @@ void say(const char* label, unsigned long value, const char* unit) {
 }  // namespace
 
 int main() {
-  vf::board::initialize();
+  vf::board::Board& board = vf::board::initialize();
   for (std::size_t i = 0; i < vf::kDefaultPathCapacity; ++i) {
     const Real x = 0.09F * static_cast<Real>(i) / static_cast<Real>(vf::kDefaultPathCapacity - 1);
     (void)g_path.append(Vec3(x, 0, 0));
   }
-  const vf::hal::Devices devices{g_stage.encoders, g_stage.force, g_stage.motors, vf::board::host_link(),
-                                 vf::board::control_tick(), vf::board::watchdog()};
+  const vf::hal::Devices devices{g_stage.encoders, g_stage.force, g_stage.motors, board.host_link,
+                                 vf::board::control_tick(), board.watchdog};
   // The runtime is large (the controller holds whole fixture and task
   // configurations): static storage, not the stack.
   auto& runtime = *new (g_runtime_storage) vf::runtime::Runtime(devices, g_path, g_tracker);

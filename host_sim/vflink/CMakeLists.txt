@@ -14,4 +14,4 @@ target_link_libraries(vflink PRIVATE vflink_lib vflink_input CLI11::CLI11 vf_cli
 
 # Host ns per full runtime tick (a benchmark, not a test).
 add_executable(vfbench_runtime bench_runtime.cpp)
-target_link_libraries(vfbench_runtime PRIVATE vfruntime CLI11::CLI11 vf_cli vf_warnings)
+target_link_libraries(vfbench_runtime PRIVATE vfruntime vf_board_sim CLI11::CLI11 vf_cli vf_warnings)

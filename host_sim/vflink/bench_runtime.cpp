@@ -4,10 +4,11 @@
 // with the safety supervisor. A benchmark, not a test: it measures and prints
 // thread CPU time per tick (median and minimum of the runs).
 //   build/host/host_sim/vflink/vfbench_runtime [--ticks N] [--repeats R]
-// The devices replay a precomputed run (tool 0.3 mm off the paper's sine,
-// pushed along it), so their cost is a few loads; the serial port feeds a
-// tracker measurement every 33 ticks (30 Hz at 1 kHz) and swallows what the
-// runtime sends (Telemetry every 10 ticks).
+// The sim board's memory drivers replay a precomputed run (tool 0.3 mm off
+// the paper's sine, pushed along it), so their cost is a few loads; its
+// serial port gets a tracker measurement every 33 ticks (30 Hz at 1 kHz) and
+// swallows what the runtime sends (Telemetry every 10 ticks).
+#include "vf/board/sim/board.hpp"
 #include "vf/parameters.hpp"
 #include "vf/protocol/messages.hpp"
 #include "vf/runtime/runtime.hpp"
@@ -26,56 +27,35 @@ namespace {
 constexpr std::size_t kReplayTicks = 100000;
 constexpr float kCountsPerM = 1e6F;
 
-struct Replay final : vf::hal::Encoders, vf::hal::ForceAdc, vf::hal::MotorPwm, vf::hal::SerialPort,
-                      vf::hal::Clock, vf::hal::Watchdog {
+// The precomputed run, played into the sim board's memory drivers before
+// each tick (its cost is counted with the tick's, a few loads and stores).
+struct Replay {
   std::vector<std::uint32_t> counts;  // 3 per tick
   std::vector<std::int32_t> codes;    // 3 per tick (fx, fy, fz)
   bool measurements = false;
   vf::protocol::MessageEncoder encoder;
   std::size_t tick = 0;
-  std::uint64_t tx_bytes = 0;
-  float duty_sink = 0;
 
-  std::uint8_t read(std::uint32_t (&c)[vf::hal::kAxisCount]) override {
+  void feed(vf::board::sim::Board& board) {
     const std::size_t k = tick % kReplayTicks;
-    for (std::size_t i = 0; i < 3; ++i) c[i] = counts[3 * k + i];
-    return vf::hal::kEncoderOk;
-  }
-  std::uint8_t counter_bits() const override { return 32; }
-  std::uint8_t read(std::int32_t (&c)[vf::hal::kMaxForceChannels]) override {
-    const std::size_t k = tick % kReplayTicks;
-    for (std::int32_t& x : c) x = 0;
-    for (std::size_t i = 0; i < 3; ++i) c[i] = codes[3 * k + i];
-    return vf::hal::kForceOk;
-  }
-  std::uint8_t channel_count() const override { return 6; }
-  void write(const float (&d)[vf::hal::kAxisCount]) override { duty_sink += d[0]; }
-  void set_enabled(bool) override {}
-  void set_brake(bool) override {}
-  // A tracker measurement every 33 ticks (30 Hz at 1 kHz), numbered and
-  // time-stamped onwards (the supervisor refuses repeats): encoding it costs
-  // the benchmark about 15 ns per tick, averaged.
-  std::size_t read(std::uint8_t* data, std::size_t capacity) override {
-    if (!measurements || tick % 33 != 0 || capacity < vf::protocol::kMaxWireFrame) return 0;
-    const std::size_t k = tick % kReplayTicks;
+    board.clock.set_us(1000 * static_cast<std::uint64_t>(tick));
+    for (std::size_t i = 0; i < 3; ++i) board.encoders.set_count(i, counts[3 * k + i]);
+    for (std::size_t i = 0; i < 3; ++i) board.force.set_code(i, codes[3 * k + i]);
+    // A tracker measurement every 33 ticks (30 Hz at 1 kHz), numbered and
+    // time-stamped onwards (the supervisor refuses repeats): encoding it
+    // costs the benchmark about 15 ns per tick, averaged.
+    if (!measurements || tick % 33 != 0) return;
     vf::protocol::TrackerMeasurement m;
     m.sequence = static_cast<std::uint32_t>(tick / 33);
-    m.capture_time_us = now_us();
+    m.capture_time_us = board.clock.now_us();
     for (std::size_t i = 0; i < 3; ++i) {
       m.point[i] = static_cast<float>(static_cast<std::int32_t>(counts[3 * k + i])) / kCountsPerM;
     }
     m.point[1] -= 0.0003F;
     m.tangent[0] = 1;
-    return encoder.encode(m, data, capacity);
+    std::uint8_t wire[vf::protocol::kMaxWireFrame];
+    (void)board.host_link.push_rx(wire, encoder.encode(m, wire, sizeof wire));
   }
-  std::size_t write(const std::uint8_t*, std::size_t size) override {
-    tx_bytes += size;
-    return size;
-  }
-  bool take_overrun() override { return false; }
-  std::uint64_t now_us() const override { return 1000 * static_cast<std::uint64_t>(tick); }
-  void kick() override {}
-  bool caused_last_reset() const override { return false; }
 };
 
 std::vector<vf::Vec3> sine(std::size_t n) {
@@ -123,8 +103,8 @@ double run_case(const Case& c, long ticks, int repeats) {
   for (const vf::Vec3& p : sine(c.vertices)) (void)path->append(p);
   auto dev = std::make_unique<Replay>();
   make_replay(*dev, *path, c.vision != vf::runtime::VisionMode::Off);
-  vf::hal::Devices devices{*dev, *dev, *dev, *dev, *dev, *dev};
-  auto runtime = std::make_unique<vf::runtime::Runtime>(devices, *path, *tracker);
+  auto board = std::make_unique<vf::board::sim::Board>();
+  auto runtime = std::make_unique<vf::runtime::Runtime>(board->devices(), *path, *tracker);
   vf::runtime::ControllerConfig cfg;
   for (auto& a : cfg.sensing.axis) a.counts_per_m = kCountsPerM;
   cfg.sensing.tare_samples = 1;
@@ -156,6 +136,7 @@ double run_case(const Case& c, long ticks, int repeats) {
   for (int r = 0; r < repeats; ++r) {
     const double t0 = thread_cpu_ns();
     for (long t = 0; t < ticks; ++t) {
+      dev->feed(*board);
       runtime->tick();
       ++dev->tick;
     }
@@ -165,7 +146,7 @@ double run_case(const Case& c, long ticks, int repeats) {
   const auto& s = runtime->controller().state();
   std::printf("%-26s %10.1f %10.1f  state=%s faults=0x%x tx=%.1f B/tick\n", c.name, runs[runs.size() / 2], runs.front(),
               vf::runtime::run_state_name(s.run_state), s.faults,
-              static_cast<double>(dev->tx_bytes) / static_cast<double>(ticks * repeats));
+              static_cast<double>(board->host_link.tx_bytes()) / static_cast<double>(ticks * repeats));
   return runs[runs.size() / 2];
 }
 

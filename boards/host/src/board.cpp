@@ -1,7 +1,5 @@
 #include "vf/board/host/board.hpp"
 
-#include <new>
-
 namespace vf::board::host {
 namespace {
 
@@ -9,10 +7,9 @@ Board g_board;
 
 }  // namespace
 
-Board& initialize() {
-  g_board.~Board();
-  return *new (&g_board) Board();
-}
+// A POSIX process's drivers need no bring-up: static construction leaves the
+// stage at rest with the brake on and no link attached.
+Board& initialize() { return g_board; }
 
 runtime::ControllerConfig default_config(Real rate_hz) {
   const sim::StageSensing s;

@@ -10,7 +10,7 @@ pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 
 add_library(vf_test_support OBJECT support/test_main.cpp support/allocation_counter.cpp)
 target_include_directories(vf_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vf_test_support PUBLIC vfcore PkgConfig::CPPUTEST PRIVATE vf_warnings)
+target_link_libraries(vf_test_support PUBLIC vfcore vf_board_sim PkgConfig::CPPUTEST PRIVATE vf_warnings)
 # Count direct calls to the C allocator from our own objects too.
 target_link_options(vf_test_support INTERFACE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)

@@ -5,7 +5,7 @@
 #include "vf/protocol/crc16.hpp"
 #include "vf/runtime/config_image.hpp"
 
-#include "fakes/fake_clock.hpp"
+#include "vf/board/sim/memory_drivers.hpp"
 #include "fakes/fake_serial_port.hpp"
 #include "fakes/fake_watchdog.hpp"
 #include "support/frames.hpp"
@@ -26,7 +26,7 @@ using vf_test::Bytes;
 // the test act (push the world's next bytes, or stop).
 class ScriptedPlatform final : public vf::hil::Platform {
  public:
-  explicit ScriptedPlatform(vf_test::FakeClock& clock) : clock_(clock) {}
+  explicit ScriptedPlatform(vf::board::sim::SimClock& clock) : clock_(clock) {}
   bool should_stop() override { return stop; }
   void wait_for_input(std::uint32_t timeout_us) override {
     clock_.advance_us(timeout_us);
@@ -38,13 +38,13 @@ class ScriptedPlatform final : public vf::hil::Platform {
   int waits = 0;
 
  private:
-  vf_test::FakeClock& clock_;
+  vf::board::sim::SimClock& clock_;
 };
 
 struct Rig {
   vf_test::FakeSerialPort host;
   vf_test::FakeSerialPort hil;
-  vf_test::FakeClock clock;
+  vf::board::sim::SimClock clock;
   vf_test::FakeWatchdog watchdog;
   vf::PathBuffer<64> path;
   vf::ClosestPointTrackerBuffer<64> tracker;

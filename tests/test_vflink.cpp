@@ -25,7 +25,7 @@
 #include <unistd.h>
 #include <vector>
 
-#include "fakes/fake_clock.hpp"
+#include "vf/board/sim/memory_drivers.hpp"
 #include "fakes/fake_watchdog.hpp"
 #include "support/runtime_rig.hpp"
 
@@ -68,7 +68,7 @@ class DeviceThread {
 
   hb::PosixSerialPort port_;
   vf::board::sim::SimStage stage_;
-  vf_test::FakeClock clock_;
+  vf::board::sim::SimClock clock_;
   vf_test::FakeWatchdog watchdog_;
   vf::PathBuffer<1024> path_;
   vf::ClosestPointTrackerBuffer<1024> tracker_;

@@ -5,5 +5,8 @@ if(NOT TARGET vf_board_sim)
   add_library(vf_board_sim STATIC src/memory_drivers.cpp src/plant.cpp src/stage.cpp src/board.cpp)
   target_include_directories(vf_board_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(vf_board_sim PUBLIC vfhal PRIVATE vf_warnings)
-  target_compile_options(vf_board_sim PRIVATE -fno-exceptions -fno-rtti)
+  # No exceptions in any build. RTTI only on the host: its users there (the
+  # world, the tests) take the drivers' type information (UBSan's vptr
+  # check); the firmware toolchain turns RTTI off for everything.
+  target_compile_options(vf_board_sim PRIVATE -fno-exceptions)
 endif()

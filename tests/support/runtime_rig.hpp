@@ -3,7 +3,7 @@
 // byte stream and read back what the runtime sent.
 #include "vf/runtime/runtime.hpp"
 
-#include "fakes/fake_clock.hpp"
+#include "vf/board/sim/memory_drivers.hpp"
 #include "fakes/fake_encoders.hpp"
 #include "fakes/fake_force_adc.hpp"
 #include "fakes/fake_motor_pwm.hpp"
@@ -48,7 +48,7 @@ struct RuntimeRig {
   FakeForceAdc force;
   FakeMotorPwm motors;
   FakeSerialPort serial;
-  FakeClock clock;
+  vf::board::sim::SimClock clock;
   FakeWatchdog watchdog;
   vf::hal::Devices devices;
   vf::PathBuffer<1024> path;

@@ -30,7 +30,7 @@ set_target_properties(vf_cpputest_target PROPERTIES
 add_library(vf_target_test_support OBJECT
   cpputest_platform.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
 target_include_directories(vf_target_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(vf_target_test_support PUBLIC vfcore vf_cpputest_target PRIVATE vf_warnings)
+target_link_libraries(vf_target_test_support PUBLIC vfcore vf_board_sim vf_cpputest_target PRIVATE vf_warnings)
 
 # The suites that run on the target: every core suite (no files, no host
 # libraries). A suite is listed here once it is registered in

@@ -49,9 +49,9 @@ namespace {
 // The mode of this sample (counting it): Normal before start_tick, and an
 // intermittent channel drawn Off or Normal. The delay line always runs, so
 // a delayed fault starts with real history.
-template <class Sample>
-ChannelMode sample_mode(const ChannelFault& fault, std::uint32_t& count, Draw& draw, std::deque<Sample>& history,
-                        Sample sample, bool& started) {
+template <class Reading>
+ChannelMode sample_mode(const ChannelFault& fault, std::uint32_t& count, Draw& draw, std::deque<Reading>& history,
+                        Reading sample, bool& started) {
   started = count >= fault.start_tick;
   if (count < std::numeric_limits<std::uint32_t>::max()) ++count;
   history.push_back(std::move(sample));

@@ -30,7 +30,7 @@ void check_interrupt() {
   if (interrupted()) throw std::runtime_error("interrupted");
 }
 
-using Clock = std::chrono::steady_clock;
+using SteadyClock = std::chrono::steady_clock;
 
 // The build's own firmware, found from this executable's place in the build
 // tree: build/<preset>/host_sim/vfsim -> build/<preset>/boards/host/... and
@@ -44,7 +44,7 @@ std::string default_firmware(const std::string& target) {
 }
 
 int connect_with_retry(const std::string& path, double timeout_s, ChildProcess& child, std::string* error) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   for (;;) {
     vf::board::host::OpenedLink l = vf::board::host::open_link("unix:" + path, 0);
     if (l.fd >= 0) return l.fd;
@@ -60,7 +60,7 @@ int connect_with_retry(const std::string& path, double timeout_s, ChildProcess& 
 
 // Reads "key: value" from the child's stdout, with a time-out.
 std::string read_line_value(int fd, const std::string& key, double timeout_s, std::string& buffer) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   for (;;) {
     for (std::size_t nl = buffer.find('\n'); nl != std::string::npos; nl = buffer.find('\n')) {
       const std::string line = buffer.substr(0, nl);
@@ -197,7 +197,7 @@ HilController::~HilController() {
 }
 
 void HilController::write_all(int fd, const std::uint8_t* data, std::size_t size, const char* what) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   std::size_t done = 0;
   while (done < size) {
     check_interrupt();
@@ -223,7 +223,7 @@ void HilController::send_hil(const M& m) {
 
 bool HilController::read_frame(int fd, vf::protocol::FrameDecoder& d, std::vector<std::uint8_t>& pending,
                                double timeout_s, const char* what) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   std::size_t used = 0;
   for (;;) {
     while (used < pending.size()) {
@@ -321,7 +321,7 @@ void HilController::take_host_bytes(const std::uint8_t* data, std::size_t n) {
 }
 
 void HilController::drain_host_link(std::uint32_t total, double timeout_s) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   while (host_tx_total_ < total) {
     if (!wait_readable(target_->host_fd(), t0, timeout_s)) {
       check_interrupt();

@@ -16,7 +16,7 @@ Vec3d from_core(const vf::Vec3& v) { return v.cast<double>(); }
 
 // The sim board, its host link's transmitted bytes hashed (the telemetry
 // stream's SHA-256).
-struct RuntimeController::Devices {
+struct RuntimeController::Wiring {
   struct HashSink final : vf::board::sim::ByteSink {
     Sha256 hash;
     bool enabled = true;
@@ -70,7 +70,7 @@ vf::runtime::ControllerConfig runtime_config(const ControllerSpec& cfg, double t
 
 RuntimeController::RuntimeController(const ControllerSpec& cfg, double tick_hz, double tare_s,
                                      bool hash_telemetry)
-    : cfg_(cfg), dev_(std::make_unique<Devices>()), feed_(cfg) {
+    : cfg_(cfg), dev_(std::make_unique<Wiring>()), feed_(cfg) {
   dev_->tx_hash.enabled = hash_telemetry;
   dev_->board.host_link.set_sink(&dev_->tx_hash);
   path_ = std::make_unique<vf::PathBuffer<>>();

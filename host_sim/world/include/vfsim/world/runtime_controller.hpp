@@ -1,12 +1,13 @@
 #pragma once
 // The firmware's own controller in the world: vf::runtime::Runtime (the
 // firmware's control tick: host link, sensing, vision, fixture, scaling, the
-// eq. (16) servo, PWM, telemetry, the safety supervisor) driven through HAL
-// drivers whose devices are the simulated ones, as a board's drivers are
-// its hardware (docs/world-models.md, "Controllers").
-// - Encoders, ForceAdc and MotorPwm read and write the world's robot and
-//   force sensor each tick; the clock is simulated time.
-// - The host link is an in-process serial port: the world's tracker sends
+// eq. (16) servo, PWM, telemetry, the safety supervisor) on the sim board
+// (boards/sim), whose memory drivers the world writes and reads each tick
+// (docs/world-models.md, "Controllers").
+// - The encoders and force ADC get the world's robot and force sensor
+//   before the tick, the motors' duties, enable and brake are read after
+//   it; the clock is simulated time.
+// - The host link is the sim board's serial port: the world's tracker sends
 //   TrackerMeasurement frames and the Start command into it byte for byte,
 //   and every byte the firmware sends back (telemetry, acks, fault
 //   reports) is hashed into telemetry_sha256.
@@ -57,10 +58,10 @@ class RuntimeController final : public ControllerUnderTest {
   std::uint64_t telemetry_bytes() const;
 
  private:
-  struct Devices;
+  struct Wiring;
 
   ControllerSpec cfg_;
-  std::unique_ptr<Devices> dev_;
+  std::unique_ptr<Wiring> dev_;
   std::unique_ptr<vf::PathBuffer<>> path_;
   std::unique_ptr<vf::ClosestPointTrackerBuffer<>> tracker_;
   std::unique_ptr<vf::runtime::Runtime> runtime_;

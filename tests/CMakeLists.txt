@@ -10,7 +10,7 @@ pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 
 add_library(vf_test_support OBJECT support/test_main.cpp support/allocation_counter.cpp)
 target_include_directories(vf_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vf_test_support PUBLIC vfcore PkgConfig::CPPUTEST PRIVATE vf_warnings)
+target_link_libraries(vf_test_support PUBLIC vfcore vf_board_sim PkgConfig::CPPUTEST PRIVATE vf_warnings)
 # Count direct calls to the C allocator from our own objects too.
 target_link_options(vf_test_support INTERFACE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
@@ -184,6 +184,8 @@ if(TARGET vfsim AND TARGET vf_firmware_host)
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/hil_host_process_baseline_vftrack "-DHIL_ARGS=--tracker;process"
             "-DCHECKS=completed==ON;faults==0" -P ${CMAKE_CURRENT_SOURCE_DIR}/hil/compare.cmake)
 endif()
+vf_add_suite(test_sim_board test_sim_board.cpp)
+target_link_libraries(test_sim_board PRIVATE vf_board_sim)
 if(TARGET vf_hil)
   vf_add_suite(test_hil_server test_hil_server.cpp)
   target_link_libraries(test_hil_server PRIVATE vf_hil)

@@ -30,7 +30,7 @@ set_target_properties(vf_cpputest_target PROPERTIES
 add_library(vf_target_test_support OBJECT
   cpputest_platform.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
 target_include_directories(vf_target_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(vf_target_test_support PUBLIC vfcore vf_cpputest_target PRIVATE vf_warnings)
+target_link_libraries(vf_target_test_support PUBLIC vfcore vf_board_sim vf_cpputest_target PRIVATE vf_warnings)
 
 # The suites that run on the target: every core suite (no files, no host
 # libraries). A suite is listed here once it is registered in
@@ -97,7 +97,7 @@ endforeach()
 # board's simulated plant and SysTick.
 if(VF_BOARD STREQUAL "mps2_an386")
   vf_firmware_image(vf-bench bench/bench.cpp)
-  target_link_libraries(vf-bench PRIVATE vfruntime m)
+  target_link_libraries(vf-bench PRIVATE vfruntime vf_board_sim m)
   add_test(NAME vf_bench COMMAND ${VF_QEMU_MPS2_AN386_ICOUNT} -kernel $<TARGET_FILE:vf-bench>)
   set_tests_properties(vf_bench PROPERTIES TIMEOUT 300 LABELS target)
 endif()

@@ -1,12 +1,13 @@
 #pragma once
 // The firmware's own controller in the world: vf::runtime::Runtime (the
 // firmware's control tick: host link, sensing, vision, fixture, scaling, the
-// eq. (16) servo, PWM, telemetry, the safety supervisor) driven through HAL
-// drivers whose devices are the simulated ones, as a board's drivers are
-// its hardware (docs/world-models.md, "Controllers").
-// - Encoders, ForceAdc and MotorPwm read and write the world's robot and
-//   force sensor each tick; the clock is simulated time.
-// - The host link is an in-process serial port: the world's tracker sends
+// eq. (16) servo, PWM, telemetry, the safety supervisor) on the sim board
+// (boards/sim), whose memory drivers the world writes and reads each tick
+// (docs/world-models.md, "Controllers").
+// - The encoders and force ADC get the world's robot and force sensor
+//   before the tick, the motors' duties, enable and brake are read after
+//   it; the clock is simulated time.
+// - The host link is the sim board's serial port: the world's tracker sends
 //   TrackerMeasurement frames and the Start command into it byte for byte,
 //   and every byte the firmware sends back (telemetry, acks, fault
 //   reports) is hashed into telemetry_sha256.
@@ -21,10 +22,10 @@
 
 namespace vfsim::world {
 
-// The runtime configuration a world ControllerConfig stands for. One place,
+// The runtime configuration a world ControllerSpec stands for. One place,
 // so that the in-process runtime and the HIL firmware (HilController) run
 // the same configuration.
-vf::runtime::ControllerConfig runtime_config(const ControllerConfig& cfg, double tick_hz, double tare_s);
+vf::runtime::ControllerConfig runtime_config(const ControllerSpec& cfg, double tick_hz, double tare_s);
 
 // The fixture is inside the switching sphere S(rho) (fine positioning).
 bool is_fine_positioning(vf::Mode m);
@@ -34,23 +35,22 @@ bool is_fine_positioning(vf::Mode m);
 // in-process and the HIL controller both send exactly these bytes.
 class HostLinkFeed {
  public:
-  explicit HostLinkFeed(const ControllerConfig& cfg);
+  explicit HostLinkFeed(const ControllerSpec& cfg);
   // Appends this tick's frames; x_a is the position the controller reported
   // last (the tracker places the measured offset with it).
   void append(const ControllerInput& in, const Vec3d& x_a, std::vector<std::uint8_t>& out);
 
  private:
-  double footprint_m_;
-  double rotation_deg_;
+  CameraGeometry camera_;
   vf::protocol::MessageEncoder encoder_;
   bool started_ = false;
 };
 
-class RuntimeController final : public Controller {
+class RuntimeController final : public ControllerUnderTest {
  public:
   // `tare_s`: the Start command's tare (the hands-off time of the scenario).
   // Throws std::invalid_argument when the runtime rejects the configuration.
-  RuntimeController(const ControllerConfig& cfg, double tick_hz, double tare_s, bool hash_telemetry = true);
+  RuntimeController(const ControllerSpec& cfg, double tick_hz, double tare_s, bool hash_telemetry = true);
   ~RuntimeController() override;
   const ControllerState& step(const ControllerInput& in, double dt_s) override;
   std::string telemetry_sha256() override;
@@ -58,10 +58,10 @@ class RuntimeController final : public Controller {
   std::uint64_t telemetry_bytes() const;
 
  private:
-  struct Devices;
+  struct Wiring;
 
-  ControllerConfig cfg_;
-  std::unique_ptr<Devices> dev_;
+  ControllerSpec cfg_;
+  std::unique_ptr<Wiring> dev_;
   std::unique_ptr<vf::PathBuffer<>> path_;
   std::unique_ptr<vf::ClosestPointTrackerBuffer<>> tracker_;
   std::unique_ptr<vf::runtime::Runtime> runtime_;

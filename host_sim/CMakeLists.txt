@@ -26,6 +26,9 @@ target_link_libraries(vfsim PRIVATE vfsim_law CLI11::CLI11 vf_cli vf_warnings)
 add_executable(vfbench src/bench_main.cpp)
 target_link_libraries(vfbench PRIVATE vfcore CLI11::CLI11 vf_cli vf_warnings)
 
+# The rendered camera frames and the image tracker (vftrack, camera = "image").
+add_subdirectory(vision)
+
 # The simulated world and scenarios: `vfsim run` and `vfsim paper`.
 add_subdirectory(world)
 target_link_libraries(vfsim PRIVATE vfsim_world)

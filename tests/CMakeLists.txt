@@ -173,3 +173,8 @@ endif()
 # through the Controller (tests/support/passivity_cases.hpp).
 vf_add_suite(test_passivity test_passivity.cpp)
 target_link_libraries(test_passivity PRIVATE vfruntime)
+# The image tracker against the renderer's ground truth (host_sim/vision).
+if(TARGET vfvision)
+  vf_add_suite(test_image_tracker test_image_tracker.cpp)
+  target_link_libraries(test_image_tracker PRIVATE vfvision)
+endif()

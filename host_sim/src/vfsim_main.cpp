@@ -6,6 +6,7 @@
 //   paper  every experiment of the paper, side by side with its tables
 #include "field_command.hpp"
 #include "law_command.hpp"
+#include "vfsim/world/cameras_command.hpp"
 #include "vfsim/world/commands.hpp"
 #include "vfsim/world/tracker_process.hpp"
 #include "vfsim/world/hil.hpp"
@@ -86,6 +87,14 @@ int run(int argc, char** argv) {
   compare->add_option("--scenarios", compare_options.scenario_dir, "Scenario directory (default: host_sim/scenarios)");
   compare->add_option("--threads", compare_options.threads, "Worker threads (default: one per core)");
 
+  std::string cameras_out;
+  vfsim::world::CamerasCommandOptions cameras_options;
+  CLI::App* cameras = app.add_subcommand(
+      "cameras", "The robot-only baselines with camera = model and camera = image, beside the paper (docs/vftrack.md)");
+  cameras->add_option("--out", cameras_out, "Output directory (DIR/cameras.md)")->required();
+  cameras->add_option("--scenarios", cameras_options.scenario_dir, "Scenario directory (default: host_sim/scenarios)");
+  cameras->add_option("--threads", cameras_options.threads, "Worker threads (default: one per core)");
+
   std::string hil_scenario;
   std::string hil_out;
   std::string hil_mode = "lock-step";
@@ -135,6 +144,7 @@ int run(int argc, char** argv) {
     return vfsim::world::run_command(hil_scenario, hil_out, o, std::cout, std::cerr);
   }
 
+  if (cameras->parsed()) return vfsim::world::cameras_command(cameras_out, cameras_options, std::cout, std::cerr);
   if (compare->parsed()) return vfsim::world::compare_command(compare_out, compare_options, std::cout, std::cerr);
 
   if (run->parsed()) {

@@ -7,6 +7,8 @@ add_library(vfsim_world STATIC
   src/robot.cpp
   src/force_sensor.cpp
   src/camera.cpp
+  src/image_camera.cpp
+  src/cameras_command.cpp
   src/human_operator.cpp
   src/controller.cpp
   src/runtime_controller.cpp
@@ -24,7 +26,7 @@ add_library(vfsim_world STATIC
 )
 target_include_directories(vfsim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # vfsim_law brings the strict TOML reader (host_sim/src/toml_reader.hpp).
-target_link_libraries(vfsim_world PUBLIC vfcore vfruntime vfsim_law vfboard_host tomlplusplus::tomlplusplus PRIVATE vf_warnings)
+target_link_libraries(vfsim_world PUBLIC vfcore vfruntime vfvision vfsim_law vfboard_host tomlplusplus::tomlplusplus PRIVATE vf_warnings)
 target_compile_definitions(vfsim_world PRIVATE
   VFSIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/host_sim/plots/plot_run.py"
   VFSIM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")

@@ -2,6 +2,7 @@
 
 #include "toml_reader.hpp"
 #include "vfsim/world/child_process.hpp"
+#include "vfsim/world/image_camera.hpp"
 #include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
@@ -287,7 +288,8 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   const double cone_tan = std::tan(s.controller.cone_alpha_deg * 3.14159265358979323846 / 180.0);
   double switch_time = -1;
   ForceSensor sensor(s.force_sensor, derive_seed(s.seed, "force_sensor", sub, tri));
-  Camera camera(s.camera, derive_seed(s.seed, "camera", sub, tri));
+  Camera camera(camera_model_params(s), derive_seed(s.seed, "camera", sub, tri));
+  const std::unique_ptr<ImageCamera> image = make_image_camera(s, derive_seed(s.seed, "camera", sub, tri));
   const ControllerConfig ccfg = calibrated(s, sensor);
   std::unique_ptr<Controller> controller_owner;
   try {
@@ -383,6 +385,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     TrackerMeasurement arrived;
     const std::uint32_t captured_before = camera.frames_captured();
     const bool delivered = camera.update(t, tip, path, s.path.width_m, &arrived);
+    if (image) image->after_update(camera, captured_before, tip, path, delivered, &arrived);
     if (delivered) {
       in.new_measurement = true;
       in.measurement = arrived;

@@ -84,7 +84,8 @@ std::string name_problem(const std::string& name) {
 void read_scenario_table(const TomlReader& r, Scenario& s) {
   const toml::table* t = r.table(r.root(), "scenario", "[scenario]", true);
   const char* w = "[scenario]";
-  r.check_keys(*t, w, {"name", "description", "paper_section", "seed", "tick_hz", "duration_s", "tare_s"});
+  r.check_keys(*t, w, {"name", "description", "paper_section", "seed", "tick_hz", "duration_s", "tare_s",
+                       "camera"});
   s.name = r.string(*t, w, "name");
   if (const std::string problem = name_problem(s.name); !problem.empty()) r.fail(t->get("name"), w, "name", problem);
   if (r.has(*t, "description")) s.description = r.string(*t, w, "description");
@@ -289,7 +290,7 @@ void read_camera(const TomlReader& r, Scenario& s) {
   CameraParams& c = s.camera;
   r.check_keys(*t, w, {"pixel_footprint_m", "width_px", "height_px", "frame_rate_hz", "latency_s", "rotation_deg",
                        "mark_offset_px", "point_noise_px", "tangent_noise_rad", "edge_noise_px",
-                       "dropout_probability"});
+                       "dropout_probability", "image"});
   opt_positive(r, *t, w, "pixel_footprint_m", c.pixel_footprint_m);
   for (const char* key : {"width_px", "height_px"}) {
     if (!r.has(*t, key)) continue;
@@ -459,6 +460,7 @@ Scenario load_scenario(const std::string& path) {
   read_robot(r, s);
   read_force_sensor(r, s);
   read_camera(r, s);
+  read_image_camera(r, s);
   read_operator(r, s);
   read_study(r, s);
   read_paper(r, s);

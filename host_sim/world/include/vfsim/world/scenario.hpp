@@ -8,6 +8,7 @@
 #include "vfsim/world/curve.hpp"
 #include "vfsim/world/force_sensor.hpp"
 #include "vfsim/world/human_operator.hpp"
+#include "vfsim/world/image_camera_spec.hpp"
 #include "vfsim/world/robot.hpp"
 
 #include <cstdint>
@@ -87,6 +88,7 @@ struct Scenario {
   RobotParams robot;
   ForceSensorParams force_sensor;
   CameraParams camera;
+  ImageCameraSpec image_camera;  // [scenario] camera and [camera.image]
   ControllerConfig controller;
   OperatorSpec op;
   StudySpec study;

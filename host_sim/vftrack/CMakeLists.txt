@@ -7,7 +7,7 @@ if(NOT TARGET vflink_lib)
   message(STATUS "vftrack: not built (it needs vflink's library and the host board)")
   return()
 endif()
-add_executable(vftrack main.cpp)
+add_executable(vftrack main.cpp frames.cpp)
 target_link_libraries(vftrack PRIVATE vflink_lib vflink_input vftrack_input vfsim_world CLI11::CLI11 vf_cli vf_warnings)
 
 # End to end over a pty: tests/test_vftrack.cpp runs the vftrack executable.

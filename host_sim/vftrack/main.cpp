@@ -8,10 +8,12 @@
 //   vftrack /dev/ttyACM0 --baud 921600 --replay measurements.csv
 // docs/vftrack.md documents the options, the replay CSV and the timing.
 #include "option_checks.hpp"
+#include "frames.hpp"
 #include "input.hpp"
 #include "link.hpp"
 #include "toml_reader.hpp"
 #include "vfsim/world/camera.hpp"
+#include "vfsim/world/image_camera.hpp"
 #include "vfsim/world/scenario.hpp"
 
 #include <vf/cli_parse.hpp>
@@ -24,8 +26,11 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <memory>
 #include <thread>
 #include <vector>
+
+#include "vfvision/overlay.hpp"
 
 namespace {
 
@@ -50,6 +55,10 @@ struct Options {
   bool quiet = false;
   bool lock_step = false;    // answer every Telemetry with exactly one frame
   bool world_stdin = false;  // lock-step: the camera's time and tool tip come on stdin
+  bool image = false;        // camera = "image" whatever the scenario says
+  double walk_m_per_s = 0;   // DEVICE none: the mark walks along the path at this speed
+  std::string record;        // --record FILE: the image camera's frames with the tracker's overlay
+  vftrack::FrameOptions frames_source;  // --video, --images, --camera (docs/vftrack.md, "Images")
 };
 
 // --world-stdin (docs/vftrack.md, "Lock-step"): before each Telemetry the
@@ -165,6 +174,7 @@ struct Model {
   vfsim::world::PathSpec path_spec;
   vfsim::world::Curve path;
   vfsim::world::CameraParams camera;
+  vfsim::world::ImageCameraSpec image;  // kind Image: rendered frames and the image tracker
   std::uint64_t seed = 1;
 };
 
@@ -175,12 +185,18 @@ Model make_model(const Options& o) {
   vfsim::world::CameraParams& cam = model.camera;
   std::uint64_t seed = o.seed;
   if (!o.scenario.empty()) {
-    const vfsim::world::Scenario s = vfsim::world::load_scenario(o.scenario);
+    vfsim::world::Scenario s = vfsim::world::load_scenario(o.scenario);
     path_spec = s.path;
-    cam = s.camera;
+    if (o.image) s.image_camera.kind = vfsim::world::CameraKind::Image;
+    cam = vfsim::world::camera_model_params(s);
+    model.image = s.image_camera;
     if (!o.seed_given) seed = s.seed;
   } else {
     path_spec = parse_path_spec(o.path);
+    if (o.image) {
+      model.image.kind = vfsim::world::CameraKind::Image;
+      cam.point_noise_px = cam.tangent_noise_rad = cam.edge_noise_px = 0;
+    }
   }
   if (o.frame_rate_hz > 0) cam.frame_rate_hz = o.frame_rate_hz;
   if (o.latency_s >= 0) cam.latency_s = o.latency_s;
@@ -189,6 +205,7 @@ Model make_model(const Options& o) {
     cam.tangent_noise_rad = 0;
     cam.edge_noise_px = 0;
     cam.dropout_probability = 0;
+    model.image.look.noise_sigma = 0;
   }
   model.path = path_spec.build();
   if (model.path.empty()) throw std::invalid_argument("the path has fewer than two points");
@@ -200,6 +217,12 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
   const vfsim::world::Curve& path = model.path;
   const vfsim::world::PathSpec& path_spec = model.path_spec;
   vfsim::world::Camera camera(model.camera, model.seed);
+  auto make_image = [&]() -> std::unique_ptr<vfsim::world::ImageCamera> {
+    if (model.image.kind != vfsim::world::CameraKind::Image) return nullptr;
+    return std::make_unique<vfsim::world::ImageCamera>(model.image, model.camera, path_spec.width_m, model.seed);
+  };
+  std::unique_ptr<vfsim::world::ImageCamera> image = make_image();
+  vfvision::Recorder recorder(o.record);
   CameraClock clock;
 
   // Lock-step (docs/vftrack.md): "nothing this time" is an Ack of the Telemetry.
@@ -267,13 +290,26 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
       const double camera_t_s = clock.camera_time(t_s, camera.params().frame_rate_hz, &restart);
       if (restart) {
         camera = vfsim::world::Camera(model.camera, model.seed);
+        image = make_image();
         if (!o.quiet)
           std::fprintf(stderr, "vftrack: %s %.6g s at tick %u; the camera starts there\n",
                        clock.jumped() ? "the clock jumped to" : "the first Telemetry is at", t_s,
                        static_cast<unsigned>(t.tick));
       }
       vfsim::world::TrackerMeasurement m;
-      const bool arrived = camera.update(camera_t_s, seen, path, path_spec.width_m, &m);
+      const std::uint32_t captured_before = camera.frames_captured();
+      bool arrived = camera.update(camera_t_s, seen, path, path_spec.width_m, &m);
+      if (image) {
+        const std::uint32_t rendered_before = image->frames_rendered();
+        image->after_update(camera, captured_before, seen, path, arrived, &m);
+        std::string error;
+        if (!o.record.empty() && image->frames_rendered() != rendered_before &&
+            !recorder.write(vfvision::draw_overlay(image->last_frame(), image->last_estimate(), image->geometry()),
+                            camera.params().frame_rate_hz, &error)) {
+          std::fprintf(stderr, "vftrack: --record: %s\n", error.c_str());
+          return 1;
+        }
+      }
       // A dropped frame, or the path out of the image: a real tracker reports nothing.
       if (!arrived || !m.path_visible) {
         if (!answer_nothing(f)) return 1;
@@ -294,6 +330,49 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
     }
   }
   if (!o.quiet) std::fprintf(stderr, "vftrack: sent %ld measurements\n", sent);
+  return 0;
+}
+
+// DEVICE none with --walk: no controller; the tool mark walks along the path
+// at a constant speed, 1 ms a step, and every measurement is printed as a
+// replay-log line (pixels frame). With --record it writes what the image
+// camera saw: a preview of a path, a look and a tracker.
+int walk(const Options& o, const Model& model) {
+  vfsim::world::Camera camera(model.camera, model.seed);
+  std::unique_ptr<vfsim::world::ImageCamera> image;
+  if (model.image.kind == vfsim::world::CameraKind::Image)
+    image = std::make_unique<vfsim::world::ImageCamera>(model.image, model.camera, model.path_spec.width_m, model.seed);
+  vfvision::Recorder recorder(o.record);
+  std::printf("capture_time_s,sequence,frame,point_x,point_y,point_z,tangent_x,tangent_y,tangent_z,half_width\n");
+  long sent = 0;
+  constexpr double kStep_s = 1e-3;
+  for (long k = 0; o.frames == 0 || sent < o.frames; ++k) {
+    const double t_s = static_cast<double>(k) * kStep_s;
+    const double s_m = o.walk_m_per_s * t_s;
+    if (s_m > model.path.length_m()) break;
+    const Vec2d on = model.path.point_at(s_m);
+    const Vec3d tip(on.x(), on.y(), 0);
+    vfsim::world::TrackerMeasurement m;
+    const std::uint32_t captured_before = camera.frames_captured();
+    const bool arrived = camera.update(t_s, tip, model.path, model.path_spec.width_m, &m);
+    if (image) {
+      const std::uint32_t rendered_before = image->frames_rendered();
+      image->after_update(camera, captured_before, tip, model.path, arrived, &m);
+      std::string error;
+      if (!o.record.empty() && image->frames_rendered() != rendered_before &&
+          !recorder.write(vfvision::draw_overlay(image->last_frame(), image->last_estimate(), image->geometry()),
+                          camera.params().frame_rate_hz, &error)) {
+        std::fprintf(stderr, "vftrack: --record: %s\n", error.c_str());
+        return 1;
+      }
+    }
+    if (!arrived || !m.path_visible) continue;
+    std::printf("%.6f,%u,pixels,%.4f,%.4f,0,%.6f,%.6f,0,%s\n", m.capture_time_s, m.sequence, m.point_px.x(),
+                m.point_px.y(), m.tangent.x(), m.tangent.y(),
+                m.has_width ? std::to_string(m.half_width_px).c_str() : "");
+    ++sent;
+  }
+  if (!o.quiet) std::fprintf(stderr, "vftrack: walked the path, %ld measurements\n", sent);
   return 0;
 }
 
@@ -433,18 +512,75 @@ int run(int argc, char** argv) {
   app.add_flag("--world-stdin", o.world_stdin,
                "lock-step: before each Telemetry read 'TICK T_S X Y Z' on stdin, the camera's time and the true tool tip")
       ->needs("--lock-step");
+  // Images (docs/vftrack.md): a camera, a video or an image sequence instead of the world.
+  vftrack::FrameOptions& fo = o.frames_source;
+  auto* video = app.add_option("--video", fo.video, "track the frames of a video file")->check(CLI::ExistingFile);
+  auto* images = app.add_option("--images", fo.images, "track an image sequence, a printf pattern (frame_%04d.png)");
+  auto* v4l2 = app.add_option("--camera", fo.camera, "track a V4L2 camera (/dev/video0)");
+  for (auto* source : {video, images, v4l2}) source->excludes(scenario)->excludes(path)->excludes(rep);
+  video->excludes(images)->excludes(v4l2);
+  images->excludes(v4l2);
+  app.add_option("--calibrate", fo.calibrate,
+                 "with an image source: print the pixel footprint from line:WIDTH_M or checkerboard:SQUARE_M");
+  app.add_option("--line-width-px", fo.line_width_px, "with an image source: the line's width in px (0: learn it)")
+      ->check(vflink::number_in(0, 1000));
+  app.add_option("--record", o.record, "write the frames with the tracked curve drawn over them (FILE.avi or frame_%04d.png)");
+  app.add_option("--walk", o.walk_m_per_s,
+                 "DEVICE none: walk the tool mark along the path at this speed (m/s), print the measurements")
+      ->check(vflink::number_in(1e-9, 10));
+  app.add_flag("--image", o.image, "camera = image: render the frames and track them (default: the scenario's camera)")
+      ->excludes(rep);
   VF_CLI_PARSE(app, argc, argv)
   o.seed_given = seed->count() > 0;
-  if (o.scenario.empty() && o.path.empty() && o.replay.empty()) {
-    std::fprintf(stderr, "vftrack: give one of --scenario FILE, --path SPEC or --replay FILE.csv\n");
+  const bool image_source = !fo.video.empty() || !fo.images.empty() || !fo.camera.empty();
+  if (o.scenario.empty() && o.path.empty() && o.replay.empty() && !image_source) {
+    std::fprintf(stderr, "vftrack: give one of --scenario FILE, --path SPEC, --replay FILE.csv, --video FILE, "
+                         "--images PATTERN or --camera DEVICE\n");
+    return 2;
+  }
+  if (!o.record.empty()) {
+    const std::string problem = vfvision::Recorder::check_name(o.record);
+    if (!problem.empty()) {
+      std::fprintf(stderr, "vftrack: %s\n", problem.c_str());
+      return 2;
+    }
+  }
+  if (image_source) {
+    fo.record = o.record;
+    fo.frames = o.frames;
+    fo.quiet = o.quiet;
+    const std::string problem = vftrack::check_frame_options(fo);
+    if (!problem.empty()) {
+      std::fprintf(stderr, "vftrack: %s\n", problem.c_str());
+      return 2;
+    }
+    if (o.lock_step) {
+      std::fprintf(stderr, "vftrack: --lock-step needs the world (--scenario or --path), not an image source\n");
+      return 2;
+    }
+  } else if (!fo.calibrate.empty() || fo.line_width_px > 0) {
+    std::fprintf(stderr, "vftrack: --calibrate and --line-width-px need an image source (--video, --images, --camera)\n");
+    return 2;
+  }
+  if (o.device == "none" && !image_source && (o.walk_m_per_s <= 0 || !o.replay.empty())) {
+    std::fprintf(stderr, "vftrack: DEVICE none (no controller) needs an image source, or --walk with --scenario or --path\n");
+    return 2;
+  }
+  if (o.walk_m_per_s > 0 && o.device != "none") {
+    std::fprintf(stderr, "vftrack: --walk needs DEVICE none (it plays the controller itself)\n");
     return 2;
   }
 
   try {
+    if (image_source && (o.device == "none" || !fo.calibrate.empty()))
+      return vftrack::track_frames(nullptr, fo);
     Model model;
     std::vector<ReplayRow> rows;
-    if (o.replay.empty()) model = make_model(o);
-    else rows = read_replay(o.replay);
+    if (!image_source && o.replay.empty()) model = make_model(o);
+    else if (!image_source) rows = read_replay(o.replay);
+    if (!image_source && !o.record.empty() && model.image.kind != vfsim::world::CameraKind::Image)
+      throw std::invalid_argument("--record needs the image camera (--image, or a scenario with camera = \"image\")");
+    if (o.walk_m_per_s > 0) return walk(o, model);
     vflink::Link link;
     if (!link.open(o.device, o.baud)) {
       std::fprintf(stderr, "vftrack: %s\n", link.error().c_str());
@@ -452,6 +588,7 @@ int run(int argc, char** argv) {
     }
     if (!link.peer().empty()) std::printf("link: %s\n", link.peer().c_str());
     std::fflush(stdout);
+    if (image_source) return vftrack::track_frames(&link, fo);
     return o.replay.empty() ? track(link, o, model) : replay(link, o, rows);
   } catch (const vfsim::ConfigError& e) {
     std::fprintf(stderr, "vftrack: %s\n", e.what());

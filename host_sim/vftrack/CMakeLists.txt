@@ -31,3 +31,14 @@ if(VF_BUILD_TESTS)
   add_test(NAME test_tracker_process COMMAND test_tracker_process -c)
   set_tests_properties(test_tracker_process PROPERTIES TIMEOUT 120)
 endif()
+
+# vftrack with images, recordings and calibration (tests/test_vftrack_images.cpp).
+if(VF_BUILD_TESTS)
+  add_executable(test_vftrack_images ${PROJECT_SOURCE_DIR}/tests/test_vftrack_images.cpp)
+  target_link_libraries(test_vftrack_images PRIVATE vfvision vf_test_support vf_warnings)
+  target_compile_definitions(test_vftrack_images PRIVATE VFTRACK_EXE="$<TARGET_FILE:vftrack>"
+                             VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  add_dependencies(test_vftrack_images vftrack)
+  add_test(NAME test_vftrack_images COMMAND test_vftrack_images -c)
+  set_tests_properties(test_vftrack_images PROPERTIES TIMEOUT 60)
+endif()

@@ -2,6 +2,7 @@
 // accuracy on a straight line and on the paper's sine, clean and noisy, and
 // graceful loss (the path out of view, an occlusion, a blank frame) with
 // re-acquisition afterwards. docs/vftrack.md, "Accuracy".
+#include "vfvision/calibrate.hpp"
 #include "vfvision/line_tracker.hpp"
 #include "vfvision/render.hpp"
 
@@ -271,4 +272,17 @@ TEST(ImageTracker, testThatTheTangentFollowsTheDirectionHint) {
   CHECK(b.tangent.x() < -0.8);
   // The left edge is on the left of the tangent.
   CHECK((f.left_edge_px - f.point_px).dot(Vec2(-f.tangent.y(), f.tangent.x())) > 0);
+}
+
+TEST(ImageTracker, testThatACheckerboardsSquareIsMeasured) {
+  // 23.5 px squares (a 2 mm square at 0.085 mm/px), slightly blurred.
+  cv::Mat board(g.height_px, g.width_px, CV_8UC1, cv::Scalar(230));
+  const double square = 23.5;
+  for (int r = 0; r < g.height_px; ++r)
+    for (int c = 0; c < g.width_px; ++c)
+      if ((static_cast<int>(std::floor((c + 0.5) / square)) + static_cast<int>(std::floor((r + 0.5) / square))) % 2)
+        board.at<std::uint8_t>(r, c) = 30;
+  DOUBLES_EQUAL(square, vfvision::checkerboard_square_px(board, 10.0), 0.5);
+  const cv::Mat blank(g.height_px, g.width_px, CV_8UC1, cv::Scalar(128));
+  DOUBLES_EQUAL(0, vfvision::checkerboard_square_px(blank, 10.0), 0);
 }

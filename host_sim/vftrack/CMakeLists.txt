@@ -7,8 +7,17 @@ if(NOT TARGET vflink_lib)
   message(STATUS "vftrack: not built (it needs vflink's library and the host board)")
   return()
 endif()
-add_executable(vftrack main.cpp frames.cpp)
+add_executable(vftrack main.cpp)
 target_link_libraries(vftrack PRIVATE vflink_lib vflink_input vftrack_input vfsim_world CLI11::CLI11 vf_cli vf_warnings)
+# The same program with image I/O (cameras, videos, image files, --record):
+# OpenCV's videoio and imgcodecs load about 220 shared libraries at start-up,
+# so vftrack itself links neither and runs vftrack-images, next to it, for a
+# command line that needs them (docs/vftrack.md, "Images").
+add_executable(vftrack_images main.cpp frames.cpp)
+set_target_properties(vftrack_images PROPERTIES OUTPUT_NAME vftrack-images)
+target_compile_definitions(vftrack_images PRIVATE VFTRACK_IMAGE_IO)
+target_link_libraries(vftrack_images PRIVATE vflink_lib vflink_input vftrack_input vfsim_world CLI11::CLI11 vf_cli vf_warnings)
+add_dependencies(vftrack vftrack_images)
 
 # End to end over a pty: tests/test_vftrack.cpp runs the vftrack executable.
 # Registered here, not in tests/, because it needs the executable's target.
@@ -38,7 +47,7 @@ if(VF_BUILD_TESTS)
   target_link_libraries(test_vftrack_images PRIVATE vfvision vf_test_support vf_warnings)
   target_compile_definitions(test_vftrack_images PRIVATE VFTRACK_EXE="$<TARGET_FILE:vftrack>"
                              VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-  add_dependencies(test_vftrack_images vftrack)
+  add_dependencies(test_vftrack_images vftrack vftrack_images)
   add_test(NAME test_vftrack_images COMMAND test_vftrack_images -c)
   set_tests_properties(test_vftrack_images PROPERTIES TIMEOUT 60)
 endif()

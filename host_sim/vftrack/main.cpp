@@ -30,7 +30,14 @@
 #include <thread>
 #include <vector>
 
+#ifdef VFTRACK_IMAGE_IO
 #include "vfvision/overlay.hpp"
+#else
+#include <cerrno>
+#include <climits>
+#include <cstring>
+#include <unistd.h>
+#endif
 
 namespace {
 
@@ -170,6 +177,72 @@ proto::TrackerMeasurement to_wire(const vfsim::world::TrackerMeasurement& m, con
   return w;
 }
 
+#ifdef VFTRACK_IMAGE_IO
+using vfvision::Recorder;
+#else
+// vftrack without image I/O: OpenCV's videoio and imgcodecs load about 220
+// shared libraries at start-up (seconds on a loaded machine), which every
+// run of the world's lock-step tracker would pay. A command line that reads
+// or writes images is run by vftrack-images (the same program with them),
+// next to this executable; so this build never records.
+struct Recorder {
+  explicit Recorder(const std::string& /*file*/) {}
+};
+
+// The options that need image I/O.
+bool needs_image_io(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    for (const char* name : {"--record", "--video", "--images", "--camera", "--calibrate", "--line-width-px"}) {
+      const std::string n = name;
+      if (a == n || a.rfind(n + "=", 0) == 0) return true;
+    }
+  }
+  return false;
+}
+
+// Runs vftrack-images from this executable's directory with the same
+// arguments; returns only when it cannot.
+int run_with_image_io(char** argv) {
+  char self[PATH_MAX] = {};
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  std::string dir = n > 0 ? std::string(self, static_cast<std::size_t>(n)) : std::string();
+  dir = dir.substr(0, dir.find_last_of('/') + 1);
+  const std::string exe = dir + "vftrack-images";
+  execv(exe.c_str(), argv);
+  std::fprintf(stderr, "vftrack: image sources and --record need %s: %s\n", exe.c_str(), std::strerror(errno));
+  return 2;
+}
+#endif
+
+// One update of the camera model at t_s with the tool tip at `tip` and, for
+// the image camera, its rendered frames, tracked, and written to --record
+// with the overlay. *arrived: a measurement arrived in *m. False when the
+// recording fails (the message is printed).
+bool see(vfsim::world::Camera& camera, vfsim::world::ImageCamera* image, Recorder& recorder,
+         const Options& o, double t_s, const Vec3d& tip, const vfsim::world::Curve& path, double width_m,
+         vfsim::world::TrackerMeasurement* m, bool* arrived) {
+  const std::uint32_t captured_before = camera.frames_captured();
+  *arrived = camera.update(t_s, tip, path, width_m, m);
+  if (image == nullptr) return true;
+  const std::uint32_t rendered_before = image->frames_rendered();
+  image->after_update(camera, captured_before, tip, path, *arrived, m);
+#ifdef VFTRACK_IMAGE_IO
+  std::string error;
+  if (!o.record.empty() && image->frames_rendered() != rendered_before &&
+      !recorder.write(vfvision::draw_overlay(image->last_frame(), image->last_estimate(), image->geometry()),
+                      camera.params().frame_rate_hz, &error)) {
+    std::fprintf(stderr, "vftrack: --record: %s\n", error.c_str());
+    return false;
+  }
+#else
+  (void)recorder;
+  (void)o;
+  (void)rendered_before;
+#endif
+  return true;
+}
+
 struct Model {
   vfsim::world::PathSpec path_spec;
   vfsim::world::Curve path;
@@ -222,7 +295,7 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
     return std::make_unique<vfsim::world::ImageCamera>(model.image, model.camera, path_spec.width_m, model.seed);
   };
   std::unique_ptr<vfsim::world::ImageCamera> image = make_image();
-  vfvision::Recorder recorder(o.record);
+  Recorder recorder(o.record);
   CameraClock clock;
 
   // Lock-step (docs/vftrack.md): "nothing this time" is an Ack of the Telemetry.
@@ -297,19 +370,8 @@ int track(vflink::Link& link, const Options& o, const Model& model) {
                        static_cast<unsigned>(t.tick));
       }
       vfsim::world::TrackerMeasurement m;
-      const std::uint32_t captured_before = camera.frames_captured();
-      bool arrived = camera.update(camera_t_s, seen, path, path_spec.width_m, &m);
-      if (image) {
-        const std::uint32_t rendered_before = image->frames_rendered();
-        image->after_update(camera, captured_before, seen, path, arrived, &m);
-        std::string error;
-        if (!o.record.empty() && image->frames_rendered() != rendered_before &&
-            !recorder.write(vfvision::draw_overlay(image->last_frame(), image->last_estimate(), image->geometry()),
-                            camera.params().frame_rate_hz, &error)) {
-          std::fprintf(stderr, "vftrack: --record: %s\n", error.c_str());
-          return 1;
-        }
-      }
+      bool arrived = false;
+      if (!see(camera, image.get(), recorder, o, camera_t_s, seen, path, path_spec.width_m, &m, &arrived)) return 1;
       // A dropped frame, or the path out of the image: a real tracker reports nothing.
       if (!arrived || !m.path_visible) {
         if (!answer_nothing(f)) return 1;
@@ -342,7 +404,7 @@ int walk(const Options& o, const Model& model) {
   std::unique_ptr<vfsim::world::ImageCamera> image;
   if (model.image.kind == vfsim::world::CameraKind::Image)
     image = std::make_unique<vfsim::world::ImageCamera>(model.image, model.camera, model.path_spec.width_m, model.seed);
-  vfvision::Recorder recorder(o.record);
+  Recorder recorder(o.record);
   std::printf("capture_time_s,sequence,frame,point_x,point_y,point_z,tangent_x,tangent_y,tangent_z,half_width\n");
   long sent = 0;
   constexpr double kStep_s = 1e-3;
@@ -353,19 +415,8 @@ int walk(const Options& o, const Model& model) {
     const Vec2d on = model.path.point_at(s_m);
     const Vec3d tip(on.x(), on.y(), 0);
     vfsim::world::TrackerMeasurement m;
-    const std::uint32_t captured_before = camera.frames_captured();
-    const bool arrived = camera.update(t_s, tip, model.path, model.path_spec.width_m, &m);
-    if (image) {
-      const std::uint32_t rendered_before = image->frames_rendered();
-      image->after_update(camera, captured_before, tip, model.path, arrived, &m);
-      std::string error;
-      if (!o.record.empty() && image->frames_rendered() != rendered_before &&
-          !recorder.write(vfvision::draw_overlay(image->last_frame(), image->last_estimate(), image->geometry()),
-                          camera.params().frame_rate_hz, &error)) {
-        std::fprintf(stderr, "vftrack: --record: %s\n", error.c_str());
-        return 1;
-      }
-    }
+    bool arrived = false;
+    if (!see(camera, image.get(), recorder, o, t_s, tip, model.path, model.path_spec.width_m, &m, &arrived)) return 1;
     if (!arrived || !m.path_visible) continue;
     std::printf("%.6f,%u,pixels,%.4f,%.4f,0,%.6f,%.6f,0,%s\n", m.capture_time_s, m.sequence, m.point_px.x(),
                 m.point_px.y(), m.tangent.x(), m.tangent.y(),
@@ -480,6 +531,9 @@ int replay(vflink::Link& link, const Options& o, const std::vector<ReplayRow>& r
 namespace {
 
 int run(int argc, char** argv) {
+#ifndef VFTRACK_IMAGE_IO
+  if (needs_image_io(argc, argv)) return run_with_image_io(argv);
+#endif
   CLI::App app{"vftrack: the tracker stub; sends TrackerMeasurement frames computed from the controller's Telemetry"};
   Options o;
   app.add_option("device", o.device, "/dev/tty..., /dev/pts/N, unix:PATH, unix-listen:PATH, tcp:HOST:PORT, tcp-listen:PORT, pty")
@@ -538,6 +592,7 @@ int run(int argc, char** argv) {
                          "--images PATTERN or --camera DEVICE\n");
     return 2;
   }
+#ifdef VFTRACK_IMAGE_IO
   if (!o.record.empty()) {
     const std::string problem = vfvision::Recorder::check_name(o.record);
     if (!problem.empty()) {
@@ -562,6 +617,7 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "vftrack: --calibrate and --line-width-px need an image source (--video, --images, --camera)\n");
     return 2;
   }
+#endif
   if (o.device == "none" && !image_source && (o.walk_m_per_s <= 0 || !o.replay.empty())) {
     std::fprintf(stderr, "vftrack: DEVICE none (no controller) needs an image source, or --walk with --scenario or --path\n");
     return 2;
@@ -572,8 +628,10 @@ int run(int argc, char** argv) {
   }
 
   try {
+#ifdef VFTRACK_IMAGE_IO
     if (image_source && (o.device == "none" || !fo.calibrate.empty()))
       return vftrack::track_frames(nullptr, fo);
+#endif
     Model model;
     std::vector<ReplayRow> rows;
     if (!image_source && o.replay.empty()) model = make_model(o);
@@ -588,7 +646,9 @@ int run(int argc, char** argv) {
     }
     if (!link.peer().empty()) std::printf("link: %s\n", link.peer().c_str());
     std::fflush(stdout);
+#ifdef VFTRACK_IMAGE_IO
     if (image_source) return vftrack::track_frames(&link, fo);
+#endif
     return o.replay.empty() ? track(link, o, model) : replay(link, o, rows);
   } catch (const vfsim::ConfigError& e) {
     std::fprintf(stderr, "vftrack: %s\n", e.what());

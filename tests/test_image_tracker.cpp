@@ -286,3 +286,20 @@ TEST(ImageTracker, testThatACheckerboardsSquareIsMeasured) {
   const cv::Mat blank(g.height_px, g.width_px, CV_8UC1, cv::Scalar(128));
   DOUBLES_EQUAL(0, vfvision::checkerboard_square_px(blank, 10.0), 0);
 }
+
+TEST(ImageTracker, testThatAMostlyOccludedWindowGivesNoMeasurement) {
+  // A disc hides the path from 4 px behind the mark's nearest point onward:
+  // only the three or four profiles behind it find the line, a fit through
+  // them is good, but its confidence is below the threshold.
+  LineTracker tracker;
+  const std::vector<Vec2> path = line(Vec2(0, 2), 0.0);
+  vfvision::render_frame(path, 4.0, clean(), g, 1, &frame);
+  CHECK_TRUE(tracker.track(frame, g).found);
+  cv::Mat occluded = frame.clone();
+  vfvision::draw_occluder(&occluded, g, Vec2(20, 2), 24, {{150, 150, 150}});
+  const LineEstimate e = tracker.track(occluded, g);
+  CHECK_FALSE(e.found);
+  CHECK(e.confidence > 0.2);
+  CHECK(e.confidence < tracker.params().min_confidence);
+  CHECK_TRUE(tracker.track(frame, g).found);
+}

@@ -194,3 +194,14 @@ endif()
 # through the Controller (tests/support/passivity_cases.hpp).
 vf_add_suite(test_passivity test_passivity.cpp)
 target_link_libraries(test_passivity PRIVATE vfruntime)
+# The image tracker against the renderer's ground truth (host_sim/vision).
+if(TARGET vfvision)
+  vf_add_suite(test_image_tracker test_image_tracker.cpp)
+  target_link_libraries(test_image_tracker PRIVATE vfvision)
+endif()
+# The image camera in the world (camera = "image").
+if(TARGET vfsim_world)
+  vf_add_suite(test_image_camera test_image_camera.cpp)
+  target_link_libraries(test_image_camera PRIVATE vfsim_world)
+  target_compile_definitions(test_image_camera PRIVATE VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+endif()

@@ -3,6 +3,7 @@
 #include "toml_reader.hpp"
 #include "vfsim/world/child_process.hpp"
 #include "vfsim/world/guided_path.hpp"
+#include "vfsim/world/image_camera.hpp"
 #include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
@@ -297,7 +298,8 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   double switch_time = -1;
   double stalled_at = -1;  // task time of the runtime's first no-progress notice
   ForceSensor sensor(s.force_sensor, derive_seed(s.seed, "force_sensor", sub, tri));
-  Camera camera(s.camera, derive_seed(s.seed, "camera", sub, tri));
+  Camera camera(camera_model_params(s), derive_seed(s.seed, "camera", sub, tri));
+  const std::unique_ptr<ImageCamera> image = make_image_camera(s, derive_seed(s.seed, "camera", sub, tri));
   const ControllerSpec ccfg = calibrated(s, sensor, guided);
   std::unique_ptr<ControllerUnderTest> controller_owner;
   try {
@@ -392,6 +394,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     ImageMeasurement arrived;
     const std::uint32_t captured_before = camera.frames_captured();
     const bool delivered = camera.update(t, tip, guided, s.path.width_m, &arrived);
+    if (image) image->after_update(camera, captured_before, tip, guided, delivered, &arrived);
     if (delivered) {
       in.new_measurement = true;
       in.measurement = arrived;

@@ -230,7 +230,7 @@ double stress_error_bound_m(const Scenario& s) {
   // How far the guided path departs from the printed one (its corners cut).
   double deviation = 0;
   for (const Vec2d& p : guided.vertices()) deviation = std::max(deviation, printed.closest(p).distance_m);
-  const ControllerConfig& c = s.controller;
+  const ControllerSpec& c = s.controller;
   const double r = c.tube_radius_m > 0 ? c.tube_radius_m : 0.5 * s.path.width_m;
   if (c.fixture == FixtureChoice::Tube) return deviation + r + (c.c_tau == 0 ? 0.3e-3 : 2e-3);
   return deviation + 2e-3;

@@ -2,6 +2,12 @@
 # use the standard library, exceptions and the heap; the core it drives may not.
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+# Well-kept libraries instead of our own: nlohmann-json for every JSON the
+# tools read or write, Nettle for SHA-256, Boost.Math for Student's t.
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
 
 # The input parsers the tools and the fuzz harnesses share (vfsim_csv, vflink_input, vftrack_input).
 include(line_parsers.cmake)

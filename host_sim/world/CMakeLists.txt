@@ -18,13 +18,15 @@ add_library(vfsim_world STATIC
   src/stats.cpp
   src/sha256.cpp
   src/outputs.cpp
+  src/progress.cpp
   src/run_command.cpp
   src/paper_command.cpp
   src/compare_command.cpp
 )
 target_include_directories(vfsim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # vfsim_law brings the strict TOML reader (host_sim/src/toml_reader.hpp).
-target_link_libraries(vfsim_world PUBLIC vfcore vfruntime vfsim_law vfboard_host tomlplusplus::tomlplusplus PRIVATE vf_warnings)
+target_link_libraries(vfsim_world PUBLIC vfcore vfruntime vfsim_law vfboard_host tomlplusplus::tomlplusplus
+  nlohmann_json::nlohmann_json PkgConfig::NETTLE PRIVATE Boost::headers vf_warnings)
 target_compile_definitions(vfsim_world PRIVATE
   VFSIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/host_sim/plots/plot_run.py"
   VFSIM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")

@@ -2,11 +2,14 @@
 
 #include "toml_reader.hpp"
 #include "vfsim/world/outputs.hpp"
+#include "vfsim/world/progress.hpp"
+#include "vfsim/world/stats.hpp"
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -49,24 +52,9 @@ const ConditionResult* find_condition(const StudyResult& st, const std::string& 
   return nullptr;
 }
 
-void table(std::ostream& out, const Experiment& e, bool markdown) {
-  const Scenario& s = e.scenario;
-  const std::vector<std::string> metrics = compared_metrics(s);
-  std::vector<std::string> head = {s.study.sweep_key.empty() ? "run" : s.study.sweep_key};
-  for (const auto& m : metrics) {
-    head.push_back(m + " paper");
-    head.push_back(m + " sim");
-  }
-  std::vector<std::vector<std::string>> rows;
-  for (const PaperRow& pr : s.paper) {
-    std::vector<std::string> row = {pr.condition.empty() ? "-" : pr.condition};
-    const ConditionResult* c = find_condition(e.study, pr.condition);
-    for (const auto& m : metrics) {
-      row.push_back(pr.metrics.count(m) ? fmt(pr.metrics.at(m)) : "-");
-      row.push_back(c != nullptr ? fmt(c->mean.at(m)) : "-");
-    }
-    rows.push_back(row);
-  }
+// Rows of cells as a Markdown table or aligned text.
+void print_table(std::ostream& out, const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows,
+                 bool markdown) {
   if (markdown) {
     out << "|";
     for (const auto& h : head) out << " " << h << " |";
@@ -78,19 +66,147 @@ void table(std::ostream& out, const Experiment& e, bool markdown) {
       for (const auto& cell : r) out << " " << cell << " |";
       out << "\n";
     }
-  } else {
-    std::vector<std::size_t> w(head.size());
-    for (std::size_t i = 0; i < head.size(); ++i) {
-      w[i] = head[i].size();
-      for (const auto& r : rows) w[i] = std::max(w[i], r[i].size());
-    }
-    for (std::size_t i = 0; i < head.size(); ++i) out << std::setw(static_cast<int>(w[i]) + 2) << head[i];
-    out << "\n";
-    for (const auto& r : rows) {
-      for (std::size_t i = 0; i < r.size(); ++i) out << std::setw(static_cast<int>(w[i]) + 2) << r[i];
-      out << "\n";
-    }
+    return;
   }
+  std::vector<std::size_t> w(head.size());
+  for (std::size_t i = 0; i < head.size(); ++i) {
+    w[i] = head[i].size();
+    for (const auto& r : rows) w[i] = std::max(w[i], r[i].size());
+  }
+  for (std::size_t i = 0; i < head.size(); ++i) out << std::setw(static_cast<int>(w[i]) + 2) << head[i];
+  out << "\n";
+  for (const auto& r : rows) {
+    for (std::size_t i = 0; i < r.size(); ++i) out << std::setw(static_cast<int>(w[i]) + 2) << r[i];
+    out << "\n";
+  }
+}
+
+// Marks a time that averages runs capped at the time limit.
+const char* const kCappedMark = " (capped)";
+
+std::string sim_cell(const ConditionResult& c, const std::string& metric) {
+  const auto it = c.mean.find(metric);
+  const double x = it == c.mean.end() ? std::nan("") : it->second;
+  const bool capped = is_time_metric(metric) && completed_runs(c) < static_cast<int>(c.runs.size());
+  return fmt(x) + (capped && std::isfinite(x) ? kCappedMark : "");
+}
+
+// The metrics a scenario's paper rows compare, bounds included.
+std::vector<std::string> compared_or_bounded(const Scenario& s) {
+  std::vector<std::string> out = compared_metrics(s);
+  for (const std::string& m : known_metrics())
+    for (const PaperRow& r : s.paper)
+      if (r.upper_bounds.count(m) != 0 && std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  return out;
+}
+
+// The paper's numbers beside the simulated ones; a paper bound ("< 0.4")
+// is compared as holds / does not hold.
+void table(std::ostream& out, const Experiment& e, bool markdown) {
+  const Scenario& s = e.scenario;
+  const std::vector<std::string> metrics = compared_or_bounded(s);
+  std::vector<std::string> head = {s.study.sweep_key.empty() ? "run" : s.study.sweep_key};
+  for (const auto& m : metrics) {
+    head.push_back(reported_metric_name(s, m) + " paper");
+    head.push_back(reported_metric_name(s, m) + " sim");
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const PaperRow& pr : s.paper) {
+    std::vector<std::string> row = {pr.condition.empty() ? "-" : pr.condition};
+    const ConditionResult* c = find_condition(e.study, pr.condition);
+    for (const auto& m : metrics) {
+      if (pr.upper_bounds.count(m) != 0) {
+        const double bound = pr.upper_bounds.at(m);
+        row.push_back("< " + format_metric(bound));
+        const double x = c != nullptr && c->mean.count(m) ? c->mean.at(m) : std::nan("");
+        row.push_back(c == nullptr ? "-" : fmt(x) + (x < bound ? " (holds)" : " (does not hold)"));
+        continue;
+      }
+      row.push_back(pr.metrics.count(m) ? fmt(pr.metrics.at(m)) : "-");
+      row.push_back(c != nullptr && pr.metrics.count(m) ? sim_cell(*c, m) : "-");
+    }
+    rows.push_back(row);
+  }
+  print_table(out, head, rows, markdown);
+}
+
+// Why a condition is expected not to complete its task, or "".
+std::string expected_incomplete(const Scenario& s, const ConditionResult& c) {
+  const double c_tau = s.study.sweep_key == "controller.c_tau" ? c.value : s.controller.c_tau;
+  if (s.task.kind == TaskSpec::Kind::Avoid && c_tau == 0)
+    return "expected: at c_tau = 0 the hard fixture keeps the tool on the path, so it cannot go around the "
+           "obstacle (III-C); its runs end at the time limit";
+  return "";
+}
+
+// Every condition's own numbers, whether or not the paper has a row for it.
+void conditions_table(std::ostream& out, const Experiment& e, bool markdown) {
+  const Scenario& s = e.scenario;
+  std::vector<std::string> metrics = {"mean_error_px", "max_error_px", "time_s"};
+  if (s.task.kind == TaskSpec::Kind::Avoid) metrics.insert(metrics.end(), {"avoidance_time_s", "path_time_s"});
+  metrics.push_back("true_mean_error_px");
+  bool any_switch = false, any_late = false;
+  for (const auto& c : e.study.conditions) {
+    any_switch = any_switch || std::isfinite(c.mean.at("time_after_switch_s"));
+    any_late = any_late || (s.task.kind == TaskSpec::Kind::Follow && std::isfinite(c.mean.at("late_mean_error_px")));
+  }
+  if (any_late) metrics.push_back("late_mean_error_px");
+  if (any_switch) metrics.push_back("time_after_switch_s");
+  std::vector<std::string> head = {s.study.sweep_key.empty() ? "run" : s.study.sweep_key, "completed"};
+  for (const auto& m : metrics) head.push_back(reported_metric_name(s, m));
+  const bool to_target = s.task.kind == TaskSpec::Kind::Position;
+  head.push_back("exits");
+  if (to_target) head.push_back("reached_target");
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> notes;
+  bool capped = false;
+  for (const auto& c : e.study.conditions) {
+    const int done = completed_runs(c);
+    int reached = 0;
+    std::int64_t exits = 0;
+    for (const auto& r : c.runs) {
+      reached += r.metrics.reached_target ? 1 : 0;
+      exits += r.metrics.exits;
+    }
+    const std::string why = done < static_cast<int>(c.runs.size()) ? expected_incomplete(s, c) : "";
+    const std::string name = condition_name(s, c);
+    std::vector<std::string> row = {c.label.empty() || name == "run" ? "-" : name.find(" = ") == std::string::npos ? c.label + " (" + name + ")" : c.label,
+                                    std::to_string(done) + "/" + std::to_string(c.runs.size()) +
+                                        (why.empty() ? "" : " (expected)")};
+    for (const auto& m : metrics) row.push_back(sim_cell(c, m));
+    row.push_back(std::to_string(exits));
+    if (to_target) row.push_back(std::to_string(reached) + "/" + std::to_string(c.runs.size()));
+    rows.push_back(row);
+    capped = capped || done < static_cast<int>(c.runs.size());
+    if (!why.empty()) notes.push_back((c.label.empty() ? std::string("the run") : s.study.sweep_key + " = " + c.label) + ": " + why);
+    else if (done < static_cast<int>(c.runs.size()))
+      notes.push_back((c.label.empty() ? std::string("the run") : s.study.sweep_key + " = " + c.label) + ": " +
+                      std::to_string(c.runs.size() - static_cast<std::size_t>(done)) +
+                      " runs did NOT complete (not expected; see summary.json)");
+  }
+  print_table(out, head, rows, markdown);
+  const char* bullet = markdown ? "- " : "  ";
+  if (markdown && (capped || !notes.empty())) out << "\n";
+  if (capped)
+    out << bullet << "\"" << kCappedMark + 1 << "\": the mean includes runs that ended at the time limit ("
+        << s.duration_s << " s); the t-tests of times use completed runs only\n";
+  for (const auto& n : notes) out << bullet << n << "\n";
+}
+
+// Tables II and IV: "a vs *b*" tests whether b (italic, as in the paper:
+// the condition the paper has lower) is lower.
+void ttests_table(std::ostream& out, const Experiment& e, bool markdown) {
+  if (e.study.ttests.empty()) return;
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& t : e.study.ttests) {
+    const std::string b = markdown ? "*" + t.b + "*" : "[" + t.b + "]";
+    rows.push_back({t.a + " vs " + b, t.metric, fmt(t.t), fmt(t.dof, 0), fmt(t.p_one_sided),
+                    std::string(t.completed_only ? "completed runs" : "all runs") +
+                        (t.direction_from_paper ? ", lower in the paper" : ", lower sweep value")});
+  }
+  out << (markdown ? "\n" : "") << "t-tests (subjects' averages, pooled variance, one-sided: is the "
+      << (markdown ? "italic" : "[bracketed]") << " condition lower?):\n" << (markdown ? "\n" : "");
+  print_table(out, {"c_tau", "metric", "t", "dof", "p", "over; expected lower by"}, rows, markdown);
 }
 
 // Whether the simulation orders the conditions as the paper does, metric by
@@ -181,18 +297,11 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
     return o;
   };
   const int cores = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const bool bar = opt.progress && isatty(STDERR_FILENO) != 0;
+  Progress progress(err, "vfsim paper", isatty(STDERR_FILENO) != 0, opt.progress);
+  progress.phase("scenarios", static_cast<int>(exps.size()));
   // Studies spread their runs over the cores; the single runs share a pool.
   std::atomic<std::size_t> next{0};
-  std::atomic<int> finished{0};
   std::mutex io;
-  auto report_progress = [&](const std::string& name) {
-    const int d = ++finished;
-    if (!bar) return;
-    std::lock_guard<std::mutex> lock(io);
-    err << "\r[" << d << "/" << exps.size() << "] " << std::left << std::setw(40) << name << std::flush;
-    if (static_cast<std::size_t>(d) == exps.size()) err << "\n";
-  };
   // The first error of a study (a controller that cannot be made, a trace
   // that cannot be written) ends the report, named; the other workers stop
   // taking experiments.
@@ -200,7 +309,14 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
   auto run_one = [&](Experiment& e, int threads) {
     try {
       e.study = run_study(e.scenario, run_options(e), threads);
-      report_progress(e.scenario.name);
+      int done = 0, runs = 0;
+      for (const auto& c : e.study.conditions) {
+        done += completed_runs(c);
+        runs += static_cast<int>(c.runs.size());
+      }
+      progress.done(e.scenario.name, e.study.wall_s,
+                    std::to_string(runs) + (runs == 1 ? " run" : " runs") +
+                        (done < runs ? ", " + std::to_string(done) + " completed" : ""));
     } catch (const std::exception& ex) {
       std::lock_guard<std::mutex> lock(io);
       if (error.empty()) error = e.scenario.name + ": " + ex.what();
@@ -219,12 +335,14 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
   for (int i = 0; i < cores; ++i) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (!error.empty()) {
+    progress.finish("stopped");
     err << "vfsim paper: " << error << " (the report is not written)\n";
     return 1;
   }
 
   int failed_runs = 0;
   for (auto& e : exps) {
+    remove_plots(e.dir);
     std::ofstream f(e.dir + "/summary.json");
     write_summary_json(f, e.scenario, e.study);
     for (const auto& c : e.study.conditions)
@@ -232,14 +350,21 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
   }
   if (opt.plots) {
     // Plotting is the slow part of the report; one python per core.
+    int to_plot = 0;
+    for (const auto& e : exps) to_plot += e.scenario.output.plots ? 1 : 0;
+    progress.phase("plots", to_plot);
     std::atomic<std::size_t> np{0};
     std::vector<std::thread> plotters;
     for (int i = 0; i < cores; ++i)
       plotters.emplace_back([&]() {
         for (std::size_t j = np++; j < exps.size(); j = np++) {
           if (!exps[j].scenario.output.plots) continue;
+          const auto t0 = std::chrono::steady_clock::now();
           std::string why;
-          if (!render_plots(exps[j].dir, &why)) {
+          const bool drawn = render_plots(exps[j].dir, &why);
+          progress.done(exps[j].scenario.name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                        drawn ? "" : why);
+          if (!drawn) {
             std::lock_guard<std::mutex> lock(io);
             err << "vfsim paper: " << exps[j].scenario.name << ": " << why << "\n";
           }
@@ -258,57 +383,47 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
         "is fastest to a target; only a soft fixture lets the user leave the path around the obstacle.\n\n"
      << "Controller: the firmware's own control tick (vf::runtime::Runtime) through the world's HAL drivers, "
         "with measurements and commands as protocol frames on an in-process serial link (a scenario can pick "
-        "`loop = \"interim\"` for the stand-in loop). Under each table, \"ordering\" compares the order of the "
-        "conditions in the paper and in the simulation, metric by metric, as they came out. Table VI runs with "
-        "the III-A speed reduction off inside S for the hard and free schemes too: the paper's 0.72 s for the "
-        "last 1 mm is not reachable with it on (docs/fixture-format.md, \"The velocity reduction inside "
-        "S\").\n\n";
-  std::ofstream js(out_dir + "/results.json");
-  js << "{\n";
-  for (std::size_t i = 0; i < exps.size(); ++i) {
-    const Experiment& e = exps[i];
+        "`loop = \"interim\"` for the stand-in loop). Each section first gives every condition's own numbers "
+        "(completed runs, errors, times, exits, targets reached), then the paper's rows beside the simulated "
+        "ones, and \"ordering\" compares the order of the conditions in the paper and in the simulation, "
+        "metric by metric, as they came out. A time marked \"(capped)\" averages runs that ended at the time "
+        "limit. In a positioning task the ground truth is the tool's distance to the target "
+        "(`target_distance_mean_px`), elsewhere its distance to the printed path (`true_mean_error_px`). "
+        "Table VI runs with the III-A speed reduction off inside S for the hard and free schemes too: the "
+        "paper's 0.72 s for the last 1 mm is not reachable with it on (docs/fixture-format.md, \"The velocity "
+        "reduction inside S\").\n\n";
+  nlohmann::json results;
+  results["schema_version"] = kResultsSchemaVersion;
+  results["scenarios"] = nlohmann::json::object();
+  for (const Experiment& e : exps) {
     out << "\n== " << e.scenario.name << " (" << e.scenario.paper_section << ") ==\n";
     if (!e.scenario.description.empty()) out << e.scenario.description << "\n";
+    conditions_table(out, e, false);
+    md << "## " << e.scenario.name << " (" << e.scenario.paper_section << ")\n\n" << e.scenario.description << "\n\n";
+    conditions_table(md, e, true);
     if (!e.scenario.paper.empty()) {
+      out << "paper:\n";
       table(out, e, false);
       ordering(out, e, "");
-    }
-    md << "## " << e.scenario.name << " (" << e.scenario.paper_section << ")\n\n" << e.scenario.description << "\n\n";
-    if (!e.scenario.paper.empty()) {
+      md << "\nThe paper:\n\n";
       table(md, e, true);
       md << "\n";
       ordering(md, e, "- ");
     }
-    for (const auto& t : e.study.ttests) {
-      if (t.metric == "mean_error_px" || t.metric == "time_s" || t.metric == "avoidance_time_s") {
-        md << (&t == &e.study.ttests.front() ? "\nt-tests (subjects' averages, pooled variance, one-sided):\n\n| "
-                                                 "c_tau | metric | t | dof | p |\n|---|---|---|---|---|\n"
-                                              : "");
-        md << "| " << t.a << " vs " << t.b << " | " << t.metric << " | " << fmt(t.t) << " | " << fmt(t.dof, 0)
-           << " | " << fmt(t.p_one_sided) << " |\n";
-      }
-    }
+    ttests_table(out, e, false);
+    ttests_table(md, e, true);
     md << "\n";
     for (const char* png : {"error.png", "trajectory.png", "profiles.png"})
       if (std::filesystem::exists(e.dir + "/" + png)) md << "![" << png << "](" << e.scenario.name << "/" << png << ")\n";
     md << "\n";
-    js << "  " << json_string(e.scenario.name) << ": {";
-    for (std::size_t c = 0; c < e.study.conditions.size(); ++c) {
-      const ConditionResult& cr = e.study.conditions[c];
-      js << (c ? ", " : "") << json_string(cr.label.empty() ? "run" : cr.label) << ": {";
-      bool first = true;
-      for (const auto& [k, v] : cr.mean) {
-        js << (first ? "" : ", ") << json_string(k) << ": " << (std::isfinite(v) ? fmt(v, 6) : "null");
-        first = false;
-      }
-      js << "}";
-    }
-    js << "}" << (i + 1 < exps.size() ? "," : "") << "\n";
+    results["scenarios"][e.scenario.name] = summary_json(e.scenario, e.study);
   }
-  js << "}\n";
+  std::ofstream js(out_dir + "/results.json");
+  js << results.dump(2) << "\n";
   out << "\nwrote " << out_dir << "/report.md, results.json";
-  if (failed_runs > 0) out << " (" << failed_runs << " runs did not complete their task; see the summaries)";
+  if (failed_runs > 0) out << " (" << failed_runs << " runs did not complete their task; see the report)";
   out << "\n";
+  progress.finish("report written");
   return 0;
 }
 

@@ -3,10 +3,12 @@
 #include "toml_reader.hpp"
 #include "vfsim/world/hil.hpp"
 #include "vfsim/world/outputs.hpp"
+#include "vfsim/world/progress.hpp"
 #include "vfsim/world/tracker_process.hpp"
 
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -52,14 +54,15 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
     return 2;
   }
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const bool bar = opt.progress && isatty(STDERR_FILENO) != 0;
-  auto progress = [&](int done, int total) {
-    if (!bar) return;
-    const int width = 40;
-    const int filled = total > 0 ? done * width / total : width;
-    err << "\r[" << std::string(static_cast<std::size_t>(filled), '#') << std::string(static_cast<std::size_t>(width - filled), '.')
-        << "] " << done << "/" << total << " runs" << std::flush;
-    if (done == total) err << "\n";
+  Progress progress(err, command, isatty(STDERR_FILENO) != 0, opt.progress);
+  // Without a terminal a line at most every 2 s: a study has up to hundreds of runs.
+  progress.set_min_line_interval(2.0);
+  const auto run_started = std::chrono::steady_clock::now();
+  auto on_run = [&](int done, int total) {
+    (void)done;
+    (void)total;
+    progress.done(s.name, std::chrono::duration<double>(std::chrono::steady_clock::now() - run_started).count(),
+                  "elapsed");
   };
   RunOptions run_options;
   int run_threads = threads;
@@ -89,17 +92,25 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
   catch_interrupts();
   run_options.trace_csv = out_dir + "/trace.csv";
   StudyResult study;
+  int runs_total = 0;
+  {
+    const std::size_t conditions = s.study.sweep_key.empty() ? 1 : s.study.sweep_values.size();
+    runs_total = static_cast<int>(conditions) * s.study.subjects * s.study.trials;
+  }
+  progress.phase("runs", runs_total);
   try {
-    study = run_study(s, run_options, run_threads, progress);
+    study = run_study(s, run_options, run_threads, on_run);
   } catch (const std::runtime_error& e) {
     // A configuration the controller refuses, or a HIL target that could
     // not start (no firmware, QEMU missing, ...): no run happened, so no
     // trace is left behind, nor the folder when this command made it (a
     // firmware log stays, with the folder).
+    progress.finish("stopped");
     err << command << ": " << e.what() << "\n";
     discard_trace(out_dir, !out_dir_existed);
     return 2;
   }
+  remove_plots(out_dir);
   {
     std::ofstream f(out_dir + "/summary.json");
     write_summary_json(f, s, study);
@@ -115,18 +126,26 @@ int run_command(const std::string& scenario_path, const std::string& out_dir, co
               << " s: " << r.metrics.failure << " (trace written up to that point)\n";
       }
   if (interrupted()) err << command << ": interrupted: " << out_dir << " has the trace and summary up to then\n";
+  double plot_s = 0;
   if (s.output.plots && opt.plots && !interrupted()) {
+    progress.phase("plots", 1);
+    const auto t0 = std::chrono::steady_clock::now();
     std::string why;
-    if (!render_plots(out_dir, &why)) err << command << ": " << why << "\n";
+    const bool drawn = render_plots(out_dir, &why);
+    plot_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    progress.done(s.name, plot_s, drawn ? "" : why);
+    if (!drawn) err << command << ": " << why << "\n";
   }
-  out << s.name << ": " << study.simulated_s << " simulated s in " << study.wall_s << " wall s\n";
+  progress.finish();
+  out << s.name << ": " << study.simulated_s << " simulated s in " << progress.elapsed_s() << " wall s (runs "
+      << study.wall_s << " s, plots " << plot_s << " s)\n";
   for (const auto& c : study.conditions) {
-    out << "  " << (c.label.empty() ? "run" : s.study.sweep_key + " = " + c.label) << ": mean error "
+    out << "  " << (c.label.empty() ? "run" : s.study.sweep_key + " = " + c.label) << ": " << completed_runs(c) << "/" << c.runs.size() << " completed, mean error "
         << format_metric(c.mean.at("mean_error_px")) << " px, time " << format_metric(c.mean.at("time_s")) << " s";
     if (s.task.kind == TaskSpec::Kind::Avoid) out << ", avoidance " << format_metric(c.mean.at("avoidance_time_s")) << " s";
     out << "\n";
   }
-  out << "  wrote " << out_dir << "/trace.csv, summary.json\n";
+  out << "  wrote " << out_dir << "/trace.csv, summary.json" << (plot_s > 0 ? ", plots" : "") << "\n";
   return failed > 0 ? 1 : 0;
 }
 

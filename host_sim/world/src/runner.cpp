@@ -690,19 +690,7 @@ StudyResult run_study(const Scenario& s, const RunOptions& opt, int threads,
       cr.subject_means[name] = per_subject;
     }
   }
-  // Table II / IV: every pair of conditions, on the subjects' averages.
-  if (out.conditions.size() > 1 && s.study.subjects > 1) {
-    for (std::size_t a = 0; a < out.conditions.size(); ++a)
-      for (std::size_t b = a + 1; b < out.conditions.size(); ++b)
-        for (const char* name : {"time_s", "mean_error_px", "avoidance_time_s"}) {
-          if (std::string(name) == "avoidance_time_s" && s.task.kind != TaskSpec::Kind::Avoid) continue;
-          // As in Table II: "1 vs 0.6" tests whether the second is lower.
-          const ConditionResult& hi = out.conditions[b];
-          const ConditionResult& lo = out.conditions[a];
-          const TTest tt = two_sample_t(hi.subject_means.at(name), lo.subject_means.at(name));
-          out.ttests.push_back({hi.label, lo.label, name, tt.t, tt.dof, tt.p_one_sided});
-        }
-  }
+  out.ttests = study_ttests(s, out.conditions);  // Tables II and IV
   return out;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace vfsim::world {
@@ -414,6 +415,16 @@ void read_paper(const TomlReader& r, Scenario& s) {
         std::string list;
         for (const auto& m : metrics) list += (list.empty() ? "" : ", ") + m;
         r.fail(&v, w, key, "unknown metric (known: condition, " + list + ")");
+      }
+      if (const auto* bound = v.as_string()) {
+        // "< 0.4": the paper's "less than 0.4 pixel".
+        const std::string text = bound->get();
+        char* end = nullptr;
+        const double x = text.size() > 1 && text[0] == '<' ? std::strtod(text.c_str() + 1, &end) : std::nan("");
+        if (end == nullptr || *end != '\0' || !std::isfinite(x))
+          r.fail(&v, w, key, "expected a number, or a bound as \"< number\"");
+        pr.upper_bounds[key] = x;
+        continue;
       }
       pr.metrics[key] = r.number(*row, w, key);
     }

@@ -121,9 +121,12 @@ struct ConditionResult {
   std::map<std::string, std::vector<double>> subject_means;
 };
 
+// One test of Tables II / IV (stats.hpp, study_ttests): is b lower than a?
 struct TTestRow {
   std::string a, b, metric;
   double t = 0, dof = 0, p_one_sided = 1;
+  bool completed_only = false;        // over completed runs (a time metric)
+  bool direction_from_paper = false;  // b is lower in the paper's rows
 };
 
 struct StudyResult {

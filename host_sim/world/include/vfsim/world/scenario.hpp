@@ -60,6 +60,7 @@ struct StudySpec {
 struct PaperRow {
   std::string condition;             // the sweep value as written, or "" for a single run
   std::map<std::string, double> metrics;
+  std::map<std::string, double> upper_bounds;  // "< 0.4": the paper gives a bound, not a value
 };
 
 struct OutputSpec {

@@ -1,8 +1,10 @@
 #pragma once
-// SHA-256 (FIPS 180-4), incremental, for the hashes summary.json reports.
-#include <array>
+// SHA-256 (FIPS 180-4), incremental, for the hashes summary.json reports:
+// Nettle's sha256 behind a small value type (a copy hashes on from the same
+// state, so a running hash can be read without ending it).
+#include <nettle/sha2.h>
+
 #include <cstddef>
-#include <cstdint>
 #include <string>
 
 namespace vfsim::world {
@@ -11,15 +13,11 @@ class Sha256 {
  public:
   Sha256();
   void update(const void* data, std::size_t size);
-  std::array<std::uint8_t, 32> finish();
-  std::string hex();  // finish() as lowercase hex
+  // The digest as lowercase hex; the hash starts again afterwards.
+  std::string hex();
 
  private:
-  void block(const std::uint8_t* p);
-  std::uint32_t h_[8];
-  std::uint8_t buf_[64];
-  std::size_t buf_len_ = 0;
-  std::uint64_t total_ = 0;
+  sha256_ctx ctx_{};
 };
 
 }  // namespace vfsim::world

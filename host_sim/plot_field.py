@@ -7,7 +7,8 @@ Background: how isotropic the admittance is at each point, the smallest over
 the largest response to a push of fixed size in 16 directions (1: isotropic,
 0: a hard direction). Black line: the wall (tube, cone, plane) or the path;
 dashed: the inner edge of the switching band. Arrows: the velocity for the
-given push. Rings (every few points): the velocities of the 16 pushes, the
+given push (named in the legend and the title, and drawn in red in the
+corner). Rings (every few points): the velocities of the 16 pushes, the
 admittance's shape there. Units on the axes are mm.
 """
 import csv
@@ -70,6 +71,39 @@ def main(grid_path, geom_path, out_path):
             radius = float(g["what"][len("sphere_"):]) * 1e3
             ax.add_patch(plt.Circle((x, y), radius, fill=False, color="red", linestyle=":"))
 
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    push = meta.get("push", "1,0,0")
+    if push == "toward_target":
+        push_text = "1 N toward the target"
+    else:
+        f = [float(v) for v in push.split(",")]
+        push_text = f"f = ({f[0]:g}, {f[1]:g}, {f[2]:g}) N"
+    legend = [Line2D([], [], color="white", marker=r"$\rightarrow$", ls="", ms=12, mec="k",
+                     label=f"velocity for the push {push_text}"),
+              Patch(facecolor="none", edgecolor="orange", label="velocities of 16 pushes of that size (admittance shape)")]
+    if kind in ("tube", "cone", "plane", "target"):
+        legend.append(Line2D([], [], color="black", lw=1.5, label="wall (level 0)"))
+    if eps > 0:
+        legend.append(Line2D([], [], color="white", lw=1.0, ls="--", label="inner edge of the band (epsilon)"))
+    if path:
+        legend.append(Line2D([], [], color="black" if kind in ("curve", "task") else "0.6", lw=1.2, label="path"))
+    if any(g["what"] == "target" for g in geom):
+        legend.append(Line2D([], [], color="red", marker="*", ls="", ms=10, label="target"))
+    if any(g["what"] == "start" for g in geom):
+        legend.append(Line2D([], [], color="orange", marker="o", ls="", ms=7, label="cone start"))
+    if any(g["what"].startswith("sphere_") for g in geom):
+        legend.append(Line2D([], [], color="red", ls=":", label="switching sphere"))
+    if push != "toward_target":
+        # The push itself, in the corner: its direction in the x-y plane.
+        fx, fy = f[0], f[1]
+        n = math.hypot(fx, fy)
+        if n > 0:
+            ax.text(0.9, 0.1, "     push     \n\n\n", transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                    color="red", bbox=dict(boxstyle="round", facecolor="white", alpha=0.85))
+            ax.annotate("", xy=(0.9 + 0.045 * fx / n, 0.08 + 0.045 * fy / n), xytext=(0.9 - 0.045 * fx / n, 0.08 - 0.045 * fy / n),
+                        xycoords="axes fraction", arrowprops=dict(arrowstyle="-|>", color="red", lw=2))
+
     step = max(1, nx // 20)
     speed = np.hypot(VX, VY)
     scale = np.nanmax(speed[::step, ::step]) if np.nanmax(speed) > 0 else 1.0
@@ -91,7 +125,8 @@ def main(grid_path, geom_path, out_path):
     ax.set_ylim(extent[2], extent[3])
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
-    ax.set_title(f"vfsim field: {kind} ({meta.get('file', '')})", fontsize=9)
+    ax.set_title(f"vfsim field: {kind} ({meta.get('file', '')}), push {push_text}", fontsize=9)
+    ax.legend(handles=legend, fontsize=7, loc="upper left", framealpha=0.85)
     fig.tight_layout()
     fig.savefig(out_path, dpi=110)
 

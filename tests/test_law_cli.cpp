@@ -106,7 +106,7 @@ TEST(LawCli, testThatExamplesRunAndWriteOneRowPerTick) {
     STRCMP_EQUAL("", r.err.c_str());
     CHECK_EQUAL(0, r.code);
     CHECK_EQUAL(3U, rows_of(r.out).size());
-    CHECK_TRUE(r.out.rfind("vx,vy,vz,c_tau_eff,mode,err_m", 0) == 0);
+    CHECK_TRUE(r.out.rfind("v_cmd_x_m_s,v_cmd_y_m_s,v_cmd_z_m_s,c_tau_eff,mode,error_m", 0) == 0);
   }
 }
 

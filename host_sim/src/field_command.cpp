@@ -145,7 +145,16 @@ int run_field(const std::string& fixture_path, const std::string& out_path, cons
 
   std::ostringstream grid;
   grid << "# kind=" << vf::fixture_kind_name(c.kind) << " epsilon=" << format_real(static_cast<vf::Real>(band_epsilon(c)))
-       << " file=" << fixture_path << "\n";
+       << " file=" << fixture_path;
+  // The push the arrows answer, for the picture's legend: fx,fy,fz in N, or
+  // 1 N toward the target at each point.
+  if (options.have_push)
+    grid << " push=" << options.push[0] << "," << options.push[1] << "," << options.push[2];
+  else if (to_target)
+    grid << " push=toward_target";
+  else
+    grid << " push=1,0,0";
+  grid << "\n";
   grid << "x,y,vx,vy,iso,level,mode";
   for (int k = 0; k < kRing; ++k) grid << ",r" << k << "x,r" << k << "y";
   grid << "\n";

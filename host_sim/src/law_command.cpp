@@ -26,7 +26,11 @@ int run_law(const std::string& fixture_path, std::istream& in, const std::string
   FixtureSession session(file);
   // Render everything first: a run either writes all its rows or none.
   std::ostringstream text;
-  text << "vx,vy,vz,c_tau_eff,mode,err_m,ex,ey,ez,dir_x,dir_y,dir_z,k_f,clamped,s_hat_m\n";
+  // The names and units of trace.csv where the quantity is the same
+  // (v_cmd_*_m_s, c_tau_eff, mode as a name); direction_* is a unit vector,
+  // k_f the factor of eq. (31), clamped 0 or 1.
+  text << "v_cmd_x_m_s,v_cmd_y_m_s,v_cmd_z_m_s,c_tau_eff,mode,error_m,error_x_m,error_y_m,error_z_m,"
+          "direction_x_unit,direction_y_unit,direction_z_unit,k_f_ratio,clamped_flag,s_hat_m\n";
   for (const std::vector<vf::Real>& r : rows) {
     vf::FixtureInput input;
     input.x_a = vf::Vec3(r[0], r[1], r[2]);

@@ -1,5 +1,7 @@
 #include "vfsim/world/outputs.hpp"
 
+#include <vf/guidance.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,10 +26,13 @@ std::string format_metric(double x, int fixed_digits) {
   return o.str();
 }
 
+// Every numeric column has its unit in its name (duty: a fraction of full
+// drive, -1 to 1; c_tau_eff: the paper's ratio); mode and phase are names,
+// as in vfsim law's output.
 void write_trace_header(std::ostream& f) {
   f << "condition,subject,trial,t_s,tip_x_m,tip_y_m,enc_x_m,enc_y_m,f_hand_x_N,f_hand_y_N,f_meas_x_N,f_meas_y_N,"
-       "v_cmd_x_m_s,v_cmd_y_m_s,v_x_m_s,v_y_m_s,duty_x,duty_y,vision_error_px,true_error_m,path_x_m,path_y_m,"
-       "half_width_px,c_tau_eff,mode,faults,phase\n";
+       "v_cmd_x_m_s,v_cmd_y_m_s,v_x_m_s,v_y_m_s,duty_x_frac,duty_y_frac,vision_error_px,true_error_m,path_x_m,"
+       "path_y_m,half_width_px,c_tau_eff,mode,fault_bits,phase\n";
 }
 
 void write_trace_row(std::ostream& f, const std::string& condition, int subject, int trial, const TraceRow& t) {
@@ -36,7 +41,8 @@ void write_trace_row(std::ostream& f, const std::string& condition, int subject,
       << t.f_hand_y_N << ',' << t.f_meas_x_N << ',' << t.f_meas_y_N << ',' << t.v_cmd_x_m_s << ','
       << t.v_cmd_y_m_s << ',' << t.v_x_m_s << ',' << t.v_y_m_s << ',' << t.duty_x << ',' << t.duty_y << ','
       << t.vision_error_px << ',' << t.true_error_m << ',' << t.path_x_m << ',' << t.path_y_m << ','
-      << t.half_width_px << ',' << t.c_tau_eff << ',' << t.mode << ',' << t.faults << ',' << t.phase << '\n';
+      << t.half_width_px << ',' << t.c_tau_eff << ',' << vf::mode_name(static_cast<vf::Mode>(t.mode)) << ','
+      << t.faults << ',' << (t.phase == 0 ? "tare" : "task") << '\n';
 }
 
 namespace {
@@ -95,6 +101,48 @@ nlohmann::json metric_map_json(const Scenario& s, const std::map<std::string, do
   return j;
 }
 
+const char* fixture_name(FixtureChoice f) {
+  switch (f) {
+    case FixtureChoice::None: return "none";
+    case FixtureChoice::CurveVision: return "curve";
+    case FixtureChoice::Target: return "target";
+    case FixtureChoice::Tube: return "tube";
+    case FixtureChoice::Cone: return "cone";
+    case FixtureChoice::CurveThenTarget: return "curve_then_target";
+    case FixtureChoice::TubeThenCone: return "tube_then_cone";
+  }
+  return "?";
+}
+
+nlohmann::json xy(double x, double y) { return nlohmann::json::array({x, y}); }
+
+// What the plots draw besides the trace: the regions of the fixture and
+// the task, in metres.
+nlohmann::json geometry_json(const Scenario& s) {
+  const ControllerConfig& c = s.controller;
+  nlohmann::json g;
+  g["fixture"] = fixture_name(c.fixture);
+  g["start_m"] = xy(s.task.start_m.x(), s.task.start_m.y());
+  const bool target = s.task.kind == TaskSpec::Kind::Position;
+  g["target_m"] = target ? xy(s.task.target_m.x(), s.task.target_m.y()) : nlohmann::json(nullptr);
+  g["obstacle"] = s.task.obstacle.radius_m > 0
+                      ? nlohmann::json({{"center_m", xy(s.task.obstacle.center.x(), s.task.obstacle.center.y())},
+                                        {"radius_m", s.task.obstacle.radius_m}})
+                      : nlohmann::json(nullptr);
+  const bool tube = c.fixture == FixtureChoice::Tube || c.fixture == FixtureChoice::TubeThenCone;
+  g["tube_radius_m"] = tube ? nlohmann::json(c.tube_radius_m > 0 ? c.tube_radius_m : s.path.width_m / 2) : nlohmann::json(nullptr);
+  g["cone"] = c.fixture == FixtureChoice::Cone
+                  ? nlohmann::json({{"start_m", xy(c.cone_start.x(), c.cone_start.y())},
+                                    {"target_m", xy(c.target.x(), c.target.y())},
+                                    {"alpha_deg", c.cone_alpha_deg}})
+                  : nlohmann::json(nullptr);
+  const bool switches = c.fixture == FixtureChoice::CurveThenTarget || c.fixture == FixtureChoice::TubeThenCone;
+  const double rho = c.positioning.sphere_radius_m;
+  g["switch_radius_m"] = switches ? nlohmann::json(c.switch_radius_m)
+                                  : rho > 0 ? nlohmann::json(rho) : nlohmann::json(nullptr);
+  return g;
+}
+
 }  // namespace
 
 std::string reported_metric_name(const Scenario& s, const std::string& metric) {
@@ -129,6 +177,7 @@ nlohmann::json summary_json(const Scenario& s, const StudyResult& study) {
   j["controller"] = s.controller.loop == ControlLoop::Runtime ? "runtime" : "interim";
   j["task"] = task_name(s.task.kind);
   j["duration_s"] = s.duration_s;
+  j["geometry"] = geometry_json(s);
   // Top level: the first run (a single-run scenario has only that one).
   for (const auto& c : study.conditions)
     if (!c.runs.empty()) {
@@ -231,7 +280,7 @@ const std::vector<std::pair<const char*, char>>& run_keys() {
 std::string summary_schema_problem(const nlohmann::json& j) {
   std::string p = check_keys(j, "$", {{"schema_version", 'n'}, {"scenario", 's'}, {"file", 's'},
                                       {"paper_section", 's'}, {"seed", 'n'}, {"controller", 's'}, {"task", 's'},
-                                      {"duration_s", 'n'}, {"simulated_s", 'N'}, {"wall_s", 'N'},
+                                      {"duration_s", 'n'}, {"geometry", 'o'}, {"simulated_s", 'N'}, {"wall_s", 'N'},
                                       {"conditions", 'a'}, {"ttests", 'a'}, {"paper", 'a'}});
   if (!p.empty()) return p;
   if (j.at("schema_version") != kResultsSchemaVersion) return "$.schema_version: not " + std::to_string(kResultsSchemaVersion);

@@ -70,7 +70,7 @@ target_link_libraries(test_vision_compensation_loop PRIVATE vfruntime)
 
 # The simulated world of host_sim.
 if(TARGET vfsim_world)
-  foreach(suite test_world_models test_world_runner test_world_scenario)
+  foreach(suite test_world_models test_world_runner test_world_scenario test_host_outputs)
     vf_add_suite(${suite} ${suite}.cpp)
     target_link_libraries(${suite} PRIVATE vfsim_world)
     target_compile_definitions(${suite} PRIVATE

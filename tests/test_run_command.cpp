@@ -8,6 +8,10 @@
 #include "vfsim/world/outputs.hpp"
 #include "vfsim/world/runner.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include <regex>  // before CppUTest: its `new` macro clashes with placement new
+
 #include "support/threaded_test_group.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -139,13 +143,48 @@ TEST(RunCommand, testThatACameraThatNeverSawThePathReportsNoDataNotZero) {
   o.plots = false;
   LONGS_EQUAL(1, run_command(file, out_dir, o, out, err));  // the time limit: the task was not done
   CHECK_TEXT(contains(out.str(), "mean error n/a px"), out.str().c_str());
-  const std::string summary = read_file(out_dir + "/summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(read_file(out_dir + "/summary.json"));
   for (const char* key : {"mean_error_px", "max_error_px", "mean_error_m", "mean_error_px_no_reversals",
                           "late_mean_error_px", "avoidance_time_s", "obstacle_intrusion_m"})
-    CHECK_TEXT(contains(summary, std::string("\"") + key + "\": null"), key);
+    CHECK_TEXT(summary.at(key).is_null(), key);
   // What was measured still is: the tool's distance to the printed path.
-  CHECK_FALSE(contains(summary, "\"true_mean_error_m\": null"));
-  CHECK(contains(summary, "\"mean\": {\"avoidance_time_s\": null"));
+  CHECK(summary.at("true_mean_error_m").is_number());
+  CHECK(summary.at("conditions").at(0).at("mean").at("avoidance_time_s").is_null());
+}
+
+TEST(RunCommand, testThatARerunLeavesNoPlotOfTheEarlierRun) {
+  const std::string file = write_file(tmp("rerun.toml"), unseen_path_scenario("rerun", "duration_s = 0.1"));
+  const std::string out_dir = tmp("rerun_out");
+  fs::remove_all(out_dir);
+  fs::create_directories(out_dir);
+  write_file(out_dir + "/error.png", "an earlier run's plot");
+  write_file(out_dir + "/notes.txt", "the user's own file");
+  std::ostringstream out, err;
+  RunCommandOptions o;
+  o.plots = false;
+  run_command(file, out_dir, o, out, err);
+  CHECK_FALSE(fs::exists(out_dir + "/error.png"));
+  CHECK(fs::exists(out_dir + "/notes.txt"));
+  CHECK(fs::exists(out_dir + "/summary.json"));
+}
+
+TEST(RunCommand, testThatWithoutATerminalProgressComesAsLinesWithTheWallTimeAndASummary) {
+  const std::string dir = tmp("progress_scenarios");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_file(dir + "/a.toml", unseen_path_scenario("a", "duration_s = 0.1", "[output]\nplots = false\n"));
+  write_file(dir + "/b.toml", unseen_path_scenario("b", "duration_s = 0.1", "[output]\nplots = false\n"));
+  const std::string out_dir = tmp("progress_out");
+  const std::string err_path = tmp("progress.stderr");
+  fs::remove_all(out_dir);
+  // stderr to a file: not a terminal.
+  const std::string cmd = std::string(VFSIM_EXE) + " paper --out " + out_dir + " --scenarios " + dir + " > /dev/null 2> " + err_path;
+  CHECK_EQUAL(0, std::system(cmd.c_str()) == 0 ? 0 : 1);
+  const std::string e = read_file(err_path);
+  CHECK_TEXT(std::regex_search(e, std::regex("vfsim paper: scenarios \\[1/2\\] [ab] [0-9.]+ s \\(1 run, 0 completed\\)\n")), e.c_str());
+  CHECK_TEXT(contains(e, "vfsim paper: scenarios [2/2] "), e.c_str());
+  CHECK_TEXT(std::regex_search(e, std::regex("vfsim paper: report written in [0-9.]+ s \\(scenarios [0-9.]+ s, plots [0-9.]+ s\\)\n$")), e.c_str());
+  CHECK(e.find('\r') == std::string::npos);
 }
 
 TEST(RunCommand, testThatTwoScenariosOfOneNameInAPaperRunAreRefused) {

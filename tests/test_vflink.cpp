@@ -435,8 +435,8 @@ TEST(Vflink, testThatTheMonitorFlushesTheBacklogAndShowsEachFramesAge) {
     const FrameView& v = d.frame();
     return vflink::Frame{v.id, v.sequence, std::vector<std::uint8_t>(v.payload, v.payload + v.payload_size)};
   };
-  CHECK_EQUAL(std::string("age=0.000s "), age.observe(frame_at(10000000), now));
+  CHECK_EQUAL(std::string("age_s=0.000 "), age.observe(frame_at(10000000), now));
   // A frame from 4 s earlier, received 1 s later: 5 s old.
-  CHECK_EQUAL(std::string("age=5.000s "), age.observe(frame_at(6000000), now + std::chrono::seconds(1)));
+  CHECK_EQUAL(std::string("age_s=5.000 "), age.observe(frame_at(6000000), now + std::chrono::seconds(1)));
   CHECK_EQUAL(std::string(""), age.observe(vflink::Frame{static_cast<std::uint8_t>(MessageId::Ack), 0, {}}, now));
 }

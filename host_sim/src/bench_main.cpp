@@ -104,8 +104,9 @@ int main(int argc, char** argv) {
   CLI::App app{"vfbench: host ns per control tick of the fixture math"};
   long ticks = 2000000;
   int repeats = 5;
-  app.add_option("--ticks", ticks, "Ticks per run")->check(CLI::PositiveNumber);
-  app.add_option("--repeats", repeats, "Runs per case (the median is reported)")->check(CLI::PositiveNumber);
+  vf::cli::conventions(app);
+  app.add_option("--ticks", ticks, "Control ticks per run")->check(vf::cli::at_least(1));
+  app.add_option("--repeats", repeats, "Runs per case (the median is reported)")->check(vf::cli::at_least(1));
   VF_CLI_PARSE(app, argc, argv)
 
   std::printf("%-22s %12s  %s\n", "case", "ns/tick", "notes");

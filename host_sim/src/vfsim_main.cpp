@@ -21,12 +21,13 @@ namespace {
 int run(int argc, char** argv) {
   CLI::App app{"vfsim: run vfcore's virtual-fixture controller on the host"};
   app.require_subcommand(1);
+  vf::cli::conventions(app);
 
   std::string fixture_path;
   std::string in_path = "-";
   std::string out_path = "-";
   CLI::App* law = app.add_subcommand(
-      "law", "Apply FIXTURE.toml to ticks read as CSV (x,y,z,fx,fy,fz; m, N); writes vx,vy,vz,... (m/s)");
+      "law", "Apply FIXTURE.toml to ticks read as CSV (x,y,z,fx,fy,fz; m, N); writes v_cmd_x_m_s,v_cmd_y_m_s,v_cmd_z_m_s,... (docs/fixture-format.md)");
   law->add_option("fixture", fixture_path, "Fixture file (TOML, SI units)")->required();
   law->add_option("--in", in_path, "Input CSV (default: standard input)");
   law->add_option("--out", out_path, "Output CSV (default: standard output)");
@@ -105,7 +106,7 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"lock-step", "free-running"}))
       ->capture_default_str();
   hil->add_option("--timeout", hil_options.timeout_s, "longest wait for the firmware, s")
-      ->check(vf::cli::finite_real() & CLI::Range(0.001, 86400.0))
+      ->check(vf::cli::real_in(0.001, 86400.0, "s"))
       ->capture_default_str();
   std::string hil_tracker = "inline";
   std::string hil_vftrack;

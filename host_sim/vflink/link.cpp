@@ -234,7 +234,7 @@ std::string FrameAge::observe(const Frame& f, std::chrono::steady_clock::time_po
     age_s = 0;
   }
   char b[48];
-  std::snprintf(b, sizeof b, "age=%.3fs ", age_s);
+  std::snprintf(b, sizeof b, "age_s=%.3f ", age_s);
   return b;
 }
 
@@ -247,9 +247,10 @@ std::string describe(const Frame& f) {
   vf::protocol::HilActuation ha;
   if (f.as(t)) {
     std::snprintf(b, sizeof b,
-                  "telemetry tick=%u t=%.6fs state=%s mode=%s seg=%u x=%s v=%s f=%s v_cmd=%s e=%s x_d=%s "
-                  "duty=%s k_f=%.4g c_tau=%.4g s_hat=%.6g vision_seq=%u vision_age=%.3fs path=%u "
-                  "dropped=%u faults=%s%s%s%s",
+                  // Units in the names, as in trace.csv: t_s, x_m, v_m_s, f_N, ...
+                  "telemetry tick=%u t_s=%.6f state=%s mode=%s seg=%u x_m=%s v_m_s=%s f_N=%s v_cmd_m_s=%s "
+                  "error_m=%s x_d_m=%s duty_frac=%s k_f_ratio=%.4g c_tau_eff=%.4g s_hat_m=%.6g vision_seq=%u "
+                  "vision_age_s=%.3f path_vertices=%u frames_dropped=%u faults=%s%s%s%s",
                   t.tick, static_cast<double>(t.time_us) * 1e-6,
                   vf::runtime::run_state_name(static_cast<vf::runtime::RunState>(t.run_state)),
                   vf::mode_name(static_cast<vf::Mode>(t.mode)), t.segment_index, vec(t.x_m).c_str(),
@@ -269,7 +270,7 @@ std::string describe(const Frame& f) {
     std::snprintf(b, sizeof b, "fault tick=%u cause=%s value=%g latched=%s", fr.tick,
                   vf::runtime::fault_name(fr.code), static_cast<double>(fr.value), fault_bits(fr.latched).c_str());
   } else if (f.as(ha)) {
-    std::snprintf(b, sizeof b, "hil-actuation tick=%u duty=%s flags=0x%02x", ha.tick, vec(ha.duty).c_str(), ha.flags);
+    std::snprintf(b, sizeof b, "hil-actuation tick=%u duty_frac=%s flags=0x%02x", ha.tick, vec(ha.duty).c_str(), ha.flags);
   } else {
     std::snprintf(b, sizeof b, "%s seq=%u (%zu bytes)", vf::protocol::message_name(f.id), f.sequence,
                   f.payload.size());

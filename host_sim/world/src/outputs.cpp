@@ -263,8 +263,9 @@ std::string check_keys(const nlohmann::json& j, const std::string& where,
   return "";
 }
 
-const std::vector<std::pair<const char*, char>>& run_keys() {
-  static const std::vector<std::pair<const char*, char>> keys = {
+// By value: no allocation outlives the call.
+std::vector<std::pair<const char*, char>> run_keys() {
+  return {
       {"mean_error_px", 'N'}, {"max_error_px", 'N'}, {"mean_error_m", 'N'}, {"mean_error_px_no_reversals", 'N'},
       {"true_mean_error_m", 'N'}, {"true_max_error_m", 'N'}, {"true_mean_error_px", 'N'},
       {"target_distance_mean_m", 'N'}, {"target_distance_max_m", 'N'}, {"target_distance_mean_px", 'N'},
@@ -272,7 +273,6 @@ const std::vector<std::pair<const char*, char>>& run_keys() {
       {"fault_bits", 'n'}, {"avoidance_time_s", 'N'}, {"path_time_s", 'N'}, {"obstacle_intrusion_m", 'N'},
       {"time_after_switch_s", 'N'}, {"late_mean_error_px", 'N'}, {"frames", 'n'}, {"frames_dropped", 'n'},
       {"failure", 'S'}, {"trace_sha256", 'S'}, {"telemetry_sha256", 'S'}};
-  return keys;
 }
 
 }  // namespace

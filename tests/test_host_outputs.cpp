@@ -1,0 +1,328 @@
+// What the host tools hand a researcher, against known answers: SHA-256
+// (Nettle) on the FIPS 180-4 examples, Student's t (Boost.Math) on the
+// published quantiles for 14 dof and on pairs worked by hand, the t-tests of
+// Tables II and IV in the paper's direction and over completed runs, the one
+// results schema of summary.json and results.json (and its documentation),
+// full precision, and the progress lines of a long job.
+#include "vfsim/world/commands.hpp"
+#include "vfsim/world/outputs.hpp"
+#include "vfsim/world/progress.hpp"
+#include "vfsim/world/sha256.hpp"
+#include "vfsim/world/stats.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+// After the standard headers: CppUTest's `new` macro clashes with placement new.
+#include <CppUTest/TestHarness.h>
+
+using namespace vfsim::world;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string sha256_hex(const std::string& text) {
+  Sha256 h;
+  h.update(text.data(), text.size());
+  return h.hex();
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// A run of `subject` whose metrics are the given time and error.
+RunResult make_run(int subject, double time_s, double error_px, bool completed = true) {
+  RunResult r;
+  r.subject = subject;
+  r.metrics.time_s = time_s;
+  r.metrics.mean_error_px = error_px;
+  r.metrics.completed = completed;
+  return r;
+}
+
+ConditionResult condition(double value, const std::vector<RunResult>& runs) {
+  ConditionResult c;
+  c.value = value;
+  c.label = condition_label(value);
+  c.runs = runs;
+  return c;
+}
+
+}  // namespace
+
+TEST_GROUP(Sha256){};
+
+TEST(Sha256, testThatTheFipsExamplesHashToTheirPublishedDigests) {
+  // FIPS 180-4 / NIST examples.
+  STRCMP_EQUAL("e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855", sha256_hex("").c_str());
+  STRCMP_EQUAL("ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad", sha256_hex("abc").c_str());
+  STRCMP_EQUAL("248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1",
+               sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq").c_str());
+  STRCMP_EQUAL("cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0",
+               sha256_hex(std::string(1000000, 'a')).c_str());
+}
+
+TEST(Sha256, testThatACopyReadsTheRunningHashWithoutEndingIt) {
+  Sha256 h;
+  h.update("ab", 2);
+  Sha256 copy = h;
+  STRCMP_EQUAL(sha256_hex("ab").c_str(), copy.hex().c_str());
+  h.update("c", 1);  // the original goes on from "ab"
+  STRCMP_EQUAL(sha256_hex("abc").c_str(), h.hex().c_str());
+}
+
+TEST_GROUP(StudentT){};
+
+TEST(StudentT, testThatTheCdfMeetsThePublishedQuantilesFor14Dof) {
+  // One-sided critical values of Student's t for 14 degrees of freedom, as
+  // printed in the standard tables (three decimals).
+  const double quantiles[][2] = {{0.90, 1.345}, {0.95, 1.761}, {0.975, 2.145}, {0.99, 2.624}, {0.995, 2.977}};
+  for (const auto& q : quantiles) {
+    DOUBLES_EQUAL(q[0], student_t_cdf(q[1], 14), 2e-4);
+    DOUBLES_EQUAL(1 - q[0], student_t_cdf(-q[1], 14), 2e-4);
+  }
+  DOUBLES_EQUAL(0.5, student_t_cdf(0, 14), 1e-15);
+  // Table II: t14 = 1.978, p = 0.035 (0.0340 to four places); 2.865, p = 0.007;
+  // Table IV: 1.171, p = 0.13.
+  DOUBLES_EQUAL(0.0340, 1 - student_t_cdf(1.978, 14), 0.00005);
+  DOUBLES_EQUAL(0.0062, 1 - student_t_cdf(2.865, 14), 0.00005);  // printed 0.007
+  DOUBLES_EQUAL(0.13, 1 - student_t_cdf(1.171, 14), 0.005);
+}
+
+TEST(StudentT, testThatTwoPairsWorkedByHandGiveTheirTAndP) {
+  // a = {3, 5}, b = {1, 1}: pooled variance (1*2 + 1*0)/2 = 1, se = 1,
+  // t = 3 on 2 dof; for 2 dof P(T > t) = 1/2 - t / (2 sqrt(t^2 + 2)).
+  const TTest two = two_sample_t({3, 5}, {1, 1});
+  DOUBLES_EQUAL(2, two.dof, 0);
+  DOUBLES_EQUAL(3, two.t, 1e-12);
+  DOUBLES_EQUAL(0.5 - 3 / (2 * std::sqrt(11.0)), two.p_one_sided, 1e-12);
+  // a = {2, 4, 6}, b = {1, 2, 3}: pooled (2*4 + 2*1)/4 = 2.5, se = sqrt(2.5 * 2/3),
+  // t = 2 / se = 1.549193; for 4 dof F(t) = 1/2 + 3/8 u (1 - u^2/12), u = t / sqrt(1 + t^2/4)
+  // (u^2 = 1.5): p = 1/2 - 3/8 * 1.224745 * 0.875 = 0.098130.
+  const TTest four = two_sample_t({2, 4, 6}, {1, 2, 3});
+  DOUBLES_EQUAL(4, four.dof, 0);
+  DOUBLES_EQUAL(2 / std::sqrt(2.5 * 2 / 3), four.t, 1e-12);
+  const double u = four.t / std::sqrt(1 + four.t * four.t / 4);
+  DOUBLES_EQUAL(0.5 - 0.375 * u * (1 - u * u / 12), four.p_one_sided, 1e-12);
+  DOUBLES_EQUAL(0.098130, four.p_one_sided, 1e-6);
+  // Reversed, the same test says b is not lower.
+  DOUBLES_EQUAL(1 - four.p_one_sided, two_sample_t({1, 2, 3}, {2, 4, 6}).p_one_sided, 1e-12);
+}
+
+TEST(StudentT, testThatTooFewSamplesGiveNoTest) {
+  const TTest t = two_sample_t({1}, {1, 2});
+  CHECK(std::isnan(t.t));
+  CHECK(std::isnan(t.p_one_sided));
+}
+
+TEST_GROUP(StudyTTests){};
+
+TEST(StudyTTests, testThatTheConditionThePaperHasLowerIsTheOneTested) {
+  // Table IV: the avoidance time is lower at c_tau = 1 than at 0.6 in the paper.
+  Scenario s;
+  s.study.subjects = 3;
+  s.study.sweep_key = "controller.c_tau";
+  s.task.kind = TaskSpec::Kind::Avoid;
+  PaperRow p06, p1;
+  p06.condition = "0.6";
+  p06.metrics["avoidance_time_s"] = 11.871;
+  p1.condition = "1";
+  p1.metrics["avoidance_time_s"] = 9.317;
+  s.paper = {p06, p1};
+  std::vector<RunResult> r06, r1;
+  for (int subj = 0; subj < 3; ++subj) {
+    RunResult a = make_run(subj, 30, 1), b = make_run(subj, 30, 2);
+    a.metrics.avoidance_time_s = 12 + subj;  // 12, 13, 14
+    b.metrics.avoidance_time_s = 9 + subj;   // 9, 10, 11: lower, as in the paper
+    r06.push_back(a);
+    r1.push_back(b);
+  }
+  const std::vector<TTestRow> rows = study_ttests(s, {condition(0.6, r06), condition(1, r1)});
+  bool found = false;
+  for (const TTestRow& t : rows) {
+    if (t.metric == "avoidance_time_s") {
+      found = true;
+      STRCMP_EQUAL("0.6", t.a.c_str());  // "0.6 vs *1*"
+      STRCMP_EQUAL("1", t.b.c_str());
+      CHECK(t.direction_from_paper);
+      CHECK(t.completed_only);
+      // Means 13 and 10, sd 1 each: t = 3 / sqrt(2/3) on 4 dof, p by the
+      // closed form for 4 dof (as in testThatTwoPairsWorkedByHandGiveTheirTAndP): 0.01066.
+      DOUBLES_EQUAL(3 / std::sqrt(2.0 / 3), t.t, 1e-12);
+      const double u = t.t / std::sqrt(1 + t.t * t.t / 4);
+      DOUBLES_EQUAL(0.5 - 0.375 * u * (1 - u * u / 12), t.p_one_sided, 1e-12);
+    }
+    if (t.metric == "mean_error_px") {
+      // No paper row: the lower sweep value is expected lower ("1 vs *0.6*").
+      STRCMP_EQUAL("1", t.a.c_str());
+      STRCMP_EQUAL("0.6", t.b.c_str());
+      CHECK_FALSE(t.direction_from_paper);
+      CHECK(t.t > 0);
+    }
+  }
+  CHECK(found);
+}
+
+TEST(StudyTTests, testThatTimesUseCompletedRunsOnly) {
+  Scenario s;
+  s.study.subjects = 2;
+  s.study.sweep_key = "controller.c_tau";
+  // c_tau = 0: subject 1's second run hit the 90 s cap and is left out of the time.
+  const ConditionResult c0 = condition(0, {make_run(0, 10, 1), make_run(0, 12, 1), make_run(1, 11, 1), make_run(1, 90, 1, false)});
+  const ConditionResult c1 = condition(1, {make_run(0, 20, 3), make_run(0, 22, 3), make_run(1, 21, 3), make_run(1, 23, 3)});
+  for (const TTestRow& t : study_ttests(s, {c0, c1}))
+    if (t.metric == "time_s") {
+      // Subjects' averages: c_tau = 0 {11, 11}, c_tau = 1 {21, 22}: without
+      // the capped run, sd 0 and 0.707 -> pooled 0.25, se 0.5, t = 10.5 / 0.5.
+      DOUBLES_EQUAL(21.0, t.t, 1e-12);
+      CHECK(t.completed_only);
+    }
+}
+
+TEST_GROUP(ResultsSchema){};
+
+TEST(ResultsSchema, testThatSummaryAndResultsShareTheDocumentedSchemaAtFullPrecision) {
+  const std::string dir = std::string(VF_TEST_TMP_DIR) + "/outputs_schema";
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/scenarios");
+  // Two short scenarios: a single run and a study with a sweep.
+  std::ofstream(dir + "/scenarios/single.toml")
+      << "[scenario]\nname = \"single\"\nduration_s = 0.3\n[path]\nkind = \"line\"\nstart_m = [0.0, 0.0]\n"
+         "end_m = [0.02, 0.0]\n[task]\nkind = \"follow\"\nstart_m = [0.0, 0.0]\n[controller]\nfixture = \"curve\"\n"
+         "[operator]\nkind = \"autonomous\"\n[output]\nplots = false\n";
+  std::ofstream(dir + "/scenarios/study.toml")
+      << "[scenario]\nname = \"study\"\nduration_s = 0.3\n[path]\nkind = \"line\"\nstart_m = [0.0, 0.0]\n"
+         "end_m = [0.02, 0.0]\n[task]\nkind = \"follow\"\nstart_m = [0.0, 0.0]\n[controller]\nfixture = \"curve\"\n"
+         "[operator]\nkind = \"autonomous\"\n[study]\nsubjects = 2\nsweep = \"controller.c_tau\"\n"
+         "values = [0.0, 1.0]\n[[paper.row]]\ncondition = \"0\"\nmean_error_px = 0.5\n"
+         "[[paper.row]]\ncondition = \"1\"\nmean_error_px = \"< 2\"\n[output]\nplots = false\n";
+  PaperCommandOptions o;
+  o.scenario_dir = dir + "/scenarios";
+  o.plots = false;
+  o.progress = false;
+  std::ostringstream out, err;
+  LONGS_EQUAL(0, paper_command(dir + "/out", o, out, err));
+  const nlohmann::json results = nlohmann::json::parse(read_file(dir + "/out/results.json"));
+  LONGS_EQUAL(kResultsSchemaVersion, results.at("schema_version").get<int>());
+  std::set<std::string> documented;
+  {
+    // The keys docs/scenario-format.md lists in its "Results schema" section.
+    const std::string doc = read_file(std::string(VF_SOURCE_DIR) + "/docs/scenario-format.md");
+    const std::size_t from = doc.find("## Results schema");
+    CHECK_TEXT(from != std::string::npos, "docs/scenario-format.md has no \"## Results schema\" section");
+    const std::string section = doc.substr(from, doc.find("\n## ", from + 1) - from);
+    // Every `key` in the first cell of a table row.
+    const std::regex key("`([a-z_0-9]+)`");
+    std::istringstream lines(section);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("| `", 0) != 0) continue;
+      const std::string cell = line.substr(0, line.find('|', 1));
+      for (std::sregex_iterator it(cell.begin(), cell.end(), key), end; it != end; ++it) documented.insert((*it)[1]);
+    }
+  }
+  std::set<std::string> written;
+  auto collect = [&](const nlohmann::json& j) {
+    for (const auto& [k, v] : j.items()) written.insert(k);
+  };
+  for (const char* name : {"single", "study"}) {
+    const nlohmann::json summary = nlohmann::json::parse(read_file(dir + "/out/" + std::string(name) + "/summary.json"));
+    const std::string problem = summary_schema_problem(summary);
+    CHECK_TEXT(problem.empty(), problem.c_str());
+    CHECK_TEXT(summary == results.at("scenarios").at(name), name);
+    collect(summary);
+    for (const auto& c : summary.at("conditions")) {
+      collect(c);
+      for (const auto& r : c.at("run_metrics")) collect(r);
+    }
+    for (const auto& t : summary.at("ttests")) collect(t);
+    for (const auto& p : summary.at("paper")) collect(p);
+    collect(summary.at("geometry"));
+  }
+  for (const std::string& k : written) CHECK_TEXT(documented.count(k) != 0, ("not documented: " + k).c_str());
+  // Full precision: the file holds the very double the study computed.
+  const nlohmann::json& single = results.at("scenarios").at("single");
+  const double mean_m = single.at("conditions").at(0).at("mean").at("mean_error_m").get<double>();
+  CHECK(mean_m > 0);
+  DOUBLES_EQUAL(single.at("mean_error_m").get<double>(), mean_m, 0);
+  const std::string text = read_file(dir + "/out/results.json");
+  std::ostringstream exact;
+  exact << nlohmann::json(mean_m).dump();
+  CHECK_TEXT(exact.str().size() > 10, exact.str().c_str());  // more than six decimals
+  // The paper's bound is compared in the report as holds / does not hold.
+  const std::string report = read_file(dir + "/out/report.md");
+  CHECK_TEXT(contains(report, "| < 2 |"), report.c_str());
+  CHECK_TEXT(contains(report, "completed"), report.c_str());
+}
+
+TEST(ResultsSchema, testThatAWrongTypeOrAMissingKeyIsNamed) {
+  Scenario s;
+  s.name = "x";
+  StudyResult st;
+  ConditionResult c;
+  c.runs.push_back(RunResult{});
+  for (const std::string& m : known_metrics()) c.mean[m] = 1;
+  st.conditions.push_back(c);
+  nlohmann::json j = summary_json(s, st);
+  STRCMP_EQUAL("", summary_schema_problem(j).c_str());
+  j["conditions"][0]["run_metrics"][0]["completed"] = 1;
+  STRCMP_EQUAL("$.conditions[0].run_metrics[0].completed: wrong type (number)", summary_schema_problem(j).c_str());
+  j.erase("ttests");
+  STRCMP_EQUAL("$.ttests: missing", summary_schema_problem(j).c_str());
+}
+
+TEST_GROUP(Progress){};
+
+TEST(Progress, testThatANonTerminalGetsOneLinePerItemAndASummaryWithEachPhase) {
+  std::ostringstream out;
+  Progress p(out, "vfsim paper", false);
+  p.phase("scenarios", 2);
+  p.done("a", 1.5);
+  p.done("b", 12.25, "24 runs");
+  p.phase("plots", 1);
+  p.done("a", 0.5);
+  p.finish("report written");
+  const std::string s = out.str();
+  CHECK_TEXT(contains(s, "vfsim paper: scenarios [1/2] a 1.50 s\n"), s.c_str());
+  CHECK_TEXT(contains(s, "vfsim paper: scenarios [2/2] b 12.2 s (24 runs)\n"), s.c_str());
+  CHECK_TEXT(contains(s, "vfsim paper: plots [1/1] a 0.50 s\n"), s.c_str());
+  CHECK_TEXT(std::regex_search(s, std::regex("vfsim paper: report written in [0-9.]+ s \\(scenarios [0-9.]+ s, plots [0-9.]+ s\\)\n$")),
+             s.c_str());
+  CHECK(s.find('\r') == std::string::npos);
+}
+
+TEST(Progress, testThatATerminalGetsOneBarRedrawnInPlace) {
+  std::ostringstream out;
+  Progress p(out, "vfsim compare", true);
+  p.phase("studies", 4);
+  p.done("x", 1);
+  p.done("y", 1);
+  const std::string s = out.str();
+  // 2 of 4: half the 30 cells filled.
+  CHECK_TEXT(contains(s, "\rvfsim compare: studies [" + std::string(15, '#') + std::string(15, '.') + "] 2/4"), s.c_str());
+  CHECK(s.find('\n') == std::string::npos);  // no new line until the phase ends
+}
+
+TEST(Progress, testThatLinesCanBeThinnedButTheLastAlwaysComes) {
+  std::ostringstream out;
+  Progress p(out, "vfsim run", false);
+  p.set_min_line_interval(3600);
+  p.phase("runs", 3);
+  p.done("r", 1);
+  p.done("r", 2);
+  p.done("r", 3);
+  const std::string s = out.str();
+  CHECK_TEXT(contains(s, "[1/3]") && !contains(s, "[2/3]") && contains(s, "[3/3]"), s.c_str());
+}

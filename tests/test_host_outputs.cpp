@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/text_files.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -34,14 +36,8 @@ std::string sha256_hex(const std::string& text) {
   return h.hex();
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using vf::test::contains;
+using vf::test::read_file;
 
 // A run of `subject` whose metrics are the given time and error.
 RunResult make_run(int subject, double time_s, double error_px, bool completed = true) {

@@ -12,6 +12,7 @@
 
 #include <regex>  // before CppUTest: its `new` macro clashes with placement new
 
+#include "support/text_files.hpp"
 #include "support/threaded_test_group.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -51,14 +52,8 @@ std::string write_file(const std::string& path, const std::string& text) {
   return path;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using vf::test::contains;
+using vf::test::read_file;
 
 bool has_part_files(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir))

@@ -164,7 +164,7 @@ def trajectory_plot(d, runs, names, title, geometry):
         ax.plot(t[0] * 1e3, t[1] * 1e3, "*", color="tab:red", ms=13, label="target", zorder=5)
         if g.get("switch_radius_m"):
             ax.add_patch(Circle((t[0] * 1e3, t[1] * 1e3), g["switch_radius_m"] * 1e3, fill=False, ls=":",
-                                color="tab:red", label=f"switching sphere S(mu), {g['switch_radius_m'] * 1e3:g} mm"))
+                                color="tab:red", label=f"switching sphere, radius {g['switch_radius_m'] * 1e3:g} mm"))
     for n, (key, color) in enumerate(zip(runs, colors(len(runs)))):
         r = runs[key]
         x, y = r["tip_x_m"] * 1e3, r["tip_y_m"] * 1e3

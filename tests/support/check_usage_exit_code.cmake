@@ -27,7 +27,8 @@ expect(2 "--ticks: must be a whole number of at least 1, got '0'" ${VFBENCH} --t
 expect(2 "--timeout: must be within 0.001 to 86400 s, got '0'" ${VFSIM} hil x.toml --out ${TMP}/usage --timeout 0)
 foreach(cmd "${VFBENCH};--ticks;0" "${VFSIM};hil;x.toml;--out;${TMP}/usage;--timeout;1e9")
   execute_process(COMMAND ${cmd} ERROR_VARIABLE err OUTPUT_QUIET TIMEOUT 30)
-  if(err MATCHES "[0-9]{20}")
+  string(REPEAT "[0-9]" 20 twenty_digits)  # CMake's regex has no {n}
+  if(err MATCHES "${twenty_digits}")
     message(FATAL_ERROR "${cmd}: a number of 20 digits or more in the message:\n${err}")
   endif()
 endforeach()

@@ -202,6 +202,7 @@ void ttests_table(std::ostream& out, const Experiment& e, bool markdown) {
     const std::string b = markdown ? "*" + t.b + "*" : "[" + t.b + "]";
     rows.push_back({t.a + " vs " + b, t.metric, fmt(t.t), fmt(t.dof, 0), fmt(t.p_one_sided),
                     std::string(t.completed_only ? "completed runs" : "all runs") +
+                        (std::isnan(t.t) ? " (fewer than two subjects with one)" : "") +
                         (t.direction_from_paper ? ", lower in the paper" : ", lower sweep value")});
   }
   out << (markdown ? "\n" : "") << "t-tests (subjects' averages, pooled variance, one-sided: is the "

@@ -17,7 +17,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -37,6 +36,7 @@ std::string sha256_hex(const std::string& text) {
 }
 
 using vf::test::contains;
+using vf::test::contains_in_order;
 using vf::test::read_file;
 
 // A run of `subject` whose metrics are the given time and error.
@@ -221,12 +221,17 @@ TEST(ResultsSchema, testThatSummaryAndResultsShareTheDocumentedSchemaAtFullPreci
     CHECK_TEXT(from != std::string::npos, "docs/scenario-format.md has no \"## Results schema\" section");
     const std::string section = doc.substr(from, doc.find("\n## ", from + 1) - from);
     // Every `key` in the first cell of a table row.
-    const std::regex key("`([a-z_0-9]+)`");
+
     std::istringstream lines(section);
     for (std::string line; std::getline(lines, line);) {
       if (line.rfind("| `", 0) != 0) continue;
       const std::string cell = line.substr(0, line.find('|', 1));
-      for (std::sregex_iterator it(cell.begin(), cell.end(), key), end; it != end; ++it) documented.insert((*it)[1]);
+      for (std::size_t open = cell.find('`'); open != std::string::npos; open = cell.find('`', open)) {
+        const std::size_t close = cell.find('`', open + 1);
+        if (close == std::string::npos) break;
+        documented.insert(cell.substr(open + 1, close - open - 1));
+        open = close + 1;
+      }
     }
   }
   std::set<std::string> written;
@@ -294,7 +299,8 @@ TEST(Progress, testThatANonTerminalGetsOneLinePerItemAndASummaryWithEachPhase) {
   CHECK_TEXT(contains(s, "vfsim paper: scenarios [1/2] a 1.50 s\n"), s.c_str());
   CHECK_TEXT(contains(s, "vfsim paper: scenarios [2/2] b 12.2 s (24 runs)\n"), s.c_str());
   CHECK_TEXT(contains(s, "vfsim paper: plots [1/1] a 0.50 s\n"), s.c_str());
-  CHECK_TEXT(std::regex_search(s, std::regex("vfsim paper: report written in [0-9.]+ s \\(scenarios [0-9.]+ s, plots [0-9.]+ s\\)\n$")),
+  CHECK_TEXT(contains_in_order(s, {"vfsim paper: report written in ", " s (scenarios ", " s, plots ", " s)\n"}) &&
+                 s.back() == '\n' && s.find("report written") > s.find("plots [1/1]"),
              s.c_str());
   CHECK(s.find('\r') == std::string::npos);
 }

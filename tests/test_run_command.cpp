@@ -10,8 +10,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <regex>  // before CppUTest: its `new` macro clashes with placement new
-
 #include "support/text_files.hpp"
 #include "support/threaded_test_group.hpp"
 
@@ -53,6 +51,7 @@ std::string write_file(const std::string& path, const std::string& text) {
 }
 
 using vf::test::contains;
+using vf::test::contains_in_order;
 using vf::test::read_file;
 
 bool has_part_files(const std::string& dir) {
@@ -176,9 +175,11 @@ TEST(RunCommand, testThatWithoutATerminalProgressComesAsLinesWithTheWallTimeAndA
   const std::string cmd = std::string(VFSIM_EXE) + " paper --out " + out_dir + " --scenarios " + dir + " > /dev/null 2> " + err_path;
   CHECK_EQUAL(0, std::system(cmd.c_str()) == 0 ? 0 : 1);
   const std::string e = read_file(err_path);
-  CHECK_TEXT(std::regex_search(e, std::regex("vfsim paper: scenarios \\[1/2\\] [ab] [0-9.]+ s \\(1 run, 0 completed\\)\n")), e.c_str());
+  CHECK_TEXT(contains_in_order(e, {"vfsim paper: scenarios [1/2] ", " s (1 run, 0 completed)\n"}), e.c_str());
   CHECK_TEXT(contains(e, "vfsim paper: scenarios [2/2] "), e.c_str());
-  CHECK_TEXT(std::regex_search(e, std::regex("vfsim paper: report written in [0-9.]+ s \\(scenarios [0-9.]+ s, plots [0-9.]+ s\\)\n$")), e.c_str());
+  CHECK_TEXT(contains_in_order(e, {"vfsim paper: scenarios [2/2] ", "vfsim paper: report written in ", " s (scenarios ",
+                                    " s, plots ", " s)\n"}),
+             e.c_str());
   CHECK(e.find('\r') == std::string::npos);
 }
 

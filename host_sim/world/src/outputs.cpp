@@ -119,7 +119,7 @@ nlohmann::json xy(double x, double y) { return nlohmann::json::array({x, y}); }
 // What the plots draw besides the trace: the regions of the fixture and
 // the task, in metres.
 nlohmann::json geometry_json(const Scenario& s) {
-  const ControllerConfig& c = s.controller;
+  const ControllerSpec& c = s.controller;
   nlohmann::json g;
   g["fixture"] = fixture_name(c.fixture);
   g["start_m"] = xy(s.task.start_m.x(), s.task.start_m.y());

@@ -27,7 +27,23 @@ struct Experiment {
   Scenario scenario;
   StudyResult study;
   std::string dir;
+  // The same scenario at the paper's loop rate (the reference and fixture
+  // stages at 100 Hz, the servo at tick_hz), when that is a different rate.
+  bool at_paper_rate = false;
+  Scenario paper_rate_scenario;
+  StudyResult paper_rate_study;
 };
+
+// The paper's control rate: "The control system operated at 100 Hz" (III-A).
+constexpr double kPaperLoopHz = 100;
+
+// Faulted runs of a study.
+int faulted_runs(const StudyResult& st) {
+  int n = 0;
+  for (const auto& c : st.conditions)
+    for (const auto& r : c.runs) n += r.metrics.fault_bits != 0 ? 1 : 0;
+  return n;
+}
 
 std::string fmt(double x, int precision = 3) { return format_metric(x, precision); }
 
@@ -264,7 +280,7 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
   std::vector<Experiment> exps;
   for (const auto& f : files) {
     try {
-      exps.push_back({load_scenario(f), {}, ""});
+      exps.push_back({load_scenario(f), {}, "", false, {}, {}});
     } catch (const ConfigError& e) {
       err << "vfsim paper: " << e.what() << "\n";
       return 2;
@@ -282,6 +298,16 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
     if (const std::string problem = trace_size_problem(e.scenario); !problem.empty()) {
       err << "vfsim paper: " << problem << "\n";
       return 2;
+    }
+  }
+  for (Experiment& e : exps) {
+    const double tick_hz = e.scenario.tick_hz;
+    const double fixture_hz = e.scenario.controller.fixture_hz > 0 ? e.scenario.controller.fixture_hz : tick_hz;
+    const double divisor = tick_hz / kPaperLoopHz;
+    e.at_paper_rate = fixture_hz != kPaperLoopHz && divisor == std::floor(divisor) && divisor >= 1 && divisor <= 100;
+    if (e.at_paper_rate) {
+      e.paper_rate_scenario = e.scenario;
+      e.paper_rate_scenario.controller.fixture_hz = kPaperLoopHz;
     }
   }
   for (Experiment& e : exps) {
@@ -341,6 +367,38 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
     return 1;
   }
 
+  // Every scenario again at the paper's loop rate (no trace, no plots).
+  int at_paper_rate = 0;
+  for (const auto& e : exps) at_paper_rate += e.at_paper_rate ? 1 : 0;
+  progress.phase("at the paper's 100 Hz loop rate", at_paper_rate);
+  auto run_at_paper_rate = [&](Experiment& e, int threads) {
+    try {
+      e.paper_rate_study = run_study(e.paper_rate_scenario, RunOptions(), threads);
+      const int faulted = faulted_runs(e.paper_rate_study);
+      progress.done(e.scenario.name, e.paper_rate_study.wall_s, faulted > 0 ? std::to_string(faulted) + " faulted" : "");
+    } catch (const std::exception& ex) {
+      std::lock_guard<std::mutex> lock(io);
+      if (error.empty()) error = e.scenario.name + " at 100 Hz: " + ex.what();
+    }
+  };
+  for (auto& e : exps)
+    if (e.at_paper_rate && e.scenario.study.active() && error.empty()) run_at_paper_rate(e, cores);
+  next = 0;
+  std::vector<std::thread> pool_100hz;
+  for (int t = 0; t < cores; ++t)
+    pool_100hz.emplace_back([&]() {
+      for (std::size_t k = next++; k < exps.size(); k = next++) {
+        if (!exps[k].at_paper_rate || exps[k].scenario.study.active()) continue;
+        run_at_paper_rate(exps[k], 1);
+      }
+    });
+  for (auto& t : pool_100hz) t.join();
+  if (!error.empty()) {
+    progress.finish("stopped");
+    err << "vfsim paper: " << error << " (the report is not written)\n";
+    return 1;
+  }
+
   int failed_runs = 0;
   for (auto& e : exps) {
     remove_plots(e.dir);
@@ -383,8 +441,9 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
         "the simulation must reproduce is the paper's ordering: lower c_tau gives lower error; the hard fixture "
         "is fastest to a target; only a soft fixture lets the user leave the path around the obstacle.\n\n"
      << "Controller: the firmware's own control tick (vf::runtime::Runtime) through the world's HAL drivers, "
-        "with measurements and commands as protocol frames on an in-process serial link (a scenario can pick "
-        "`loop = \"interim\"` for the stand-in loop). Each section first gives every condition's own numbers "
+        "with measurements and commands as protocol frames on an in-process serial link. Each scenario runs "
+        "twice: at its own rates (the fixture at tick_hz unless it sets fixture_hz), and with the reference "
+        "and fixture stages at the paper's 100 Hz loop rate (III-A) while the servo keeps tick_hz. Each section first gives every condition's own numbers "
         "(completed runs, errors, times, exits, targets reached), then the paper's rows beside the simulated "
         "ones, and \"ordering\" compares the order of the conditions in the paper and in the simulation, "
         "metric by metric, as they came out. A time marked \"(capped)\" averages runs that ended at the time "
@@ -396,6 +455,7 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
   nlohmann::json results;
   results["schema_version"] = kResultsSchemaVersion;
   results["scenarios"] = nlohmann::json::object();
+  results["at_paper_loop_rate"] = nlohmann::json::object();
   for (const Experiment& e : exps) {
     out << "\n== " << e.scenario.name << " (" << e.scenario.paper_section << ") ==\n";
     if (!e.scenario.description.empty()) out << e.scenario.description << "\n";
@@ -413,11 +473,33 @@ int paper_command(const std::string& out_dir, const PaperCommandOptions& opt, st
     }
     ttests_table(out, e, false);
     ttests_table(md, e, true);
+    if (e.at_paper_rate) {
+      // The same scenario with the reference and fixture stages at the
+      // paper's 100 Hz and the servo at tick_hz (docs/architecture.md, "Two
+      // rates").
+      const Experiment at_100hz{e.paper_rate_scenario, e.paper_rate_study, e.dir, false, {}, {}};
+      const int faulted = faulted_runs(e.paper_rate_study);
+      const std::string title = "At the paper's loop rate (fixture " + std::to_string(std::lround(kPaperLoopHz)) +
+                                " Hz, servo " + std::to_string(std::lround(e.scenario.tick_hz)) +
+                                " Hz): " + std::to_string(faulted) + " faulted runs";
+      out << title << "\n";
+      conditions_table(out, at_100hz, false);
+      md << "\n" << title << ".\n\n";
+      conditions_table(md, at_100hz, true);
+      if (!e.scenario.paper.empty()) {
+        out << "paper, at 100 Hz:\n";
+        table(out, at_100hz, false);
+        md << "\nThe paper, at 100 Hz:\n\n";
+        table(md, at_100hz, true);
+      }
+    }
     md << "\n";
     for (const char* png : {"error.png", "trajectory.png", "profiles.png"})
       if (std::filesystem::exists(e.dir + "/" + png)) md << "![" << png << "](" << e.scenario.name << "/" << png << ")\n";
     md << "\n";
     results["scenarios"][e.scenario.name] = summary_json(e.scenario, e.study);
+    if (e.at_paper_rate)
+      results["at_paper_loop_rate"][e.scenario.name] = summary_json(e.paper_rate_scenario, e.paper_rate_study);
   }
   std::ofstream js(out_dir + "/results.json");
   js << results.dump(2) << "\n";

@@ -19,10 +19,10 @@ target_compile_definitions(vftrack_images PRIVATE VFTRACK_IMAGE_IO)
 target_link_libraries(vftrack_images PRIVATE vflink_lib vflink_input vftrack_input vfsim_world CLI11::CLI11 vf_cli vf_warnings)
 add_dependencies(vftrack vftrack_images)
 
-# End to end over a pty: tests/test_vftrack.cpp runs the vftrack executable.
+# End to end over a pty: tests/host_sim/test_vftrack.cpp runs the vftrack executable.
 # Registered here, not in tests/, because it needs the executable's target.
 if(VF_BUILD_TESTS)
-  add_executable(test_vftrack ${PROJECT_SOURCE_DIR}/tests/test_vftrack.cpp)
+  add_executable(test_vftrack ${PROJECT_SOURCE_DIR}/tests/host_sim/test_vftrack.cpp)
   target_link_libraries(test_vftrack PRIVATE vf_test_support vflink_lib vf_warnings)
   target_compile_definitions(test_vftrack PRIVATE VFTRACK_EXE="$<TARGET_FILE:vftrack>")
   add_dependencies(test_vftrack vftrack)
@@ -30,9 +30,9 @@ if(VF_BUILD_TESTS)
   set_tests_properties(test_vftrack PROPERTIES TIMEOUT 20)
 endif()
 
-# vfsim run --tracker process against the in-process run (tests/test_tracker_process.cpp).
+# vfsim run --tracker process against the in-process run (tests/host_sim/test_tracker_process.cpp).
 if(VF_BUILD_TESTS)
-  add_executable(test_tracker_process ${PROJECT_SOURCE_DIR}/tests/test_tracker_process.cpp)
+  add_executable(test_tracker_process ${PROJECT_SOURCE_DIR}/tests/host_sim/test_tracker_process.cpp)
   target_link_libraries(test_tracker_process PRIVATE vf_test_support vfsim_world vf_warnings)
   target_compile_definitions(test_tracker_process PRIVATE VFTRACK_EXE="$<TARGET_FILE:vftrack>"
                              VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -41,9 +41,9 @@ if(VF_BUILD_TESTS)
   set_tests_properties(test_tracker_process PROPERTIES TIMEOUT 120)
 endif()
 
-# vftrack with images, recordings and calibration (tests/test_vftrack_images.cpp).
+# vftrack with images, recordings and calibration (tests/host_sim/test_vftrack_images.cpp).
 if(VF_BUILD_TESTS)
-  add_executable(test_vftrack_images ${PROJECT_SOURCE_DIR}/tests/test_vftrack_images.cpp)
+  add_executable(test_vftrack_images ${PROJECT_SOURCE_DIR}/tests/host_sim/test_vftrack_images.cpp)
   target_link_libraries(test_vftrack_images PRIVATE vfvision vf_test_support vf_warnings)
   target_compile_definitions(test_vftrack_images PRIVATE VFTRACK_EXE="$<TARGET_FILE:vftrack>"
                              VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -1,6 +1,6 @@
 #pragma once
 // The passivity property and random cases that try to break it, shared by
-// the seeded CppUTest suite (tests/test_passivity.cpp) and the libFuzzer
+// the seeded CppUTest suite (tests/core/test_passivity.cpp) and the libFuzzer
 // harness (tests/fuzz/fuzz_passivity.cpp).
 //
 // The property (docs/fuzzing.md, "Passivity"): outside the autonomous

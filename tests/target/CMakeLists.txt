@@ -35,33 +35,33 @@ target_link_libraries(vf_target_test_support PUBLIC vfcore vf_board_sim vf_cpput
 # The suites that run on the target: every core suite (no files, no host
 # libraries). A suite is listed here once it is registered in
 # tests/CMakeLists.txt. Not yet here: test_protocol, which does not compile for
-# a 32-bit target (tests/test_protocol.cpp converts uint64_t to size_t under
+# a 32-bit target (tests/core/test_protocol.cpp converts uint64_t to size_t under
 # -Wconversion); its owner is told.
 set(VF_TARGET_SUITES
-  test_admittance
-  test_closest_point
-  test_fixture
-  test_vision_prediction
-  test_vision_compensation_loop
-  test_plane
-  test_tube
-  test_cone
-  test_positioning
-  test_task
-  test_paper_notes
-  test_sensing
-  test_config_image
-  test_servo
-  test_runtime_loop
+  core/test_admittance
+  core/test_closest_point
+  core/test_fixture
+  core/test_vision_prediction
+  runtime/test_vision_compensation_loop
+  core/test_plane
+  core/test_tube
+  core/test_cone
+  core/test_positioning
+  core/test_task
+  core/test_paper_notes
+  runtime/test_sensing
+  runtime/test_config_image
+  runtime/test_servo
+  runtime/test_runtime_loop
   runtime/test_pipeline
   safety/test_detectors
-  test_safety_loop
-  test_parameters
+  safety/test_safety_loop
+  core/test_parameters
 )
 
 # Known target-only failures, one test at most per suite, each reported to the
 # suite's owner. test_runtime_loop: on the Cortex-M4F the slow-link test sees
-# no dropped telemetry frame (tx_dropped == 0, tests/test_runtime_loop.cpp
+# no dropped telemetry frame (tx_dropped == 0, tests/runtime/test_runtime_loop.cpp
 # line 623) where the host sees some; every other runtime-loop test passes.
 set(VF_TARGET_EXCLUDE_test_runtime_loop testThatASlowOrStalledLinkNeverSendsPartOfAFrame)
 

@@ -168,19 +168,18 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // through the gates; between fixture ticks it is the last one, held.
   if (fixture_tick) s.fixture = FixtureOutput();
   Vec3 v = running ? s.v_command_mps : Vec3::Zero();
-  if (s.fixture_ran) {
-    const FixtureInput in{sensed.x_m, sensed.f_n};
-    s.fixture = fixture_.run(in, reference_.at(sensed.x_m, sensed.v_mps));
-    // Stale (or no) vision: the vision safe mode, stop or isotropic-slow.
-    v = stale ? command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max) : s.fixture.v;
-    // Non-finite, velocity and acceleration limits, the workspace wall.
-    v = command_gate_.filter(v, sensed.x_m, sensed.f_n, outside, faults_);
-    on_faults();
-  } else if (running) {
-    // Between fixture ticks the servo tracks the last command; stale vision
-    // and the workspace wall act at once.
+  if (s.fixture_ran) s.fixture = fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps));
+  if (running) {
+    // A fixture tick gates the fixture's new command; between fixture ticks
+    // the servo tracks the last one. Either way stale (or no) vision takes
+    // the vision safe mode, stop or isotropic-slow, at once.
+    if (s.fixture_ran) v = s.fixture.v;
     if (stale) v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
-    v = command_gate_.wall(v, sensed.x_m, sensed.f_n, outside);
+    // A new command: non-finite, velocity and acceleration limits, and the
+    // workspace wall; a held one: the wall.
+    v = s.fixture_ran ? command_gate_.filter(v, sensed.x_m, sensed.f_n, outside, faults_)
+                      : command_gate_.wall(v, sensed.x_m, sensed.f_n, outside);
+    on_faults();
   }
 
   // No silent stall: a notice, not a fault (the command is untouched).

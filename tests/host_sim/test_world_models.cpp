@@ -292,6 +292,34 @@ TEST(WorldSensors, testThatAFrameWithoutThePathLeavesNoGapInTheMessageNumbers) {
   CHECK(have_last);
 }
 
+namespace {
+
+// The learned law of Table VI's controller (c = 1, eq. (31) with s1 = 0.0008,
+// s2 = 3 s/m, kappa = 2 mm/s, v_max = 10 mm/s).
+LearnedGain table6_gain() {
+  LearnedGain g;
+  g.c = 1.0;
+  g.s1 = 0.0008;
+  g.s2 = 3.0;
+  g.kappa = 0.002;
+  g.v_max = 0.010;
+  return g;
+}
+
+// A person without spread, tremor, drift or probing: the tests below see the
+// model's decisions alone.
+OperatorParams quiet_person() {
+  OperatorParams p;
+  p.subject_cv = 0;
+  p.trial_cv = 0;
+  p.tremor_rms_N = 0;
+  p.drift_rms_N = 0;
+  p.probe_force_N = 0;
+  return p;
+}
+
+}  // namespace
+
 TEST_GROUP(WorldOperator){};
 
 TEST(WorldOperator, testThatOnceTheFixtureSwitchesThePersonAimsAtTheMarkNotRoundTheRoute) {
@@ -299,13 +327,8 @@ TEST(WorldOperator, testThatOnceTheFixtureSwitchesThePersonAimsAtTheMarkNotRound
   // the mark at (16, 4) mm. From (18, 0) mm the route leads on along +x; once
   // the fixture has switched to its finishing segment the person pushes
   // toward the mark (up and back, -x +y).
-  OperatorParams p;
-  p.subject_cv = 0;
-  p.trial_cv = 0;
-  p.tremor_rms_N = 0;
-  p.drift_rms_N = 0;
-  p.probe_force_N = 0;
-  LearnedGain g;
+  const OperatorParams p = quiet_person();
+  const LearnedGain g = table6_gain();
   const Curve route({Vec2d(0, 0), Vec2d(0.020, 0), Vec2d(0.020, 0.004), Vec2d(0.016, 0.004)});
   const Vec3d tip(0.018, 0, 0);
   HumanOperator following(p, g, route, RouteEnd::Stop, 1e-3, 1, 2);
@@ -321,13 +344,52 @@ TEST(WorldOperator, testThatOnceTheFixtureSwitchesThePersonAimsAtTheMarkNotRound
   CHECK(f_finishing.normalized().dot(to_mark.normalized()) > 0.99);
 }
 
+TEST(WorldOperator, testThatBelowThePushFloorThePersonMovesInSubmovementsThatReachTheMark) {
+  // Fixture: the last 80 um to a mark, 20 um off the line to it, on an ideal
+  // admittance that stops on the mark (the tool moves at the learned law's
+  // speed for the push, no lag, and holds still once within the paper's
+  // 5 um). There the push wanted is below the person's floor, where a steady
+  // push at the floor, corrected through the reaction delay, swings about
+  // the mark by the floor speed times the delay (22 um here).
+  const OperatorParams p = quiet_person();
+  const LearnedGain g = table6_gain();
+  const Vec2d mark(0.001, 0);
+  const double tick_s = 1e-3;
+  const double tolerance_m = 5e-6;
+  int reached_tick = -1, pulses = 0, off_floor_pushes = 0, early_pulses = 0;
+  for (std::uint64_t trial = 1; trial <= 20; ++trial) {
+    HumanOperator person(p, g, Curve::line(Vec2d(0, 0), mark), RouteEnd::Stop, tick_s, 1, trial);
+    person.set_fixture_finishing(true);
+    Vec2d tip = mark + Vec2d(-80e-6, 20e-6);
+    double last_end_s = -1e9;
+    bool pushing = false;
+    int k = 0;
+    for (; k < 10000 && (tip - mark).norm() > tolerance_m; ++k) {
+      const double t = k * tick_s;
+      const Vec3d f = person.force(t, Vec3d(tip.x(), tip.y(), 0));
+      const double f_N = f.head<2>().norm();
+      if (f_N > 0 && std::fabs(f_N - p.min_push_N) > 1e-9) ++off_floor_pushes;
+      if (f_N > 0 && !pushing) {
+        ++pulses;
+        if (t - last_end_s < p.reaction_delay_s - 1e-9) ++early_pulses;
+      }
+      if (f_N == 0 && pushing) last_end_s = t;
+      pushing = f_N > 0;
+      if (f_N > 0) tip += tick_s * g.speed_for_force(f_N) * f.head<2>() / f_N;
+    }
+    reached_tick = std::max(reached_tick, (tip - mark).norm() <= tolerance_m ? k : 1000000);
+  }
+  // Test: only pushes at the floor, each after the last one's end could be
+  // seen, and every trial reaches the mark within 10 s (the slowest of these
+  // 20 takes 7.2 s: the last 13 um, below what the eye resolves, is a search).
+  LONGS_EQUAL(0, off_floor_pushes);
+  LONGS_EQUAL(0, early_pulses);
+  CHECK(pulses >= 20);
+  CHECK(reached_tick < 10000);
+}
+
 TEST(WorldOperator, testThatTheLearnedGainInvertsEq31And32) {
-  LearnedGain g;
-  g.c = 1.0;
-  g.s1 = 0.0008;
-  g.s2 = 3.0;
-  g.kappa = 0.002;
-  g.v_max = 0.010;
+  const LearnedGain g = table6_gain();
   for (double v : {0.0001, 0.001, 0.004, 0.0099}) DOUBLES_EQUAL(v, g.speed_for_force(g.force_for_speed(v)), 1e-12);
   DOUBLES_EQUAL(0.010, g.speed_for_force(g.force_for_speed(0.02)), 1e-12);
 }
@@ -335,10 +397,8 @@ TEST(WorldOperator, testThatTheLearnedGainInvertsEq31And32) {
 TEST(WorldOperator, testThatTremorLiesInThePhysiologicalBand) {
   // Fixture: a person told to hold still on a point (no route to follow
   // beyond the start), with tremor only.
-  OperatorParams p;
-  p.drift_rms_N = 0;
-  p.subject_cv = 0;
-  p.trial_cv = 0;
+  OperatorParams p = quiet_person();
+  p.tremor_rms_N = OperatorParams{}.tremor_rms_N;
   p.noise_floor_N = 1.0;
   p.noise_reference_force_N = 0.0;  // noise at its full rms whatever the force
   p.min_push_N = 0;                 // no search pushes

@@ -148,6 +148,7 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   Vec2d along_dir = aiming ? t_here : route_.tangent_at(s_pred);
   double along_speed_wanted = v_star;
   double probe_scale = 1.0;
+  bool heading_for_mark = false;
   if (end_ == RouteEnd::Stop) {
     // Finishing, people stop leaning on walls, and when pushing through they
     // push toward the mark (back again if they passed it) once they aim at
@@ -156,7 +157,8 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
     // hairpin whose other leg passes near the mark.
     probe_scale = std::min(1.0, to_mark.norm() / kProbeFade_m);
     const bool route_straight = route_.length_m() - cp.s_m <= to_mark.norm() + p_.comfort_error_m;
-    if (p_.push_through && (aiming || route_straight) && to_mark.norm() < kProbeFade_m && to_mark.norm() > 0)
+    heading_for_mark = aiming || route_straight;
+    if (p_.push_through && heading_for_mark && to_mark.norm() < kProbeFade_m && to_mark.norm() > 0)
       along_dir = to_mark.normalized();
     const Vec2d end_point = route_.point_at(route_.length_m());
     const Vec2d end_tangent = route_.tangent_at(route_.length_m());
@@ -182,20 +184,34 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
   if (speed_wanted > 0) f = gain_.force_for_speed(speed_wanted) * (v_wanted / speed_wanted);
   if (end_ == RouteEnd::Stop && !p_.push_through) {
     const Vec2d to_end = route_.point_at(route_.length_m()) - tip_seen;
-    if (to_end.norm() < p_.visual_resolution_m) {
-      // On the mark as far as the eye can tell: short gentle pushes toward
-      // where it seems to be, until the robot says done.
+    const bool within_resolution = to_end.norm() < p_.visual_resolution_m;
+    // Heading for the mark, the push wanted is gentler than the person can
+    // push: a steady push at the floor, corrected through the reaction
+    // delay, would swing about the mark by the floor speed times the delay.
+    // People then move in discrete submovements instead (Meyer et al. 1988):
+    // a push toward where the mark seems to be, sized to the distance seen,
+    // and a pause long enough to see where it ended before the next.
+    const bool below_floor = f.norm() < p_.min_push_N;
+    if (within_resolution || (below_floor && heading_for_mark)) {
       integral_v_.setZero();
       if (t_s >= next_pulse_s_) {
         // Toward where the mark seems to be, judged to within the resolution.
         const Vec2d judged(to_end.x() + p_.visual_resolution_m * rng_.gaussian(),
                            to_end.y() + p_.visual_resolution_m * rng_.gaussian());
         pulse_dir_ = judged.norm() > 0 ? Vec2d(judged.normalized()) : along_dir;
-        next_pulse_s_ = t_s + p_.search_period_s;
+        // On the mark as far as the eye can tell, the distance is unknown and
+        // the person searches in pulses of a set length; otherwise the pulse
+        // lasts what the floor push needs to cover the distance judged.
+        const double floor_speed = gain_.speed_for_force(p_.min_push_N);
+        pulse_length_s_ = within_resolution || !(floor_speed > 0)
+                              ? p_.search_pulse_s
+                              : judged.norm() / floor_speed;
+        pulse_start_s_ = t_s;
+        next_pulse_s_ = t_s + std::max(p_.search_period_s, pulse_length_s_ + p_.reaction_delay_s);
       }
-      const bool pushing = t_s < next_pulse_s_ - p_.search_period_s + p_.search_pulse_s;
+      const bool pushing = t_s < pulse_start_s_ + pulse_length_s_;
       f = pushing ? Vec2d(p_.min_push_N * pulse_dir_) : Vec2d::Zero();
-    } else if (f.norm() < p_.min_push_N && f.norm() > 0) {
+    } else if (below_floor && f.norm() > 0) {
       f *= p_.min_push_N / f.norm();
     }
   }

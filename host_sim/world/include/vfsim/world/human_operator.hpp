@@ -57,7 +57,10 @@ struct OperatorParams {
   double approach_time_s = 0.6;            // final approach: speed = distance / this
   // Near a target the person cannot see below `visual_resolution_m` (vernier
   // acuity on the monitor: about a fifth of a pixel) nor push more gently than
-  // `min_push_N`: there they search in short pushes.
+  // `min_push_N`. Where the push wanted is below that floor they move in
+  // pushes at the floor of at most `search_pulse_s`, sized to the distance
+  // seen, one every `search_period_s` (at least a pulse and a reaction delay
+  // apart); within the resolution they search in such pulses of full length.
   double visual_resolution_m = 0.013e-3;
   double min_push_N = 0.15;
   double search_pulse_s = 0.12;
@@ -125,6 +128,8 @@ class HumanOperator {
   double next_plan_s_ = -1e9;
   double drift_elapsed_s_ = 0;
   double next_pulse_s_ = 0;
+  double pulse_start_s_ = -1e9;
+  double pulse_length_s_ = 0;
   Vec2d pulse_dir_ = Vec2d::Zero();
   double turn_speed_limit_ = 1e9;
 };

@@ -184,3 +184,21 @@ TEST(Stress, testThatATaskWithNoProgressSaysSo) {
   CHECK_FALSE(m.reached_target);
   CHECK_TEXT(m.failure.find("stall") != std::string::npos, m.failure.c_str());
 }
+
+TEST(Stress, testThatTheHumanModelFinishesFreeFinePositioningOnTarget) {
+  // Free-scheme position tasks of seed 1 whose tool, with a steady push at
+  // the person's floor, swung about the target 40 to 100 um off it until the
+  // time ran out: on the mark's last tens of um the person moves in
+  // submovements instead (docs/world-models.md, "Operator").
+  for (const std::uint64_t index : {38U, 59U, 469U, 1223U}) {
+    const StressCase c = make_stress_case(1, index);
+    const Scenario s = load_text(c.name, c.toml);
+    CHECK_TRUE(s.controller.positioning.scheme == vf::FineScheme::Free);
+    RunOptions o;
+    o.record_trace = false;
+    o.hash_trace = false;
+    const RunMetrics m = run_once(s, 0, 0, o).metrics;
+    CHECK_TEXT(m.completed, (c.name + ": " + m.failure).c_str());
+    CHECK_TEXT(m.reached_target, c.name.c_str());
+  }
+}

@@ -344,48 +344,42 @@ TEST(WorldOperator, testThatOnceTheFixtureSwitchesThePersonAimsAtTheMarkNotRound
   CHECK(f_finishing.normalized().dot(to_mark.normalized()) > 0.99);
 }
 
-TEST(WorldOperator, testThatBelowThePushFloorThePersonMovesInSubmovementsThatReachTheMark) {
+TEST(WorldOperator, testThatBelowThePushFloorThePersonMakesASubmovementSizedToTheDistanceSeen) {
   // Fixture: the last 80 um to a mark, 20 um off the line to it, on an ideal
-  // admittance that stops on the mark (the tool moves at the learned law's
-  // speed for the push, no lag, and holds still once within the paper's
-  // 5 um). There the push wanted is below the person's floor, where a steady
-  // push at the floor, corrected through the reaction delay, swings about
-  // the mark by the floor speed times the delay (22 um here).
-  const OperatorParams p = quiet_person();
+  // admittance (the tool moves at the learned law's speed for the push, no
+  // lag), for a person with a sharp eye (1 um). There the push wanted is
+  // below the floor, where a steady push at the floor, stopped only once the
+  // tool is seen on the mark, would run past it by the floor speed times the
+  // delay not predicted (about 11 um here).
+  OperatorParams p = quiet_person();
+  p.visual_resolution_m = 1e-6;
   const LearnedGain g = table6_gain();
   const Vec2d mark(0.001, 0);
+  const Vec2d start = mark + Vec2d(-80e-6, 20e-6);
   const double tick_s = 1e-3;
-  const double tolerance_m = 5e-6;
-  int reached_tick = -1, pulses = 0, off_floor_pushes = 0, early_pulses = 0;
-  for (std::uint64_t trial = 1; trial <= 20; ++trial) {
-    HumanOperator person(p, g, Curve::line(Vec2d(0, 0), mark), RouteEnd::Stop, tick_s, 1, trial);
-    person.set_fixture_finishing(true);
-    Vec2d tip = mark + Vec2d(-80e-6, 20e-6);
-    double last_end_s = -1e9;
-    bool pushing = false;
-    int k = 0;
-    for (; k < 10000 && (tip - mark).norm() > tolerance_m; ++k) {
-      const double t = k * tick_s;
-      const Vec3d f = person.force(t, Vec3d(tip.x(), tip.y(), 0));
-      const double f_N = f.head<2>().norm();
-      if (f_N > 0 && std::fabs(f_N - p.min_push_N) > 1e-9) ++off_floor_pushes;
-      if (f_N > 0 && !pushing) {
-        ++pulses;
-        if (t - last_end_s < p.reaction_delay_s - 1e-9) ++early_pulses;
-      }
-      if (f_N == 0 && pushing) last_end_s = t;
-      pushing = f_N > 0;
-      if (f_N > 0) tip += tick_s * g.speed_for_force(f_N) * f.head<2>() / f_N;
-    }
-    reached_tick = std::max(reached_tick, (tip - mark).norm() <= tolerance_m ? k : 1000000);
+  HumanOperator person(p, g, Curve::line(Vec2d(0, 0), mark), RouteEnd::Stop, tick_s, 1, 2);
+  person.set_fixture_finishing(true);
+  Vec2d tip = start;
+  int off_floor_pushes = 0, push_ticks = 0, pause_ticks = 0;
+  bool pushed = false;
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3d f = person.force(k * tick_s, Vec3d(tip.x(), tip.y(), 0));
+    const double f_N = f.head<2>().norm();
+    if (f_N > 0 && std::fabs(f_N - p.min_push_N) > 1e-9) ++off_floor_pushes;
+    if (f_N > 0 && pause_ticks == 0) ++push_ticks;
+    if (f_N > 0) pushed = true;
+    if (f_N == 0 && pushed) ++pause_ticks;
+    if (f_N > 0 && pause_ticks > 0) break;  // the next submovement
+    if (f_N > 0) tip += tick_s * g.speed_for_force(f_N) * f.head<2>() / f_N;
   }
-  // Test: only pushes at the floor, each after the last one's end could be
-  // seen, and every trial reaches the mark within 10 s (the slowest of these
-  // 20 takes 7.2 s: the last 13 um, below what the eye resolves, is a search).
+  // Test: one push at the floor, as long as the floor speed needs to cover
+  // the distance seen, then a pause of at least the reaction delay; it ends
+  // within the paper's 5 um of the mark.
   LONGS_EQUAL(0, off_floor_pushes);
-  LONGS_EQUAL(0, early_pulses);
-  CHECK(pulses >= 20);
-  CHECK(reached_tick < 10000);
+  const double floor_speed = g.speed_for_force(p.min_push_N);
+  DOUBLES_EQUAL((mark - start).norm() / floor_speed, push_ticks * tick_s, 0.01);
+  CHECK(pause_ticks * tick_s >= p.reaction_delay_s);
+  CHECK((tip - mark).norm() < 5e-6);
 }
 
 TEST(WorldOperator, testThatTheLearnedGainInvertsEq31And32) {

@@ -11,6 +11,8 @@ constexpr double kTwoPi = 6.283185307179586;
 constexpr double kVelocityBase_s = 0.04;
 // How often the person re-judges the turn ahead, s.
 constexpr double kPlanPeriod_s = 0.01;
+// How fast the person, holding still, learns to cancel the tool's own drift, s.
+constexpr double kHoldTime_s = 0.5;
 // Within this of a target the person stops probing walls and aims at it, m.
 constexpr double kProbeFade_m = 0.010;
 }  // namespace
@@ -210,7 +212,15 @@ Vec3d HumanOperator::force(double t_s, const Vec3d& tool_tip_m) {
         next_pulse_s_ = t_s + std::max(p_.search_period_s, pulse_length_s_ + p_.reaction_delay_s);
       }
       const bool pushing = t_s < pulse_start_s_ + pulse_length_s_;
-      f = pushing ? Vec2d(p_.min_push_N * pulse_dir_) : Vec2d::Zero();
+      // Holding still between pushes, the person leans against what the
+      // tool is seen to do by itself (a force sensor's drifting bias moves
+      // an admittance-controlled tool): once the pause is seen, the hold
+      // integrates the seen velocity back to zero within kHoldTime_s.
+      const bool pause_seen = t_s >= pulse_start_s_ + pulse_length_s_ + delay + kVelocityBase_s;
+      const double admittance = gain_.lateral_admittance(0.0);
+      if (!pushing && pause_seen && admittance > 0) hold_N_ -= (dt / kHoldTime_s) * v_seen / admittance;
+      if (hold_N_.norm() > p_.min_push_N) hold_N_ *= p_.min_push_N / hold_N_.norm();
+      f = (pushing ? Vec2d(p_.min_push_N * pulse_dir_) : Vec2d::Zero()) + hold_N_;
     } else if (below_floor && f.norm() > 0) {
       f *= p_.min_push_N / f.norm();
     }

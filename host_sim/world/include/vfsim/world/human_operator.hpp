@@ -130,6 +130,7 @@ class HumanOperator {
   double next_pulse_s_ = 0;
   double pulse_start_s_ = -1e9;
   double pulse_length_s_ = 0;
+  Vec2d hold_N_ = Vec2d::Zero();  // leaning against the tool's own drift between pushes
   Vec2d pulse_dir_ = Vec2d::Zero();
   double turn_speed_limit_ = 1e9;
 };

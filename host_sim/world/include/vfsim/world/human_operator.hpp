@@ -57,10 +57,10 @@ struct OperatorParams {
   double approach_time_s = 0.6;            // final approach: speed = distance / this
   // Near a target the person cannot see below `visual_resolution_m` (vernier
   // acuity on the monitor: about a fifth of a pixel) nor push more gently than
-  // `min_push_N`. Where the push wanted is below that floor they move in
-  // pushes at the floor of at most `search_pulse_s`, sized to the distance
-  // seen, one every `search_period_s` (at least a pulse and a reaction delay
-  // apart); within the resolution they search in such pulses of full length.
+  // `min_push_N`. Heading for the mark where the push wanted is below that
+  // floor, they move in pushes at the floor sized to the distance seen, one
+  // every `search_period_s` (at least a push and a reaction delay apart);
+  // within the resolution they search in pushes of `search_pulse_s`.
   double visual_resolution_m = 0.013e-3;
   double min_push_N = 0.15;
   double search_pulse_s = 0.12;

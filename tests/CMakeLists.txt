@@ -97,15 +97,15 @@ if(TARGET vfsim AND TARGET vflink AND TARGET vftrack AND TARGET vf_firmware_host
       -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_usage_exit_code.cmake)
 endif()
 # vfsim stress: the case generator, the invariants and the replay files;
-# then 200 random tasks in the closed loop within 2 minutes, failing on more
-# failures than the known ones (docs/stress.md, "Known failures").
+# then 200 random tasks in the closed loop within 2 minutes, failing on any
+# failure (docs/stress.md).
 if(TARGET vfsim_world AND TARGET vfsim)
   vf_add_suite(test_stress host_sim/test_stress.cpp)
   target_link_libraries(test_stress PRIVATE vfsim_world)
   target_compile_definitions(test_stress PRIVATE
     VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   add_test(NAME vfsim_stress_200
-    COMMAND vfsim stress --count 200 --seed 1 --max-failures 2 --out ${CMAKE_CURRENT_BINARY_DIR}/stress_200)
+    COMMAND vfsim stress --count 200 --seed 1 --max-failures 0 --out ${CMAKE_CURRENT_BINARY_DIR}/stress_200)
   set_tests_properties(vfsim_stress_200 PROPERTIES TIMEOUT 120)
 endif()
 # vfsim run and vfsim paper as commands; Ctrl-C on the vfsim executable.

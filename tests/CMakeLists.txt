@@ -107,6 +107,11 @@ if(TARGET vfsim_world AND TARGET vfsim)
   add_test(NAME vfsim_stress_200
     COMMAND vfsim stress --count 200 --seed 1 --max-failures 2 --out ${CMAKE_CURRENT_BINARY_DIR}/stress_200)
   set_tests_properties(vfsim_stress_200 PROPERTIES TIMEOUT 120)
+  # The world off the task plane: 3-D curve, points and helix, the helix runs.
+  vf_add_suite(test_world_3d host_sim/test_world_3d.cpp)
+  target_link_libraries(test_world_3d PRIVATE vfsim_world)
+  target_compile_definitions(test_world_3d PRIVATE
+    VF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VF_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
 # vfsim run and vfsim paper as commands; Ctrl-C on the vfsim executable.
 if(TARGET vfsim_world AND TARGET vfsim)

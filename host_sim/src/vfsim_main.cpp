@@ -150,7 +150,9 @@ int run(int argc, char** argv) {
   std::string stress_out;
   vfsim::world::StressCommandOptions stress_options;
   CLI::App* stress = app.add_subcommand("stress", "Random tasks in the closed loop against the invariants (docs/stress.md)");
-  stress->add_option("--count", stress_options.count, "Tasks")->check(CLI::Range(1, 1000000))->capture_default_str();
+  stress->add_option("--count", stress_options.count, "Tasks of the planar families")->check(CLI::Range(1, 1000000))->capture_default_str();
+  stress->add_option("--helix-count", stress_options.helix_count, "Tasks of the helix family (3-D; default: count / 5)")
+      ->check(CLI::Range(0, 1000000));
   stress->add_option("--seed", stress_options.seed, "Seed of the draws")->capture_default_str();
   stress->add_option("--out", stress_out, "Output directory (failures.md, stress.json, failures/*.toml)")->required();
   stress->add_option("--threads", stress_options.threads, "Worker threads (default: one per core)");

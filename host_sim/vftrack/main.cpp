@@ -132,7 +132,7 @@ vfsim::world::PathSpec parse_path_spec(const std::string& spec) {
   if (kind == "line") {
     if (v.size() != 4) throw std::invalid_argument("--path " + spec + ": line needs 4 numbers x0,y0,x1,y1 (m)");
     p.kind = vfsim::world::PathSpec::Kind::Line;
-    p.points_m = {Vec2d(v[0], v[1]), Vec2d(v[2], v[3])};
+    p.points_m = {Vec3d(v[0], v[1], 0.0), Vec3d(v[2], v[3], 0.0)};
     if ((p.points_m[1] - p.points_m[0]).norm() <= 0)
       throw std::invalid_argument("--path " + spec + ": the line's two points coincide");
   } else if (kind == "sine") {

@@ -5,6 +5,7 @@ add_library(vfsim_world STATIC
   src/random.cpp
   src/curve.cpp
   src/guided_path.cpp
+  src/path_driver.cpp
   src/robot.cpp
   src/force_sensor.cpp
   src/camera.cpp

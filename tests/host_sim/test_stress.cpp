@@ -118,6 +118,7 @@ TEST(Stress, testThatAFailingCaseIsWrittenForReplayAndTheGateCounts) {
   std::filesystem::remove_all(dir);
   StressCommandOptions o;
   o.count = 10;
+  o.helix_count = 0;
   o.seed = 1;
   o.threads = 1;
   o.max_failures = 10;

@@ -77,15 +77,14 @@ vf::FixtureConfig make_fixture_config(const ControllerSpec& cfg) {
   return f;
 }
 
-void fill_path(vf::Path& path, const std::vector<Vec2d>& vertices) {
+void fill_path(vf::Path& path, const std::vector<Vec3d>& vertices) {
   if (vertices.empty()) return;
   // Thin the dense world polyline to the core's capacity.
   const std::size_t cap = path.capacity();
   const std::size_t stride = std::max<std::size_t>((vertices.size() + cap - 2) / (cap - 1), 1);
-  for (std::size_t i = 0; i < vertices.size(); i += stride)
-    path.append(to_core(Vec3d(vertices[i].x(), vertices[i].y(), 0.0)));
+  for (std::size_t i = 0; i < vertices.size(); i += stride) path.append(to_core(vertices[i]));
   // The last vertex (refused as a duplicate when the stride already took it).
-  path.append(to_core(Vec3d(vertices.back().x(), vertices.back().y(), 0.0)));
+  path.append(to_core(vertices.back()));
 }
 
 }  // namespace vfsim::world

@@ -3,6 +3,8 @@
 #include "vf/corner_smoothing.hpp"
 #include "vfsim/world/scenario.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -11,12 +13,12 @@
 namespace vfsim::world {
 
 double max_corner_turn_deg(const Curve& path) {
-  const std::vector<Vec2d>& v = path.vertices();
+  const std::vector<Vec3d>& v = path.vertices3();
   double worst = 0;
   for (std::size_t i = 1; i + 1 < v.size(); ++i) {
-    const Vec2d a = (v[i] - v[i - 1]).normalized();
-    const Vec2d b = (v[i + 1] - v[i]).normalized();
-    const double turn = std::atan2(std::fabs(a.x() * b.y() - a.y() * b.x()), a.dot(b));
+    const Vec3d a = (v[i] - v[i - 1]).normalized();
+    const Vec3d b = (v[i + 1] - v[i]).normalized();
+    const double turn = std::atan2(a.cross(b).norm(), a.dot(b));
     worst = std::max(worst, turn * 180.0 / 3.14159265358979323846);
   }
   return worst;
@@ -32,16 +34,15 @@ Curve guided_path(const Curve& printed, double corner_radius_m) {
                                 " vertices (this one has " + std::to_string(printed.size()) + ")");
   auto in = std::make_unique<vf::PathBuffer<kCapacity>>();
   auto out = std::make_unique<vf::PathBuffer<kCapacity>>();
-  for (const Vec2d& p : printed.vertices()) in->append(vf::Vec3(static_cast<vf::Real>(p.x()), static_cast<vf::Real>(p.y()), 0));
+  for (const Vec3d& p : printed.vertices3()) in->append(p.cast<vf::Real>());
   vf::CornerRounding rounding;
   rounding.radius_m = static_cast<vf::Real>(corner_radius_m);
   if (vf::round_corners(*in, rounding, *out) != vf::RoundingResult::Ok)
     throw std::invalid_argument("cannot round the path's corners");
-  std::vector<Vec2d> vertices;
+  std::vector<Vec3d> vertices;
   vertices.reserve(out->size());
-  for (std::size_t i = 0; i < out->size(); ++i)
-    vertices.emplace_back(static_cast<double>(out->vertex(i).x()), static_cast<double>(out->vertex(i).y()));
-  return Curve(std::move(vertices));
+  for (std::size_t i = 0; i < out->size(); ++i) vertices.push_back(out->vertex(i).cast<double>());
+  return Curve::spatial(std::move(vertices));
 }
 
 double followed_corner_radius_m(const Scenario& s) {

@@ -116,6 +116,10 @@ const char* fixture_name(FixtureChoice f) {
 }
 
 nlohmann::json xy(double x, double y) { return nlohmann::json::array({x, y}); }
+// A point of the task: [x, y] in the task plane, [x, y, z] off it.
+nlohmann::json task_point(const Scenario& s, const Vec3d& p) {
+  return s.robot.planar ? xy(p.x(), p.y()) : nlohmann::json::array({p.x(), p.y(), p.z()});
+}
 
 // What the plots draw besides the trace: the regions of the fixture and
 // the task, in metres.
@@ -123,9 +127,9 @@ nlohmann::json geometry_json(const Scenario& s) {
   const ControllerSpec& c = s.controller;
   nlohmann::json g;
   g["fixture"] = fixture_name(c.fixture);
-  g["start_m"] = xy(s.task.start_m.x(), s.task.start_m.y());
+  g["start_m"] = task_point(s, s.task.start_m);
   const bool target = s.task.kind == TaskSpec::Kind::Position;
-  g["target_m"] = target ? xy(s.task.target_m.x(), s.task.target_m.y()) : nlohmann::json(nullptr);
+  g["target_m"] = target ? task_point(s, s.task.target_m) : nlohmann::json(nullptr);
   g["obstacle"] = s.task.obstacle.radius_m > 0
                       ? nlohmann::json({{"center_m", xy(s.task.obstacle.center.x(), s.task.obstacle.center.y())},
                                         {"radius_m", s.task.obstacle.radius_m}})
@@ -133,8 +137,8 @@ nlohmann::json geometry_json(const Scenario& s) {
   const bool tube = c.fixture == FixtureChoice::Tube || c.fixture == FixtureChoice::TubeThenCone;
   g["tube_radius_m"] = tube ? nlohmann::json(c.tube_radius_m > 0 ? c.tube_radius_m : s.path.width_m / 2) : nlohmann::json(nullptr);
   g["cone"] = c.fixture == FixtureChoice::Cone
-                  ? nlohmann::json({{"start_m", xy(c.cone_start.x(), c.cone_start.y())},
-                                    {"target_m", xy(c.target.x(), c.target.y())},
+                  ? nlohmann::json({{"start_m", task_point(s, c.cone_start)},
+                                    {"target_m", task_point(s, c.target)},
                                     {"alpha_deg", c.cone_alpha_deg}})
                   : nlohmann::json(nullptr);
   const bool switches = c.fixture == FixtureChoice::CurveThenTarget || c.fixture == FixtureChoice::TubeThenCone;

@@ -5,6 +5,7 @@
 #include "vfsim/world/guided_path.hpp"
 #include "vfsim/world/image_camera.hpp"
 #include "vfsim/world/outputs.hpp"
+#include "vfsim/world/path_driver.hpp"
 #include "vfsim/world/runtime_controller.hpp"
 #include "vfsim/world/sha256.hpp"
 #include "vfsim/world/stats.hpp"
@@ -48,8 +49,8 @@ ControllerSpec calibrated(const Scenario& s, const ForceSensor& sensor, const Cu
   // "accumulated path" way); tubes default to the printed width.
   if (c.fixture == FixtureChoice::Tube || c.fixture == FixtureChoice::CurveThenTarget ||
       c.fixture == FixtureChoice::TubeThenCone)
-    c.path_m = guided.vertices();
-  if (!guided.empty()) c.target_s_m = guided.closest(c.target.head<2>()).s_m;
+    c.path_m = guided.vertices3();
+  if (!guided.empty()) c.target_s_m = guided.closest3(c.target).s_m;
   // Progress is judged on the task's scale: a micro path of 1.2 mm (Table V)
   // advances by less than 0.5 mm in 10 s.
   c.stall_progress_m = std::min(c.stall_progress_m, 0.05 * guided.length_m());
@@ -59,12 +60,26 @@ ControllerSpec calibrated(const Scenario& s, const ForceSensor& sensor, const Cu
 
 // The followed path up to the target's closest point, then on to the target
 // where it lies farther than kOffRoute_m from there.
-Curve along_path_to(const Curve& guided, const Vec2d& target) {
+Curve along_path_to(const Curve& guided, const Vec3d& target) {
   constexpr double kOffRoute_m = 1e-6;
-  const CurvePoint cp = guided.closest(target);
-  std::vector<Vec2d> v = guided.slice(0, cp.s_m).vertices();
+  const CurvePoint cp = guided.closest3(target);
+  std::vector<Vec3d> v = guided.slice(0, cp.s_m).vertices3();
   if (cp.distance_m > kOffRoute_m) v.push_back(target);
-  return Curve(std::move(v));
+  return Curve::spatial(std::move(v));
+}
+
+// Where the operator wants the tool to go: the followed path, a detour
+// round the obstacle, or (a position task) straight to the target or along
+// the path up to it (III-G) and on to the target itself where it lies off
+// the followed path (a target at a rounded corner).
+Curve operator_route(const Scenario& s, const Curve& path, const Curve& guided, RouteEnd* end, double* leave_s,
+                     double* rejoin_s) {
+  *end = RouteEnd::Pass;
+  if (s.task.kind == TaskSpec::Kind::Avoid)
+    return detour_around(path, s.task.obstacle, s.task.obstacle_clearance_m, leave_s, rejoin_s);
+  if (s.task.kind != TaskSpec::Kind::Position) return guided;
+  *end = RouteEnd::Stop;
+  return s.task.along_path ? along_path_to(guided, s.task.target_m) : Curve::line(s.task.start_m, s.task.target_m);
 }
 
 LearnedGain learned_gain(const ControllerSpec& c) {
@@ -299,11 +314,11 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   // has none. The true error is to the printed path.
   const Curve guided = guided_path(path, followed_corner_radius_m(s));
   const bool rounded = guided.size() != path.size();
-  const Vec3d start(s.task.start_m.x(), s.task.start_m.y(), 0.0);
+  const Vec3d start = s.task.start_m;
   Robot robot(s.robot, start);
   // A hard cone: the tool should never leave it (exits), as for a hard tube.
   const bool hard_cone = s.controller.fixture == FixtureChoice::Cone && s.controller.c_tau == 0;
-  const Vec2d cone_axis = (s.controller.target.head<2>() - s.controller.cone_start.head<2>()).normalized();
+  const Vec3d cone_axis = (s.controller.target - s.controller.cone_start).normalized();
   const double cone_tan = std::tan(s.controller.cone_alpha_deg * 3.14159265358979323846 / 180.0);
   // The boundary layer the controller's cone is built with (its default when unset).
   const double cone_epsilon_m = make_fixture_config(s.controller).cone.epsilon_m;
@@ -341,19 +356,11 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   // operator_stride ticks (at about 500 Hz) and held in between.
   const auto operator_stride = static_cast<std::int64_t>(std::max(1.0, std::floor(s.tick_hz / 500.0)));
   std::unique_ptr<HumanOperator> human;
+  std::unique_ptr<PathDriver> path_driver;  // the autonomous operator off the task plane
   double leave_s = 0, rejoin_s = 0;
+  RouteEnd end = RouteEnd::Pass;
   if (s.op.kind == OperatorSpec::Kind::Human) {
-    Curve route = guided;
-    RouteEnd end = RouteEnd::Pass;
-    if (s.task.kind == TaskSpec::Kind::Avoid) {
-      route = detour_around(path, s.task.obstacle, s.task.obstacle_clearance_m, &leave_s, &rejoin_s);
-    } else if (s.task.kind == TaskSpec::Kind::Position) {
-      // Straight to the target, or along the path up to it (III-G) and on to
-      // the target itself where it lies off the followed path (a target at a
-      // rounded corner).
-      route = s.task.along_path ? along_path_to(guided, s.task.target_m) : Curve::line(s.task.start_m, s.task.target_m);
-      end = RouteEnd::Stop;
-    }
+    Curve route = operator_route(s, path, guided, &end, &leave_s, &rejoin_s);
     OperatorParams person = s.op.human;
     const bool stops_itself = s.controller.positioning.sphere_radius_m > 0 &&
                               s.controller.positioning.scheme != vf::FineScheme::Free;
@@ -364,6 +371,9 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
                                             derive_seed(s.seed, "trial", sub, tri));
   }
   const AutonomousDriver driver(s.op.autonomous_force_N);
+  if (s.op.kind == OperatorSpec::Kind::Autonomous && !s.robot.planar)
+    path_driver = std::make_unique<PathDriver>(s.op.autonomous_force_N,
+                                               operator_route(s, path, guided, &end, &leave_s, &rejoin_s));
   if (s.task.kind == TaskSpec::Kind::Avoid) m.obstacle_intrusion_m = 0;  // the deepest, from outside
 
   const auto tare_ticks = static_cast<std::int64_t>(std::llround(s.tare_s / dt));
@@ -374,8 +384,8 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
   ImageMeasurement latest;
   bool have_latest = false;
   Vec3d sensed = Vec3d::Zero();  // the controller's last x_a (the tracker places its offsets with it)
-  std::size_t hint = path.empty() ? 0 : path.closest(start.head<2>()).segment;
-  std::size_t guided_hint = guided.empty() ? 0 : guided.closest(start.head<2>()).segment;
+  std::size_t hint = path.empty() ? 0 : path.closest3(start).segment;
+  std::size_t guided_hint = guided.empty() ? 0 : guided.closest3(start).segment;
   Sha256 hash;
 
   // Accumulators over the task phase (bounded: a run may be long).
@@ -406,7 +416,8 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     in.t_s = t;
     ImageMeasurement arrived;
     const std::uint32_t captured_before = camera.frames_captured();
-    const bool delivered = camera.update(t, tip, guided, s.path.width_m, &arrived);
+    // The camera model sees the task plane only: a non-planar run has no view.
+    const bool delivered = s.robot.planar && camera.update(t, tip, guided, s.path.width_m, &arrived);
     if (image) image->after_update(camera, captured_before, tip, guided, delivered, &arrived);
     if (delivered) {
       in.new_measurement = true;
@@ -435,6 +446,8 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
       f_hand.setZero();
     } else if (human) {
       if ((k - tare_ticks) % operator_stride == 0) f_hand = human->force(t_task, tip);
+    } else if (path_driver) {
+      f_hand = path_driver->force(tip);
     } else {
       f_hand = driver.force(camera.direction_from_image(latest.tangent), have_latest);
     }
@@ -456,6 +469,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
     const ControllerState& st = *st_ptr;
     sensed = st.x_a;
     if (human) human->set_fixture_finishing(st.task_segment > 0);
+    if (path_driver) path_driver->set_finishing(st.task_segment > 0 || st.fine_engaged);
     vf::board::sim::Actuation actuation;
     for (std::size_t i = 0; i < 3; ++i) actuation.duty[i] = st.duty[i];
     actuation.enabled = true;  // st.duty is 0 on an axis whose bridge is off
@@ -465,18 +479,21 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
 
     // Ground truth and metrics.
     const Vec3d tip_after = robot.tool_tip_m();
+    // Where the task is judged: in the task plane for a planar task (the
+    // servo holds z there), in space otherwise.
+    const Vec3d judged = s.robot.planar ? Vec3d(tip_after.x(), tip_after.y(), 0.0) : tip_after;
     CurvePoint cp;
     if (!path.empty()) {
-      cp = path.closest_near(tip_after.head<2>(), hint);
+      cp = path.closest3_near(judged, hint);
       hint = cp.segment;
     }
     // The tube is about the guided path: exits are counted from it.
     CurvePoint cp_guided = cp;
     if (rounded) {
-      cp_guided = guided.closest_near(tip_after.head<2>(), guided_hint);
+      cp_guided = guided.closest3_near(judged, guided_hint);
       guided_hint = cp_guided.segment;
     }
-    const double true_err = truth_is_target ? (tip_after.head<2>() - s.task.target_m).norm() : cp.distance_m;
+    const double true_err = truth_is_target ? (judged - s.task.target_m).norm() : cp.distance_m;
     if (!taring) {
       const std::int64_t task_tick = task_ticks++;
       // A tick with no measurement yet counts as 0 px in the means; with no
@@ -498,7 +515,7 @@ RunResult run_once(const Scenario& s, int subject, int trial, const RunOptions& 
                                 (s.controller.fixture == FixtureChoice::TubeThenCone && st.task_segment == 0);
       if (tube_fixture && tube_half_m > 0 && cp_guided.distance_m > tube_half_m + 1e-6) ++m.exits;
       if (hard_cone) {
-        const Vec2d to_target = s.controller.target.head<2>() - tip_after.head<2>();
+        const Vec3d to_target = s.controller.target - judged;
         const double along = to_target.dot(cone_axis);
         const double perp = (to_target - along * cone_axis).norm();
         // The tip region (inside S, where fine positioning takes over) is not the cone's.

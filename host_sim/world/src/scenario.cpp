@@ -31,11 +31,29 @@ void opt_param(const TomlReader& r, const toml::table& t, std::string_view where
   if (r.has(t, key)) field = static_cast<int>(r.integer_param(t, where, key, row));
 }
 
-// A position [x, y] of the plane, each coordinate in its row's range.
-Vec3d position(const TomlReader& r, const toml::table& t, std::string_view where, std::string_view key,
-               vf::ParamKey row) {
-  const vf::Vec3 p = r.vec3_param(t, where, key, row);
-  return Vec3d(static_cast<double>(p.x()), static_cast<double>(p.y()), 0.0);
+// A point given as [x, y] (z = 0) or [x, y, z]. Off the task plane z = 0
+// it is an error unless [robot] planar = false.
+void check_in_plane(const TomlReader& r, const Scenario& s, const toml::node* at, std::string_view where,
+                    std::string_view key, const Vec3d& p) {
+  if (!s.robot.planar || p.z() == 0) return;
+  std::ostringstream msg;
+  msg << "z = " << p.z() << " is off the task plane z = 0 ([robot] planar = true); a 3-D point needs [robot] planar = false";
+  r.fail(at, where, key, msg.str());
+}
+
+Vec3d point3(const TomlReader& r, const Scenario& s, const toml::table& t, std::string_view where,
+             std::string_view key) {
+  const Vec3d p = r.vec3(t, where, key).cast<double>();
+  check_in_plane(r, s, t.get(key), where, key, p);
+  return p;
+}
+
+// A position of the world, each coordinate in its row's range.
+Vec3d position(const TomlReader& r, const Scenario& s, const toml::table& t, std::string_view where,
+               std::string_view key, vf::ParamKey row) {
+  const Vec3d p = r.vec3_param(t, where, key, row).cast<double>();
+  check_in_plane(r, s, t.get(key), where, key, p);
+  return p;
 }
 
 void opt_positive(const TomlReader& r, const toml::table& t, std::string_view where,
@@ -105,7 +123,7 @@ void read_path(const TomlReader& r, Scenario& s) {
   const toml::table* t = r.table(r.root(), "path", "[path]", true);
   const char* w = "[path]";
   PathSpec& p = s.path;
-  const std::string kind = choice(r, *t, w, "kind", {"sine", "line", "polyline"}, "sine");
+  const std::string kind = choice(r, *t, w, "kind", {"sine", "line", "polyline", "helix"}, "sine");
   if (kind == "sine") {
     r.check_keys(*t, w, {"kind", "amplitude_m", "wavelength_m", "x_start_m", "x_end_m", "y_offset_m",
                          "phase_x_m", "step_m", "width_m", "corner_radius_m"});
@@ -121,14 +139,35 @@ void read_path(const TomlReader& r, Scenario& s) {
   } else if (kind == "line") {
     r.check_keys(*t, w, {"kind", "start_m", "end_m", "width_m", "corner_radius_m"});
     p.kind = PathSpec::Kind::Line;
-    p.points_m = {vec2(r, *t, w, "start_m"), vec2(r, *t, w, "end_m")};
+    p.points_m = {point3(r, s, *t, w, "start_m"), point3(r, s, *t, w, "end_m")};
     if ((p.points_m[0] - p.points_m[1]).norm() <= 0) r.fail(t->get("end_m"), w, "end_m", "must differ from start_m");
-  } else {
+  } else if (kind == "polyline") {
     r.check_keys(*t, w, {"kind", "points_m", "width_m", "corner_radius_m"});
     p.kind = PathSpec::Kind::Polyline;
-    for (const vf::Vec3& v : r.points(*t, w, "points_m", 100000))
-      p.points_m.emplace_back(static_cast<double>(v.x()), static_cast<double>(v.y()));
+    const std::vector<vf::Vec3> points = r.points(*t, w, "points_m", 100000);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      p.points_m.push_back(points[i].cast<double>());
+      check_in_plane(r, s, t->get("points_m")->as_array()->get(i), w, "points_m[" + std::to_string(i) + "]",
+                     p.points_m.back());
+    }
     if (p.points_m.size() < 2) r.fail(t->get("points_m"), w, "points_m", "needs at least 2 points");
+  } else {
+    r.check_keys(*t, w, {"kind", "radius_m", "pitch_m", "turns", "center_m", "z_start_m", "phase_deg", "step_m",
+                         "width_m", "corner_radius_m"});
+    p.kind = PathSpec::Kind::Helix;
+    if (s.robot.planar)
+      r.fail(t->get("kind"), w, "kind", "a \"helix\" rises out of the task plane z = 0; it needs [robot] planar = false");
+    p.radius_m = r.number_in(*t, w, "radius_m", 0.0, kInf, true);
+    p.pitch_m = r.number(*t, w, "pitch_m");
+    if (p.pitch_m == 0) r.fail(t->get("pitch_m"), w, "pitch_m", "must not be 0 (a helix rises; a circle is a polyline)");
+    p.turns = r.number(*t, w, "turns");
+    if (p.turns == 0 || std::fabs(p.turns) > 100) r.fail(t->get("turns"), w, "turns", "must be non-zero, at most 100 either way");
+    if (r.has(*t, "center_m")) p.helix_center_m = vec2(r, *t, w, "center_m");
+    opt(r, *t, w, "z_start_m", p.z_start_m);
+    opt(r, *t, w, "phase_deg", p.phase_deg, -360.0, 360.0);
+    opt(r, *t, w, "step_m", p.step_m, 1e-7, 1e-2);
+    const double length_m = std::hypot(2 * 3.14159265358979323846 * p.radius_m * p.turns, p.pitch_m * p.turns);
+    if (length_m / p.step_m > 1e6) r.fail(t->get("turns"), w, "turns", "the helix would take over 1e6 samples of step_m");
   }
   opt_nonnegative(r, *t, w, "width_m", p.width_m);
   opt(r, *t, w, "corner_radius_m", p.corner_radius_m, 0.0, 0.1);
@@ -147,8 +186,8 @@ void read_task(const TomlReader& r, Scenario& s) {
     if (!n->is_boolean()) r.fail(n, w, "along_path", "expected true or false");
     k.along_path = n->as_boolean()->get();
   }
-  k.start_m = vec2(r, *t, w, "start_m");
-  if (k.kind == TaskSpec::Kind::Position) k.target_m = vec2(r, *t, w, "target_m");
+  k.start_m = point3(r, s, *t, w, "start_m");
+  if (k.kind == TaskSpec::Kind::Position) k.target_m = point3(r, s, *t, w, "target_m");
   else if (r.has(*t, "target_m")) r.fail(t->get("target_m"), w, "target_m", "only a \"position\" task has a target");
   if (k.kind == TaskSpec::Kind::Avoid) {
     k.obstacle.center = vec2(r, *t, w, "obstacle_center_m");
@@ -186,9 +225,9 @@ void read_controller(const TomlReader& r, Scenario& s) {
   opt_param(r, *t, w, "epsilon_m", vf::ParamKey::Epsilon, c.epsilon_m);
   opt_param(r, *t, w, "shape_n", vf::ParamKey::ShapeN, c.shape_n);
   opt_param(r, *t, w, "cone_alpha_deg", vf::ParamKey::ConeAlphaDeg, c.cone_alpha_deg);
-  c.cone_start = Vec3d(s.task.start_m.x(), s.task.start_m.y(), 0.0);
+  c.cone_start = s.task.start_m;
   if (r.has(*t, "cone_start_m")) {
-    c.cone_start = position(r, *t, w, "cone_start_m", vf::ParamKey::ConeStart);
+    c.cone_start = position(r, s, *t, w, "cone_start_m", vf::ParamKey::ConeStart);
   }
   opt_param(r, *t, w, "switch_radius_m", vf::ParamKey::SwitchRadius, c.switch_radius_m);
   if (const toml::table* pt = r.table(*t, "positioning", "[controller.positioning]", false)) {
@@ -219,9 +258,9 @@ void read_controller(const TomlReader& r, Scenario& s) {
   opt_param(r, *t, w, "kappa_m_per_s", vf::ParamKey::Kappa, c.kappa);
   opt_param(r, *t, w, "v_max_m_per_s", vf::ParamKey::VMax, c.v_max);
   if (r.has(*t, "target_m")) {
-    c.target = position(r, *t, w, "target_m", vf::ParamKey::Target);
+    c.target = position(r, s, *t, w, "target_m", vf::ParamKey::Target);
   } else if (s.task.kind == TaskSpec::Kind::Position) {
-    c.target = Vec3d(s.task.target_m.x(), s.task.target_m.y(), 0);
+    c.target = s.task.target_m;
   }
   if (needs_target && s.task.kind != TaskSpec::Kind::Position && !r.has(*t, "target_m"))
     r.fail(t, w, "target_m", "the \"" + kind + "\" fixture needs target_m (or a \"position\" task)");
@@ -501,13 +540,39 @@ void read_output(const TomlReader& r, Scenario& s) {
   }
 }
 
+// What a non-planar scenario ([robot] planar = false) cannot have: the
+// models that see or act only in the task plane.
+void check_out_of_plane(const TomlReader& r, const Scenario& s) {
+  if (s.robot.planar) return;
+  auto at = [&](const char* table, const char* key) -> const toml::node* {
+    const toml::node* t = r.root().get(table);
+    const toml::node* n = t != nullptr && t->is_table() ? t->as_table()->get(key) : nullptr;
+    return n != nullptr ? n : t;
+  };
+  const std::string off = "[robot] planar = false, and ";
+  if (s.controller.fixture == FixtureChoice::CurveVision)
+    r.fail(at("controller", "fixture"), "[controller]", "fixture",
+           off + "\"curve\" follows the camera's view of the path, which is planar: use a path mode (\"tube\", "
+                 "\"cone\", \"target\", \"curve_then_target\", \"tube_then_cone\" or \"none\")");
+  if (s.image_camera.kind == CameraKind::Image)
+    r.fail(at("scenario", "camera"), "[scenario]", "camera", off + "\"image\" renders the task plane: use \"model\"");
+  if (s.op.kind == OperatorSpec::Kind::Human)
+    r.fail(at("operator", "kind"), "[operator]", "kind",
+           off + "the human model sees, plans and corrects in the task plane: use kind = \"autonomous\"");
+  if (s.task.kind == TaskSpec::Kind::Avoid)
+    r.fail(at("task", "kind"), "[task]", "kind", off + "an \"avoid\" task's obstacle is a circle of the task plane");
+}
+
 }  // namespace
 
 Curve PathSpec::build() const {
   switch (kind) {
     case Kind::Sine: return Curve::sine(amplitude_m, wavelength_m, x_start_m, x_end_m, y_offset_m, phase_x_m, step_m);
     case Kind::Line: return Curve::line(points_m.at(0), points_m.at(1));
-    case Kind::Polyline: return Curve(points_m);
+    case Kind::Polyline: return Curve::spatial(points_m);
+    case Kind::Helix:
+      return Curve::helix(radius_m, pitch_m, turns, helix_center_m, z_start_m, phase_deg * 3.14159265358979323846 / 180.0,
+                          step_m);
   }
   return Curve();
 }
@@ -519,10 +584,10 @@ Scenario load_scenario(const std::string& path) {
   Scenario s;
   s.file = path;
   read_scenario_table(r, s);
+  read_robot(r, s);  // [robot] planar decides whether points may leave the plane z = 0
   read_path(r, s);
   read_task(r, s);
   read_controller(r, s);
-  read_robot(r, s);
   read_force_sensor(r, s);
   read_camera(r, s);
   read_image_camera(r, s);
@@ -530,6 +595,7 @@ Scenario load_scenario(const std::string& path) {
   read_study(r, s);
   read_paper(r, s);
   read_output(r, s);
+  check_out_of_plane(r, s);
   return s;
 }
 

@@ -23,6 +23,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kHalfBox_m = 0.034;        // paths fit in +-34 mm (the paper's sine spans +-35 mm)
 constexpr double kNonAdjacentGap_m = 0.006; // random polylines keep their legs this far apart
 constexpr double kVMax_mps = 0.010;         // the macro saturation speed (III-A)
+constexpr double kHelixTurnGap_m = 0.002;   // a helix's turns lie this much farther apart than a tube's diameter
 
 std::string num(double x) {
   std::ostringstream o;
@@ -135,6 +136,60 @@ std::string operator_table(const std::string& op, double speed_mps) {
   return "[operator]\nkind = \"human\"\npreferred_speed_m_per_s = " + num(speed_mps) + "\n";
 }
 
+std::string point3(const Vec3d& p) { return "[" + num(p.x()) + ", " + num(p.y()) + ", " + num(p.z()) + "]"; }
+
+// A drawn task, as the scenario file states it.
+struct TaskDraw {
+  std::string path_table;  // the [path] keys
+  double length_m = 0;
+  Vec3d start = Vec3d::Zero();
+  Vec3d target = Vec3d::Zero();
+  bool planar = true;
+  double tube_radius_m = 0;
+  double speed_mps = 0;    // the human model's
+};
+
+// The scenario file of case `c` (family, fixture, operator and c_tau drawn)
+// for the task `d`. Draws the switching sphere and the fine-positioning
+// scheme from `rng`, in that order.
+std::string case_toml(const StressCase& c, std::uint64_t seed, const TaskDraw& d, Random& rng) {
+  const bool follow = c.fixture == "curve" || c.fixture == "tube";
+  const bool tube = c.fixture == "tube" || c.fixture == "tube_then_cone";
+  const double r = d.tube_radius_m;
+  auto at = [&](const Vec3d& p) { return d.planar ? point(Vec2d(p.head<2>())) : point3(p); };
+  const double op_speed = c.op == "autonomous" ? kVMax_mps : d.speed_mps;
+  const double duration = std::ceil(3.0 * d.length_m / op_speed + (follow ? 15.0 : 45.0));
+  std::ostringstream t;
+  t << "# vfsim stress case " << c.index << " of seed " << seed << ": " << c.family << ", " << c.fixture << ", "
+    << c.op << ", c_tau = " << num(c.c_tau) << "\n";
+  t << "[scenario]\nname = \"" << c.name << "\"\nseed = " << c.seed << "\nduration_s = " << num(duration)
+    << "\ntick_hz = 1000\n\n";
+  t << "[path]\n" << d.path_table;
+  if (tube) t << "width_m = " << num(2 * r) << "\n";
+  t << "\n[task]\n";
+  if (follow) {
+    t << "kind = \"follow\"\nstart_m = " << at(d.start) << "\n";
+  } else {
+    t << "kind = \"position\"\nstart_m = " << at(d.start) << "\ntarget_m = " << at(d.target) << "\n";
+    if (c.fixture != "cone") t << "along_path = true\n";
+  }
+  t << "\n[controller]\nfixture = \"" << c.fixture << "\"\nc_tau = " << num(c.c_tau)
+    << "\nk_d = 1000.0\nc = 1.0\ns1 = 0.0008\ns2_s_per_m = 3.0\nkappa_m_per_s = 0.002\nv_max_m_per_s = "
+    << num(kVMax_mps) << "\n";
+  if (tube) t << "tube_radius_m = " << num(r) << "\nepsilon_m = " << num(r / 4) << "\n";
+  if (c.fixture == "tube_then_cone" || c.fixture == "curve_then_target")
+    t << "switch_radius_m = " << num(rng.uniform(std::max(0.004, 2 * r), 0.010)) << "\n";
+  if (!follow) {
+    const char* schemes[] = {"free", "hard", "velocity", "acceleration"};
+    t << "reached_tolerance_m = 5e-6\n\n[controller.positioning]\nsphere_radius_m = 0.001\nscheme = \""
+      << schemes[static_cast<int>(rng.uniform(0, 4))] << "\"\nslow_radius_m = 0.010\nslow_floor_m_per_s = 0.0001\n";
+  }
+  if (d.planar) t << "\n[camera]\npixel_footprint_m = 0.066e-3\n";
+  else t << "\n[robot]\nplanar = false\n";
+  t << "\n" << operator_table(c.op, d.speed_mps);
+  return t.str();
+}
+
 }  // namespace
 
 StressCase make_stress_case(std::uint64_t seed, std::uint64_t index) {
@@ -146,8 +201,6 @@ StressCase make_stress_case(std::uint64_t seed, std::uint64_t index) {
   const double r = rng.uniform(0.001, 0.002);  // tube radius
   const int family = static_cast<int>(rng.uniform(0, 4));
   std::ostringstream path;
-  double length = 0;
-  Vec2d start, end;
   std::vector<Vec2d> vertices;
   if (family == 3) {
     c.family = "sine";
@@ -170,9 +223,11 @@ StressCase make_stress_case(std::uint64_t seed, std::uint64_t index) {
     c.family = family == 0 ? "polyline" : family == 1 ? "hairpin" : "spiral";
     path << "kind = \"polyline\"\npoints_m = " << points(vertices) << "\n";
   }
-  length = polyline_length(vertices);
-  start = vertices.front();
-  end = vertices.back();
+  TaskDraw d;
+  d.path_table = path.str();
+  d.length_m = polyline_length(vertices);
+  d.start = Vec3d(vertices.front().x(), vertices.front().y(), 0.0);
+  d.tube_radius_m = r;
 
   // Fixture and operator. Position tasks (a target drawn on the path) go
   // with the human model; the autonomous operator pushes along the
@@ -185,42 +240,43 @@ StressCase make_stress_case(std::uint64_t seed, std::uint64_t index) {
   c.op = follow && rng.uniform() < 0.5 ? "autonomous" : "human";
   const bool hard = rng.uniform() < 1.0 / 3.0;
   c.c_tau = hard ? 0.0 : rng.uniform(0.0, c.op == "autonomous" ? 0.5 : 1.0);
-  const double speed = rng.uniform(0.003, 0.010);
+  d.speed_mps = rng.uniform(0.003, 0.010);
   const Curve curve(vertices);
-  const double s_target = rng.uniform(0.5, 0.9) * length;
-  const Vec2d target = curve.point_at(s_target);
-  const bool tube = c.fixture == "tube" || c.fixture == "tube_then_cone";
-  if (tube) path << "width_m = " << num(2 * r) << "\n";
+  const Vec2d target = curve.point_at(rng.uniform(0.5, 0.9) * d.length_m);
+  d.target = Vec3d(target.x(), target.y(), 0.0);
+  c.toml = case_toml(c, seed, d, rng);
+  return c;
+}
 
-  const double op_speed = c.op == "autonomous" ? kVMax_mps : speed;
-  const double duration = std::ceil(3.0 * length / op_speed + (follow ? 15.0 : 45.0));
-  std::ostringstream t;
-  t << "# vfsim stress case " << index << " of seed " << seed << ": " << c.family << ", " << c.fixture << ", "
-    << c.op << ", c_tau = " << num(c.c_tau) << "\n";
-  t << "[scenario]\nname = \"" << c.name << "\"\nseed = " << c.seed << "\nduration_s = " << num(duration)
-    << "\ntick_hz = 1000\n\n";
-  t << "[path]\n" << path.str() << "\n";
-  t << "[task]\n";
-  if (follow) {
-    t << "kind = \"follow\"\nstart_m = " << point(start) << "\n";
-  } else {
-    t << "kind = \"position\"\nstart_m = " << point(start) << "\ntarget_m = " << point(target) << "\n";
-    if (c.fixture != "cone") t << "along_path = true\n";
-  }
-  t << "\n[controller]\nfixture = \"" << c.fixture << "\"\nc_tau = " << num(c.c_tau)
-    << "\nk_d = 1000.0\nc = 1.0\ns1 = 0.0008\ns2_s_per_m = 3.0\nkappa_m_per_s = 0.002\nv_max_m_per_s = "
-    << num(kVMax_mps) << "\n";
-  if (tube) t << "tube_radius_m = " << num(r) << "\nepsilon_m = " << num(r / 4) << "\n";
-  if (c.fixture == "tube_then_cone" || c.fixture == "curve_then_target")
-    t << "switch_radius_m = " << num(rng.uniform(std::max(0.004, 2 * r), 0.010)) << "\n";
-  if (!follow) {
-    const char* schemes[] = {"free", "hard", "velocity", "acceleration"};
-    t << "reached_tolerance_m = 5e-6\n\n[controller.positioning]\nsphere_radius_m = 0.001\nscheme = \""
-      << schemes[static_cast<int>(rng.uniform(0, 4))] << "\"\nslow_radius_m = 0.010\nslow_floor_m_per_s = 0.0001\n";
-  }
-  t << "\n[camera]\npixel_footprint_m = 0.066e-3\n\n" << operator_table(c.op, speed);
-  (void)end;
-  c.toml = t.str();
+StressCase make_helix_stress_case(std::uint64_t seed, std::uint64_t index) {
+  StressCase c;
+  c.index = index;
+  Random rng(derive_seed(seed, "stress-helix", index));
+  c.seed = rng.next_u64() >> 33;
+  c.name = "stress_" + std::to_string(seed) + "_h" + std::to_string(index);
+  c.family = "helix";
+  TaskDraw d;
+  d.planar = false;
+  d.tube_radius_m = rng.uniform(0.001, 0.002);
+  const double radius = rng.uniform(0.004, 0.010);
+  // Turns kHelixTurnGap_m farther apart than a tube's diameter: the closest
+  // point of a tube about one turn is never on the next.
+  const double pitch = rng.uniform(2 * d.tube_radius_m + kHelixTurnGap_m, 0.012);
+  const double turns = (rng.uniform() < 0.5 ? -1.0 : 1.0) * rng.uniform(0.75, 2.0);
+  const double phase_deg = rng.uniform(-180, 180);
+  std::ostringstream path;
+  path << "kind = \"helix\"\nradius_m = " << num(radius) << "\npitch_m = " << num(pitch) << "\nturns = " << num(turns)
+       << "\nphase_deg = " << num(phase_deg) << "\n";
+  d.path_table = path.str();
+  const Curve helix = Curve::helix(radius, pitch, turns, Vec2d::Zero(), 0.0, phase_deg * kPi / 180.0);
+  d.length_m = helix.length_m();
+  d.start = helix.point3_at(0);
+  d.target = helix.point3_at(rng.uniform(0.5, 0.9) * d.length_m);
+  const char* fixtures[] = {"tube", "cone", "tube_then_cone"};
+  c.fixture = fixtures[static_cast<int>(rng.uniform(0, 3))];
+  c.op = "autonomous";
+  c.c_tau = rng.uniform() < 1.0 / 3.0 ? 0.0 : rng.uniform(0.0, 0.5);
+  c.toml = case_toml(c, seed, d, rng);
   return c;
 }
 
@@ -229,7 +285,7 @@ double stress_error_bound_m(const Scenario& s) {
   const Curve guided = guided_path(printed, followed_corner_radius_m(s));
   // How far the guided path departs from the printed one (its corners cut).
   double deviation = 0;
-  for (const Vec2d& p : guided.vertices()) deviation = std::max(deviation, printed.closest(p).distance_m);
+  for (const Vec3d& p : guided.vertices3()) deviation = std::max(deviation, printed.closest3(p).distance_m);
   const ControllerSpec& c = s.controller;
   const double r = c.tube_radius_m > 0 ? c.tube_radius_m : 0.5 * s.path.width_m;
   if (c.fixture == FixtureChoice::Tube) return deviation + r + (c.c_tau == 0 ? 0.3e-3 : 2e-3);
@@ -266,6 +322,11 @@ int stress_command(const std::string& out_dir, const StressCommandOptions& opt, 
     err << "vfsim stress: --count must be >= 1\n";
     return 2;
   }
+  if (opt.helix_count < -1) {
+    err << "vfsim stress: --helix-count must be >= 0\n";
+    return 2;
+  }
+  const int helix_count = opt.helix_count >= 0 ? opt.helix_count : opt.count / 5;
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path dir(out_dir);
@@ -282,7 +343,8 @@ int stress_command(const std::string& out_dir, const StressCommandOptions& opt, 
     StressVerdict v;
     RunMetrics m;
   };
-  std::vector<Row> rows(static_cast<std::size_t>(opt.count));
+  std::vector<Row> rows(static_cast<std::size_t>(opt.count) + static_cast<std::size_t>(helix_count));
+  const auto planar_count = static_cast<std::size_t>(opt.count);
   std::atomic<std::size_t> next{0};
   std::atomic<int> finished{0};
   std::mutex err_mutex;
@@ -290,7 +352,7 @@ int stress_command(const std::string& out_dir, const StressCommandOptions& opt, 
   auto worker = [&]() {
     for (std::size_t i = next++; i < rows.size(); i = next++) {
       Row& row = rows[i];
-      row.c = make_stress_case(opt.seed, i);
+      row.c = i < planar_count ? make_stress_case(opt.seed, i) : make_helix_stress_case(opt.seed, i - planar_count);
       const fs::path file = work / (row.c.name + ".toml");
       {
         std::ofstream f(file);
@@ -321,7 +383,8 @@ int stress_command(const std::string& out_dir, const StressCommandOptions& opt, 
   const int threads =
       opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<std::thread> pool;
-  for (int i = 0; i < std::min<int>(threads, opt.count); ++i) pool.emplace_back(worker);
+  for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(threads), rows.size()); ++i)
+    pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fs::remove(work, ec);
@@ -338,14 +401,14 @@ int stress_command(const std::string& out_dir, const StressCommandOptions& opt, 
           << row.c.op << " | " << num(row.c.c_tau) << " | " << row.v.invariant << " | " << row.v.detail << " |\n";
   }
   std::ostringstream summary;
-  summary << "vfsim stress --count " << opt.count << " --seed " << opt.seed << ": " << failed << " of " << opt.count
-          << " tasks failed an invariant; " << num(simulated_s) << " simulated s in " << num(wall_s) << " wall s\n";
+  summary << "vfsim stress --count " << opt.count << " --helix-count " << helix_count << " --seed " << opt.seed << ": "
+          << failed << " of " << rows.size() << " tasks failed an invariant; " << num(simulated_s) << " simulated s in " << num(wall_s) << " wall s\n";
   {
     std::ofstream md(dir / "failures.md");
     md << "# " << summary.str() << "\nEach failing case is in failures/ (replay: vfsim run failures/NAME.toml --out DIR).\n\n"
        << (failed ? table.str() : "No failures.\n");
     std::ofstream js(dir / "stress.json");
-    js << "{\"count\": " << opt.count << ", \"seed\": " << opt.seed << ", \"failures\": " << failed
+    js << "{\"count\": " << opt.count << ", \"helix_count\": " << helix_count << ", \"seed\": " << opt.seed << ", \"failures\": " << failed
        << ", \"simulated_s\": " << num(simulated_s) << ", \"wall_s\": " << num(wall_s) << ", \"failed_cases\": [";
     bool first = true;
     for (const Row& row : rows) {

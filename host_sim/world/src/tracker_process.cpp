@@ -50,6 +50,7 @@ std::string find_vftrack() {
 }
 
 std::string tracker_process_problem(const Scenario& s) {
+  if (!s.robot.planar) return "[robot] planar = false: vftrack's camera sees only the task plane";
   const std::string& k = s.study.sweep_key;
   if (k.rfind("camera.", 0) == 0 || k.rfind("path.", 0) == 0 || k.rfind("scenario.", 0) == 0)
     return "the study sweeps " + k + ", which vftrack reads from the scenario file unswept";

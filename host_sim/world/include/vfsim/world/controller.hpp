@@ -67,7 +67,7 @@ struct ControllerSpec {
   Vec3d target = Vec3d::Zero();   // m
   double reached_tolerance_m = 5e-6;
   // Path-based fixtures (Tube, tasks): the path in the base frame, and tubes and cones.
-  std::vector<Vec2d> path_m;
+  std::vector<Vec3d> path_m;
   double tube_radius_m = 0;       // 0: half the printed width
   double epsilon_m = 0;           // 0: a quarter of the radius (III-F)
   int shape_n = 1;                // n of eqs. (19) and (28)
@@ -157,7 +157,7 @@ class ControllerUnderTest {
 // runtime and the HIL firmware run the same fixture).
 vf::FixtureConfig make_fixture_config(const ControllerSpec& cfg);
 // The world's dense path thinned into a core path buffer.
-void fill_path(vf::Path& path, const std::vector<Vec2d>& vertices);
+void fill_path(vf::Path& path, const std::vector<Vec3d>& vertices);
 
 
 }  // namespace vfsim::world

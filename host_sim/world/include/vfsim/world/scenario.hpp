@@ -19,7 +19,7 @@
 namespace vfsim::world {
 
 struct PathSpec {
-  enum class Kind : std::uint8_t { Sine, Line, Polyline } kind = Kind::Sine;
+  enum class Kind : std::uint8_t { Sine, Line, Polyline, Helix } kind = Kind::Sine;
   double amplitude_m = 0.035;
   double wavelength_m = 0.070;
   double x_start_m = 0.035;
@@ -27,7 +27,14 @@ struct PathSpec {
   double y_offset_m = 0;
   double phase_x_m = 0;
   double step_m = 1e-4;
-  std::vector<Vec2d> points_m;  // line: 2 points; polyline: >= 2
+  std::vector<Vec3d> points_m;  // line: 2 points; polyline: >= 2 (z = 0 in the task plane)
+  // Helix (Curve::helix): about the axis through helix_center_m along z.
+  double radius_m = 0;
+  double pitch_m = 0;           // rise per turn
+  double turns = 0;             // negative: clockwise seen from +z
+  Vec2d helix_center_m = Vec2d::Zero();
+  double z_start_m = 0;
+  double phase_deg = 0;         // the start's angle about the axis, from +x
   double width_m = 0;           // printed line width; > 0 makes the tracker follow both edges
   // The radius of the C1 arcs that replace corners (vertices turning by more
   // than 10 degrees) in what is tracked and followed (guided_path.hpp); 0: none.
@@ -37,8 +44,8 @@ struct PathSpec {
 
 struct TaskSpec {
   enum class Kind : std::uint8_t { Follow, Avoid, Position } kind = Kind::Follow;
-  Vec2d start_m = Vec2d::Zero();
-  Vec2d target_m = Vec2d::Zero();
+  Vec3d start_m = Vec3d::Zero();   // z = 0 unless [robot] planar = false
+  Vec3d target_m = Vec3d::Zero();
   bool along_path = false;            // position task: reach the target by following the path to it
   Circle obstacle;
   double obstacle_clearance_m = 1.0e-3;

@@ -76,15 +76,7 @@ std::size_t Curve::segment_at(double s_m) const {
   return std::min(i, s_.size() - 2);
 }
 
-Vec2d Curve::point_at(double s_m) const {
-  if (vertices_.empty()) return Vec2d::Zero();
-  if (vertices_.size() == 1) return vertices_[0];
-  const double s = std::clamp(s_m, 0.0, length_m());
-  const std::size_t i = segment_at(s);
-  const double len = s_[i + 1] - s_[i];
-  const double u = len > 0 ? (s - s_[i]) / len : 0;
-  return vertices_[i] + u * (vertices_[i + 1] - vertices_[i]);
-}
+Vec2d Curve::point_at(double s_m) const { return point3_at(s_m).head<2>(); }
 
 Vec2d Curve::tangent_at(double s_m) const {
   if (vertices_.size() < 2) return Vec2d::UnitX();

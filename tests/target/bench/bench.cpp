@@ -367,10 +367,57 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
   return ok;
 }
 
+// The link's share of the runtime tick, timed part by part: what
+// Runtime::tick does around Controller::tick (link in, the link check,
+// telemetry out, the watchdog), in the same order.
+struct LinkParts {
+  Tally poll;        // HostLink::poll: read, decode, handle requests and tracker frames
+  Tally controller;  // Controller::check_link and Controller::tick
+  Tally publish;     // HostLink::publish: fault reports, telemetry, the port write
+  Tally frame_poll;  // poll on the ticks at which a tracker frame arrives
+};
+
+void split_tick(vf::runtime::Runtime& runtime, const vf::hal::Devices& devices, LinkParts& parts, bool frame) {
+  const std::uint32_t t0 = meter_now();
+  const std::uint64_t now_us = devices.clock.now_us();
+  runtime.link().poll(devices.host_link, now_us);
+  const std::uint32_t t1 = meter_now();
+  const vf::protocol::DecoderCounters& link = runtime.link().decoder_counters();
+  runtime.controller().check_link(link.dropped(), link.frames_ok, now_us);
+  runtime.controller().tick(devices.encoders, devices.force, devices.motors, now_us);
+  const std::uint32_t t2 = meter_now();
+  runtime.link().publish(devices.host_link);
+  devices.watchdog.kick();
+  const std::uint32_t t3 = meter_now();
+  parts.poll.add(meter_elapsed(t0, t1));
+  parts.controller.add(meter_elapsed(t1, t2));
+  parts.publish.add(meter_elapsed(t2, t3));
+  if (frame) parts.frame_poll.add(meter_elapsed(t0, t1));
+}
+
+void print_link_parts(const char* name, const LinkParts& parts) {
+  const char* labels[] = {"part_link_poll_", "part_link_controller_", "part_link_publish_", "part_link_frame_poll_"};
+  const Tally* tallies[] = {&parts.poll, &parts.controller, &parts.publish, &parts.frame_poll};
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (tallies[i]->ticks == 0) continue;
+    vf::semihost::write("bench ");
+    vf::semihost::write(labels[i]);
+    vf::semihost::write(name);
+    vf::semihost::write(" insns_per_tick=");
+    vf::semihost::write_unsigned(tallies[i]->mean_insns());
+    vf::semihost::write(" max_insns=");
+    vf::semihost::write_unsigned(tallies[i]->max_counts * kInsnsPerSysTick);
+    vf::semihost::write("\n");
+  }
+}
+
 // The whole runtime tick: host link in, controller, telemetry out, watchdog.
-// With a tracker feed, its frames arrive on the host link.
+// With a tracker feed, its frames arrive on the host link. With `split`, the
+// link's parts are timed apart instead (print_link_parts) and the case's
+// own lines are not printed.
 __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
-                      const vf::runtime::ControllerConfig& config, TrackerFeed* tracker_feed = nullptr) {
+                      const vf::runtime::ControllerConfig& config, TrackerFeed* tracker_feed = nullptr,
+                      bool split = false) {
   vf::board::sim::SimStage plant;
   vf::hal::SerialPort& serial = tracker_feed != nullptr ? static_cast<vf::hal::SerialPort&>(*tracker_feed) : g_null_serial;
   vf::board::sim::SimClock clock;
@@ -383,10 +430,21 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   if (ok) (void)runtime->controller().command(vf::runtime::RunCommand::Start);
   Tally tally;
   Tally frame_ticks;  // the ticks at which a tracker frame arrives
+  LinkParts parts;
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
     set_hand(plant, t >= kWarmupTicks / 2);
     const bool frame = tracker_feed != nullptr && tracker_feed->before_tick(clock.now_us(), position_of(plant));
+    if (split) {
+      if (t >= kWarmupTicks) {
+        split_tick(*runtime, devices, parts, frame);
+      } else {
+        runtime->tick();
+      }
+      plant.advance(kPeriod_s);
+      clock.advance_us(1000);
+      continue;
+    }
     const std::uint32_t start = meter_now();
     runtime->tick();
     const std::uint32_t end = meter_now();
@@ -406,6 +464,11 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
     if (ok && (s.reference.vision_stale || s.reference.vision.sequence + 1 != tracker_feed->sent())) {
       ok = fail(name, "the controller does not hold the newest tracker frame");
     }
+  }
+  if (split) {
+    if (ok) print_link_parts(name, parts);
+    runtime->~Runtime();
+    return ok;
   }
   if (ok) print_case(name, tally, stack);
   if (ok) check_bounds(name, tally, false);
@@ -571,6 +634,25 @@ __attribute__((noinline)) void run_parts(const vf::FixtureConfig& curve, const v
   run_part("part_closest_point_1024", [&](std::uint32_t t) {
     sink = g_tracker_1024.update(g_path_1024, tool_at(t)).s_m;
   });
+  // The link's own work on one tracker frame (52 bytes on the wire): COBS
+  // and CRC decoding and the payload, without the controller's handling.
+  {
+    vf::protocol::MessageEncoder encoder;
+    vf::protocol::TrackerMeasurement m;
+    m.capture_time_us = 123456;
+    m.point[0] = 0.01F;
+    m.tangent[0] = 1.0F;
+    std::uint8_t wire[vf::protocol::kMaxWireFrame];
+    const std::size_t size = encoder.encode(m, wire, sizeof wire);
+    vf::protocol::FrameDecoder decoder;
+    run_part("part_link_decode_tracker_frame", [&](std::uint32_t t) {
+      for (std::size_t i = 0; i < size; ++i) {
+        if (!decoder.push(wire[i])) continue;
+        vf::protocol::TrackerMeasurement out;
+        if (vf::protocol::decode_message(decoder.frame(), out)) sink = out.point[0] + static_cast<Real>(t);
+      }
+    });
+  }
   // The bare eq. (6) with D formed (n = 2 style), for comparison.
   const vf::Mat3 d = vf::projector(Vec3(1, 2, 3));
   const vf::Admittance a{0.005F, 0.3F};
@@ -668,6 +750,7 @@ int main() {
   ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task) && ok;
 
   ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, controller_config(tube)) && ok;
+  ok = run_runtime_case("tube_1024", g_path_1024, g_tracker_1024, controller_config(tube), nullptr, true) && ok;
 
   // Vision: the curve fixture on the tracker's measured point and
   // tangent (VisionMode::Paper; the path buffer is not used), first with the
@@ -682,6 +765,8 @@ int main() {
   ok = run_runtime_case("runtime_vision_paper", g_path_1024, g_tracker_1024, vision, &paper_feed) && ok;
   const Tally paper = g_last_tally;
   const Tally paper_frame_ticks = g_last_frame_ticks;
+  TrackerFeed split_feed;
+  ok = run_runtime_case("vision_paper", g_path_1024, g_tracker_1024, vision, &split_feed, true) && ok;
   vision.vision_prediction = vf::runtime::VisionPrediction();
   TrackerFeed compensated_feed;
   ok = run_runtime_case("runtime_vision_compensated", g_path_1024, g_tracker_1024, vision, &compensated_feed) && ok;

@@ -445,6 +445,97 @@ TEST(Protocol, testThatAnyChunkSplittingGivesTheSameFrames) {
   }
 }
 
+// The decoder's bulk push() (what the host link uses) sees the same frames
+// and counts the same errors as one byte at a time, on a stream of good
+// frames, corrupted ones, cut ones and noise, fed in chunks of any size.
+TEST(Protocol, testThatBulkPushAgreesWithBytePushOnAnyStream) {
+  vf_test::Rng rng(31);
+  Bytes stream;
+  for (int i = 0; i < 200; ++i) {
+    Bytes frame;
+    vf_test::append_frame(frame, sample_telemetry(rng), static_cast<std::uint16_t>(i));
+    switch (rng.next() % 4) {
+      case 0: frame[1 + rng.next() % (frame.size() - 2)] ^= 0x10; break;  // a flipped bit
+      case 1: frame.resize(frame.size() / 2); break;                     // cut short
+      default: break;
+    }
+    stream.insert(stream.end(), frame.begin(), frame.end());
+    if (rng.next() % 3 == 0) stream.push_back(static_cast<std::uint8_t>(rng.next()));
+    if (rng.next() % 5 == 0) stream.push_back(0x00);
+  }
+  FrameDecoder bytewise;
+  const auto expected = vf_test::decode_all(bytewise, stream);
+  CHECK_TRUE(expected.size() > 50);
+  CHECK_TRUE(bytewise.counters().crc_errors > 0 && bytewise.counters().cobs_errors + bytewise.counters().length_errors > 0);
+  for (int trial = 0; trial < 20; ++trial) {
+    FrameDecoder d;
+    std::vector<vf_test::DecodedFrame> got;
+    std::size_t at = 0;
+    while (at < stream.size()) {
+      std::size_t chunk = 1 + rng.next() % 300;
+      if (chunk > stream.size() - at) chunk = stream.size() - at;
+      std::size_t used = 0;
+      while (used < chunk) {
+        bool done = false;
+        const std::size_t n = d.push(stream.data() + at + used, chunk - used, done);
+        CHECK_TRUE(n >= 1 && n <= chunk - used);
+        used += n;
+        if (done) {
+          const FrameView& f = d.frame();
+          got.push_back({f.id, f.sequence, Bytes(f.payload, f.payload + f.payload_size)});
+        } else {
+          CHECK_EQUAL(chunk, used);  // without a frame, all of it is consumed
+        }
+      }
+      at += chunk;
+    }
+    CHECK_EQUAL(expected.size(), got.size());
+    for (std::size_t i = 0; i < got.size() && i < expected.size(); ++i) {
+      CHECK_EQUAL(expected[i].sequence, got[i].sequence);
+      CHECK_TRUE(expected[i].payload == got[i].payload);
+    }
+    CHECK_EQUAL(bytewise.counters().frames_ok, d.counters().frames_ok);
+    CHECK_EQUAL(bytewise.counters().crc_errors, d.counters().crc_errors);
+    CHECK_EQUAL(bytewise.counters().cobs_errors, d.counters().cobs_errors);
+    CHECK_EQUAL(bytewise.counters().length_errors, d.counters().length_errors);
+  }
+}
+
+// A frame encoded a slice at a time into a ring is byte for byte the frame
+// encode_frame builds, whatever the slice size, the payload (zeros, 0xFF,
+// random; empty to the largest) and where in the ring it starts and wraps.
+TEST(Protocol, testThatTheStreamEncoderWritesTheBytesOfEncodeFrame) {
+  vf_test::Rng rng(47);
+  constexpr std::size_t kRing = 512;
+  std::uint8_t ring[kRing] = {};
+  FrameStreamEncoder stream(ring, kRing);
+  for (int trial = 0; trial < 600; ++trial) {
+    const std::size_t size = trial % 3 == 0 ? kMaxPayload - trial % 7 : rng.next() % (kMaxPayload + 1);
+    Bytes payload(size);
+    for (auto& b : payload) {
+      switch (trial % 4) {
+        case 0: b = 0; break;
+        case 1: b = 0xFF; break;
+        default: b = static_cast<std::uint8_t>(rng.next() % 3 == 0 ? 0 : rng.next()); break;
+      }
+    }
+    const auto sequence = static_cast<std::uint16_t>(rng.next());
+    std::uint8_t whole[kMaxWireFrame];
+    const std::size_t n = encode_frame(0x20, sequence, payload.data(), size, whole, sizeof whole);
+    CHECK_TRUE(n > 0);
+    const std::size_t start = rng.next() % kRing;
+    CHECK_TRUE(stream.stage(0x20, sequence, payload.data(), size, start));
+    CHECK_EQUAL(n, stream.wire_size());
+    CHECK_FALSE(stream.stage(0x20, sequence, payload.data(), size, start));  // one frame at a time
+    const std::size_t budget = 1 + rng.next() % 64;
+    std::size_t slices = 1;
+    while (!stream.encode_some(budget)) ++slices;
+    CHECK_EQUAL((size + kHeaderSize + kCrcSize + budget - 1) / budget, slices);
+    CHECK_FALSE(stream.busy());
+    for (std::size_t i = 0; i < n; ++i) CHECK_EQUAL(whole[i], ring[(start + i) % kRing]);
+  }
+}
+
 TEST(Protocol, testThatDecoderResynchronisesAfterAFrameCutShort) {
   const Bytes a = vf_test::frame_of(command(CommandCode::Start), 1);
   const Bytes b = vf_test::frame_of(command(CommandCode::Stop), 2);

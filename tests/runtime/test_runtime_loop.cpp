@@ -562,16 +562,76 @@ TEST(RuntimeLoop, testThatTheLinkCountsHostSequenceNumbersAcrossTheWrap) {
   CHECK_EQUAL(13U, acks);
 }
 
+// The Telemetry frames whose snapshot tick is in (after, up_to].
+std::size_t telemetry_between(const std::vector<vf_test::DecodedFrame>& frames, std::uint32_t after,
+                              std::uint32_t up_to) {
+  std::size_t n = 0;
+  for (const auto& f : frames) {
+    Telemetry t;
+    if (vf_test::payload_as(f, t) && t.tick > after && t.tick <= up_to) ++n;
+  }
+  return n;
+}
+
+constexpr int kTelemetryLatencyTicks = static_cast<int>(vf::runtime::HostLink::kTelemetryLatencyTicks);
+
 TEST(RuntimeLoop, testThatTelemetryIsDecimated) {
   RuntimeRig rig;
   vf::runtime::ControllerConfig c = loop_config();
   c.telemetry_decimation = 10;
   CHECK_TRUE(rig.runtime.configure(c).ok());
-  rig.tick(100);
-  CHECK_EQUAL(10U, count_of(rig.received(), MessageId::Telemetry));
+  const std::uint32_t t0 = rig.runtime.controller().state().tick;
+  // 100 ticks' snapshots, and the ticks that complete the last one.
+  rig.tick(100 + kTelemetryLatencyTicks);
+  CHECK_EQUAL(10U, telemetry_between(rig.received(), t0, t0 + 100));
   rig.send(params({param(ParamId::TelemetryDecimation, 4)}));
-  rig.tick(100);
-  CHECK_EQUAL(25U, count_of(rig.received(), MessageId::Telemetry));
+  const std::uint32_t t1 = rig.runtime.controller().state().tick;
+  rig.tick(100 + kTelemetryLatencyTicks);
+  CHECK_EQUAL(25U, telemetry_between(rig.received(), t1, t1 + 100));
+}
+
+// No tick pays for a whole telemetry frame, and none sends part of one: at
+// the default decimation the frame snapped at tick t is on the wire at the
+// end of tick t + kTelemetryLatencyTicks, not before, and after every tick
+// the port has only whole frames. A reply produced meanwhile waits behind the
+// frame, in sequence order.
+TEST(RuntimeLoop, testThatTelemetryIsSpreadOverTicksAndSentOnlyWhole) {
+  RuntimeRig rig;
+  vf::runtime::ControllerConfig c = loop_config();
+  c.telemetry_decimation = 20;
+  CHECK_TRUE(rig.runtime.configure(c).ok());
+  (void)rig.received();
+  std::size_t telemetry = 0;
+  std::size_t acks = 0;
+  vf::protocol::SequenceTracker order;
+  for (int k = 0; k < 200; ++k) {
+    // Answered while a frame is being built (snapped at k = 19, 39, ...).
+    if (k % 20 == 1) rig.send(command(CommandCode::Stop));
+    rig.tick();
+    const std::size_t size = rig.serial.tx_size();
+    CHECK_TRUE_TEXT(size == 0 || rig.serial.tx()[size - 1] == 0x00, "the port got part of a frame");
+    const auto frames = rig.received();
+    CHECK_EQUAL(0U, rig.host_decoder.counters().dropped());
+    const std::uint32_t now = rig.runtime.controller().state().tick;
+    // The tick that handled the request skipped its share of the frame.
+    const std::uint32_t latency = static_cast<std::uint32_t>(kTelemetryLatencyTicks) + (frames.size() > 1 ? 1U : 0U);
+    for (const auto& f : frames) {
+      CHECK_TRUE(order.observe(f.sequence) != vf::protocol::SequenceEvent::Reordered);
+      Telemetry t;
+      if (vf_test::payload_as(f, t)) {
+        ++telemetry;
+        CHECK_EQUAL(now - latency, t.tick);
+      }
+      if (f.id == static_cast<std::uint8_t>(MessageId::Ack)) {
+        ++acks;
+        CHECK_EQUAL(2U, frames.size());  // held back, it goes out with the telemetry frame, after it
+        CHECK_EQUAL(static_cast<std::uint8_t>(MessageId::Telemetry), frames.front().id);
+      }
+    }
+  }
+  CHECK_EQUAL(10U, telemetry);
+  CHECK_EQUAL(10U, acks);
+  CHECK_EQUAL(0U, order.counters().gaps + order.counters().duplicates);
 }
 
 TEST(RuntimeLoop, testThatTheControlRateIsConfigurableFrom100HzTo10kHz) {

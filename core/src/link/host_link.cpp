@@ -59,28 +59,66 @@ protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dr
 void HostLink::poll(hal::SerialPort& port, std::uint64_t now_us) {
   if (port.take_overrun()) saturating_add(counters_.overruns);
   std::uint8_t bytes[kMaxBytesPerPoll];
-  const std::size_t n = port.read(bytes, sizeof bytes);
-  for (std::size_t i = 0; i < n && i < sizeof bytes; ++i) {
-    if (decoder_.push(bytes[i])) dispatch(decoder_.frame(), now_us);
+  const std::size_t read = port.read(bytes, sizeof bytes);
+  const std::size_t n = read < sizeof bytes ? read : sizeof bytes;
+  // Each pass consumes at least one byte: at most n passes.
+  std::size_t i = 0;
+  while (i < n) {
+    bool frame_done = false;
+    i += decoder_.push(bytes + i, n - i, frame_done);
+    if (frame_done) {
+      dispatch(decoder_.frame(), now_us);
+      handled_frame_ = true;
+    }
   }
 }
 
 template <class M>
 void HostLink::send(const M& m) {
-  const std::size_t room = kTxQueueBytes - queue_size_;
-  if (room < protocol::kMaxWireFrame) {
-    // Dropped whole, and its sequence number used up, so that the host sees
-    // the loss as a gap.
-    saturating_add(counters_.tx_dropped);
-    encoder_.set_next_sequence(static_cast<std::uint16_t>(encoder_.next_sequence() + 1U));
-    return;
-  }
-  const std::size_t n = encoder_.encode(m, queue_ + queue_size_, room);
-  if (n == 0) {
+  std::uint8_t frame[protocol::kMaxWireFrame];
+  const std::size_t n = encoder_.encode(m, frame, sizeof frame);
+  if (n == 0 || n > kTxQueueBytes - queued()) {
+    // Dropped whole; a frame that was encoded has used up its sequence
+    // number, so that the host sees the loss as a gap.
     saturating_add(counters_.tx_dropped);
     return;
   }
-  queue_size_ += n;
+  // Behind whatever is queued, the telemetry frame being encoded included.
+  for (std::size_t i = 0; i < n; ++i) queue_[(tail_ + i) & (kTxQueueBytes - 1)] = frame[i];
+  tail_ += n;
+}
+
+void HostLink::snapshot_telemetry() {
+  // A frame still in progress (a decimation below kTelemetryLatencyTicks + 1)
+  // is completed first.
+  if (telemetry_state_ != TelemetryState::Idle) build_telemetry(true);
+  if (protocol::kTelemetryWireSize > kTxQueueBytes - queued()) {
+    // Dropped whole, its sequence number used up (a gap for the host).
+    saturating_add(counters_.tx_dropped);
+    (void)encoder_.take_sequence();
+    return;
+  }
+  telemetry_snapshot_ = make_telemetry(controller_.state(), decoder_.counters().dropped());
+  telemetry_sequence_ = encoder_.take_sequence();
+  telemetry_start_ = tail_;
+  tail_ += protocol::kTelemetryWireSize;
+  telemetry_state_ = TelemetryState::Snapped;
+  saturating_add(counters_.telemetry_sent);
+}
+
+void HostLink::build_telemetry(bool complete) {
+  if (telemetry_state_ == TelemetryState::Snapped) {
+    std::uint8_t payload[protocol::kMaxPayload];
+    const std::size_t n = protocol::encode_payload(telemetry_snapshot_, payload);
+    (void)telemetry_.stage(static_cast<std::uint8_t>(protocol::MessageId::Telemetry), telemetry_sequence_, payload, n,
+                           telemetry_start_);
+    telemetry_state_ = TelemetryState::Staged;
+    if (!complete) return;
+  }
+  if (telemetry_state_ == TelemetryState::Staged &&
+      telemetry_.encode_some(complete ? protocol::kMaxFrame : kTelemetryBytesPerTick)) {
+    telemetry_state_ = TelemetryState::Idle;
+  }
 }
 
 void HostLink::reply(const protocol::FrameView& frame, const Reply& r) {
@@ -213,7 +251,7 @@ void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) 
 
 void HostLink::publish(hal::SerialPort& port) {
   const StateRecord& s = controller_.state();
-  for (std::size_t bit = 0; bit < kFaultBitCount; ++bit) {
+  for (std::size_t bit = 0; s.new_faults != 0 && bit < kFaultBitCount; ++bit) {
     if ((s.new_faults & (1U << bit)) == 0) continue;
     const safety::FaultRecord& r = controller_.faults().record(bit);
     protocol::FaultReport f;
@@ -224,20 +262,33 @@ void HostLink::publish(hal::SerialPort& port) {
     f.latched = s.faults;
     send(f);
   }
-  if (++decimation_count_ >= controller_.config().telemetry_decimation) {
+  const std::uint16_t decimation = controller_.config().telemetry_decimation;
+  if (++decimation_count_ >= decimation) {
     decimation_count_ = 0;
-    send(make_telemetry(s, decoder_.counters().dropped()));
-    saturating_add(counters_.telemetry_sent);
+    snapshot_telemetry();
+    // Every tick's frame is all of that tick's telemetry work anyway.
+    if (decimation <= 1 && telemetry_state_ != TelemetryState::Idle) build_telemetry(true);
+  } else if (telemetry_state_ != TelemetryState::Idle && !handled_frame_) {
+    // A tick that handled a received frame has done its share of the link's
+    // work: the telemetry frame waits a tick.
+    build_telemetry(false);
   }
+  handled_frame_ = false;
   flush(port);
 }
 
 void HostLink::flush(hal::SerialPort& port) {
-  if (queue_size_ == 0) return;
-  const std::size_t n = port.write(queue_, queue_size_);
-  const std::size_t sent = n < queue_size_ ? n : queue_size_;
-  for (std::size_t i = sent; i < queue_size_; ++i) queue_[i - sent] = queue_[i];
-  queue_size_ -= sent;
+  // At most two writes: up to the ring's end, then from its start.
+  for (int part = 0; part < 2; ++part) {
+    const std::size_t pending = sendable_end() - head_;
+    if (pending == 0) return;
+    const std::size_t at = head_ & (kTxQueueBytes - 1);
+    const std::size_t contiguous = pending < kTxQueueBytes - at ? pending : kTxQueueBytes - at;
+    const std::size_t n = port.write(queue_ + at, contiguous);
+    const std::size_t sent = n < contiguous ? n : contiguous;
+    head_ += sent;
+    if (sent < contiguous) return;
+  }
 }
 
 }  // namespace vf::runtime

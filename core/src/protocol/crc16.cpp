@@ -12,13 +12,8 @@ constexpr std::uint16_t kReflectedPolynomial = 0x8408;  // 0x1021 bit-reversed
 // independent, so a frame costs about half the time of one look-up a byte:
 // telemetry framing was the largest single cost of the world's tick
 // (docs/benchmarks.md). The second table costs 512 bytes of flash.
-struct CrcTables {
-  std::uint16_t byte[256];
-  std::uint16_t pair[256];
-};
-
-constexpr CrcTables make_tables() {
-  CrcTables t{};
+constexpr Crc16Tables make_tables() {
+  Crc16Tables t{};
   for (unsigned i = 0; i < 256; ++i) {
     unsigned crc = i;
     for (int bit = 0; bit < 8; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1) ^ kReflectedPolynomial : crc >> 1;
@@ -30,18 +25,18 @@ constexpr CrcTables make_tables() {
   return t;
 }
 
-constexpr CrcTables kTables = make_tables();
-
 }  // namespace
+
+constexpr Crc16Tables kCrc16Tables = make_tables();
 
 std::uint16_t crc16_update(std::uint16_t crc, const std::uint8_t* data, std::size_t size) {
   std::uint32_t c = crc;
   std::size_t i = 0;
   for (; i + 2 <= size; i += 2) {
     c ^= static_cast<std::uint32_t>(data[i]) | (static_cast<std::uint32_t>(data[i + 1]) << 8);
-    c = static_cast<std::uint32_t>(kTables.byte[c >> 8]) ^ kTables.pair[c & 0xFFU];
+    c = static_cast<std::uint32_t>(kCrc16Tables.byte[c >> 8]) ^ kCrc16Tables.pair[c & 0xFFU];
   }
-  if (i < size) c = (c >> 8) ^ kTables.byte[(c ^ data[i]) & 0xFFU];
+  if (i < size) c = (c >> 8) ^ kCrc16Tables.byte[(c ^ data[i]) & 0xFFU];
   return static_cast<std::uint16_t>(c);
 }
 

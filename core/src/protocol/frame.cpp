@@ -4,6 +4,8 @@
 #include "vf/protocol/messages.hpp"
 #include "vf/saturating.hpp"
 
+#include <cstring>
+
 namespace vf::protocol {
 
 std::size_t encode_frame(std::uint8_t id, std::uint16_t sequence, const std::uint8_t* payload,
@@ -26,6 +28,58 @@ std::size_t encode_frame(std::uint8_t id, std::uint16_t sequence, const std::uin
   return n + 1;
 }
 
+bool FrameStreamEncoder::stage(std::uint8_t id, std::uint16_t sequence, const std::uint8_t* payload,
+                               std::size_t payload_size, std::size_t start) {
+  if (busy_ || payload_size > kMaxPayload) return false;
+  raw_[0] = kProtocolVersion;
+  raw_[1] = id;
+  raw_[2] = static_cast<std::uint8_t>(sequence & 0xFFU);
+  raw_[3] = static_cast<std::uint8_t>(sequence >> 8);
+  if (payload_size > 0) std::memcpy(raw_ + kHeaderSize, payload, payload_size);
+  covered_ = kHeaderSize + payload_size;
+  raw_size_ = covered_ + kCrcSize;
+  pos_ = 0;
+  start_ = start & mask_;
+  code_at_ = start_;
+  code_ = 1;
+  crc_ = kCrcInit;
+  busy_ = true;
+  return true;
+}
+
+bool FrameStreamEncoder::encode_some(std::size_t budget) {
+  if (!busy_) return false;
+  const std::size_t end = raw_size_ - pos_ > budget ? pos_ + budget : raw_size_;
+  // The CRC over the covered bytes of this slice; once it is complete, its
+  // two bytes join the frame.
+  const std::size_t crc_end = end < covered_ ? end : covered_;
+  if (pos_ < crc_end) crc_ = crc16_update(crc_, raw_ + pos_, crc_end - pos_);
+  if (end > covered_ && pos_ <= covered_) {
+    raw_[covered_] = static_cast<std::uint8_t>(crc_ & 0xFFU);
+    raw_[covered_ + 1] = static_cast<std::uint8_t>(crc_ >> 8);
+  }
+  // COBS in place: raw byte i goes to wire byte i + 1; a zero becomes the
+  // code byte of the block that follows it.
+  for (std::size_t i = pos_; i < end; ++i) {
+    const std::size_t at = (start_ + i + 1) & mask_;
+    const std::uint8_t b = raw_[i];
+    if (b == 0) {
+      ring_[code_at_] = code_;
+      code_at_ = at;
+      code_ = 1;
+    } else {
+      ring_[at] = b;
+      ++code_;
+    }
+  }
+  pos_ = end;
+  if (pos_ < raw_size_) return false;
+  ring_[code_at_] = code_;
+  ring_[(start_ + raw_size_ + 1) & mask_] = kDelimiter;
+  busy_ = false;
+  return true;
+}
+
 std::uint32_t DecoderCounters::dropped() const {
   std::uint32_t sum = crc_errors;
   saturating_add(sum, length_errors);
@@ -37,34 +91,96 @@ std::uint32_t DecoderCounters::dropped() const {
 
 void FrameDecoder::reset() {
   size_ = 0;
+  crc_ = kCrcInit;
   block_remaining_ = 0;
   block_adds_zero_ = false;
   started_ = false;
   overflow_ = false;
 }
 
-void FrameDecoder::append(std::uint8_t byte) {
-  if (size_ < kMaxFrame) {
-    buffer_[size_++] = byte;
-  } else {
-    overflow_ = true;  // keep consuming until the delimiter; the frame is dropped there
-  }
+bool FrameDecoder::push(std::uint8_t byte) {
+  bool frame_done = false;
+  (void)push(&byte, 1, frame_done);
+  return frame_done;
 }
 
-bool FrameDecoder::push(std::uint8_t byte) {
-  if (byte == kDelimiter) return finish();
-  if (started_ && block_remaining_ > 0) {
-    append(byte);
-    --block_remaining_;
-    return false;
+std::size_t FrameDecoder::push(const std::uint8_t* data, std::size_t size, bool& frame_done) {
+  frame_done = false;
+  // The state in locals for the loop, stored back before finish() and at
+  // the end.
+  std::size_t n = size_;
+  std::uint32_t crc = crc_;
+  std::uint8_t remaining = block_remaining_;
+  bool adds_zero = block_adds_zero_;
+  bool started = started_;
+  bool overflow = overflow_;
+  for (std::size_t i = 0; i < size; ++i) {
+    const std::uint8_t b = data[i];
+    if (b == kDelimiter) {
+      size_ = n;
+      crc_ = crc;
+      block_remaining_ = remaining;
+      block_adds_zero_ = adds_zero;
+      started_ = started;
+      overflow_ = overflow;
+      if (finish()) {
+        frame_done = true;
+        return i + 1;
+      }
+      n = 0;
+      crc = kCrcInit;
+      remaining = 0;
+      adds_zero = false;
+      started = false;
+      overflow = false;
+      continue;
+    }
+    if (started && remaining > 0 && n < kMaxFrame) {
+      // Inside a block: its data bytes as they are, up to the block's end,
+      // the buffer's, the input's or a delimiter (the loop's next byte).
+      std::size_t run = remaining;
+      if (run > size - i) run = size - i;
+      if (run > kMaxFrame - n) run = kMaxFrame - n;
+      std::size_t j = 0;
+      for (; j < run; ++j) {
+        const std::uint8_t d = data[i + j];
+        if (d == kDelimiter) break;
+        buffer_[n + j] = d;
+        crc = crc16_step(crc, d);
+      }
+      n += j;
+      remaining = static_cast<std::uint8_t>(remaining - j);
+      i += j - 1;  // j >= 1: data[i] is no delimiter
+      continue;
+    }
+    std::uint8_t data_byte = b;
+    if (!started || remaining == 0) {
+      // A code byte: it opens a block of (b - 1) data bytes. The block
+      // before it, unless it was a full 254-byte block, ended with an
+      // implied zero.
+      const bool zero = started && adds_zero;
+      started = true;
+      remaining = static_cast<std::uint8_t>(b - 1U);
+      adds_zero = b != 0xFF;
+      if (!zero) continue;
+      data_byte = 0;
+    } else {
+      --remaining;
+    }
+    if (n < kMaxFrame) {
+      buffer_[n++] = data_byte;
+      crc = crc16_step(crc, data_byte);
+    } else {
+      overflow = true;  // keep consuming until the delimiter; the frame is dropped there
+    }
   }
-  // A code byte: it opens a block of (byte - 1) data bytes. The block before
-  // it, unless it was a full 254-byte block, ended with an implied zero.
-  if (started_ && block_adds_zero_) append(0);
-  started_ = true;
-  block_remaining_ = static_cast<std::uint8_t>(byte - 1U);
-  block_adds_zero_ = byte != 0xFF;
-  return false;
+  size_ = n;
+  crc_ = crc;
+  block_remaining_ = remaining;
+  block_adds_zero_ = adds_zero;
+  started_ = started;
+  overflow_ = overflow;
+  return size;
 }
 
 bool FrameDecoder::finish() {
@@ -72,6 +188,7 @@ bool FrameDecoder::finish() {
   const bool cut = block_remaining_ != 0;
   const bool overflow = overflow_;
   const std::size_t size = size_;
+  const bool crc_ok = crc_ == 0;
   reset();
   if (cut) {
     saturating_add(counters_.cobs_errors);
@@ -82,9 +199,7 @@ bool FrameDecoder::finish() {
     return false;
   }
   const std::size_t covered = size - kCrcSize;
-  const auto received_crc =
-      static_cast<std::uint16_t>(buffer_[covered] | (buffer_[covered + 1] << 8));
-  if (crc16(buffer_, covered) != received_crc) {
+  if (!crc_ok) {
     saturating_add(counters_.crc_errors);
     return false;
   }

@@ -211,7 +211,6 @@ constexpr std::size_t kTaskVerticesHeader = 4;
 constexpr std::size_t kTaskMaxSize = kTaskVerticesHeader + 12 * kMaxVerticesPerChunk;
 constexpr std::size_t kTrackerMeasurementSize = 42;
 constexpr std::size_t kCameraCalibrationSize = 52;
-constexpr std::size_t kTelemetrySize = 132;
 constexpr std::size_t kFaultReportSize = 16;
 constexpr std::size_t kHilActuationSize = 52;
 constexpr std::size_t kHilSensingSize = 63;
@@ -307,7 +306,7 @@ bool payload_size_allowed(std::uint8_t id, std::size_t size) {
     case MessageId::TaskUpload: return size >= kTaskCommitSize && size <= kTaskMaxSize;
     case MessageId::TrackerMeasurement: return size == kTrackerMeasurementSize;
     case MessageId::CameraCalibration: return size == kCameraCalibrationSize;
-    case MessageId::Telemetry: return size == kTelemetrySize;
+    case MessageId::Telemetry: return size == kTelemetryPayloadSize;
     case MessageId::FaultReport: return size == kFaultReportSize;
     case MessageId::HilActuation: return size == kHilActuationSize;
     case MessageId::HilSensing: return size == kHilSensingSize;

@@ -23,6 +23,7 @@
 #include "vf/link/runtime.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <new>
 
 namespace {
@@ -215,9 +216,12 @@ class TrackerFeed final : public vf::hal::SerialPort {
   }
   std::uint32_t sent() const { return sent_; }
 
+  // A driver handing over what its receive buffer holds: one copy.
   std::size_t read(std::uint8_t* data, std::size_t capacity) override {
-    std::size_t n = 0;
-    while (n < capacity && rx_read_ < rx_size_) data[n++] = rx_[rx_read_++];
+    const std::size_t pending = rx_size_ - rx_read_;
+    const std::size_t n = pending < capacity ? pending : capacity;
+    if (n > 0) std::memcpy(data, rx_ + rx_read_, n);
+    rx_read_ += n;
     return n;
   }
   std::size_t write(const std::uint8_t*, std::size_t size) override { return size; }
@@ -639,9 +643,14 @@ __attribute__((noinline)) void run_parts(const vf::FixtureConfig& curve, const v
   {
     vf::protocol::MessageEncoder encoder;
     vf::protocol::TrackerMeasurement m;
-    m.capture_time_us = 123456;
-    m.point[0] = 0.01F;
-    m.tangent[0] = 1.0F;
+    m.sequence = 1234;
+    m.capture_time_us = 1234567;
+    m.point[0] = 0.0123F;
+    m.point[1] = 0.00456F;
+    m.point[2] = 0.0001F;
+    m.tangent[0] = 0.99F;
+    m.tangent[1] = 0.1F;
+    m.tangent[2] = 0.001F;
     std::uint8_t wire[vf::protocol::kMaxWireFrame];
     const std::size_t size = encoder.encode(m, wire, sizeof wire);
     vf::protocol::FrameDecoder decoder;

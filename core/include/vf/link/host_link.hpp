@@ -5,9 +5,17 @@
 // camera calibration; a task's parts through the TaskLoader), answers with
 // Ack/Nack, and sends the decimated Telemetry and a FaultReport for every
 // newly latched fault. No wire type goes below it.
-// Bounded work per tick: at most kMaxBytesPerPoll bytes are read, and frames
-// go out through a fixed queue (a frame that does not fit is dropped whole,
-// never sent in part).
+// Bounded work per tick: at most kMaxBytesPerPoll bytes are read and
+// decoded (the CRC as they arrive), and frames go out through a fixed ring
+// queue (a frame that does not fit is dropped whole, never sent in part).
+// Telemetry is the one large frame, and no tick pays for all of it: its tick
+// takes the snapshot (and the frame's sequence number and queue room), the
+// next serialises it, and each tick after CRCs and COBS-encodes at most
+// kTelemetryBytesPerTick of its bytes (kTelemetryLatencyTicks); a tick that
+// handled a received frame skips its share. The port is
+// offered only complete frames; one queued behind the telemetry frame being
+// built waits for it, so frames go out in the order of their sequence
+// numbers.
 // A request (Command, ParamSet, TaskUpload, CameraCalibration) that arrives
 // again with the id, sequence and payload of the last one answered is a
 // resend of it: it gets that answer again and is not applied a second time.
@@ -33,10 +41,22 @@ class HostLink {
  public:
   static constexpr std::size_t kMaxBytesPerPoll = 512;
   static constexpr std::size_t kTxQueueBytes = 2048;
+  static_assert((kTxQueueBytes & (kTxQueueBytes - 1)) == 0, "the queue is a ring of 2^k bytes");
+  // The telemetry frame's bytes (138) CRC'd and COBS-encoded per tick.
+  static constexpr std::size_t kTelemetryBytesPerTick = 48;
+  // A telemetry frame is complete on the wire at the end of the tick this
+  // many after its snapshot's (one to serialise, three slices), one more for
+  // each tick between that handled a received frame, and at the latest at
+  // the next snapshot. With
+  // telemetry_decimation 1 all of it happens on its own tick; with a
+  // decimation below kTelemetryLatencyTicks + 1, the frame before is
+  // completed at the next snapshot.
+  static constexpr std::size_t kTelemetryLatencyTicks =
+      1 + (protocol::kTelemetryWireSize - 2 + kTelemetryBytesPerTick - 1) / kTelemetryBytesPerTick;
 
   // The task loader writes the path buffer the controller follows.
   HostLink(Controller& controller, Path& path)
-      : controller_(controller), loader_(path, controller.task_upload_storage()) {}
+      : controller_(controller), loader_(path, controller.task_upload_storage()), telemetry_(queue_, kTxQueueBytes) {}
   HostLink(const HostLink&) = delete;
   HostLink& operator=(const HostLink&) = delete;
 
@@ -80,15 +100,35 @@ class HostLink {
   };
   template <class M>
   void send(const M& m);
+  void snapshot_telemetry();
+  // One tick's share of the telemetry frame in progress (all of what is
+  // left with `complete`).
+  void build_telemetry(bool complete);
   void flush(hal::SerialPort& port);
+  std::size_t queued() const { return tail_ - head_; }
+  // The end of what the port may take: everything queued, or up to the
+  // telemetry frame being encoded.
+  std::size_t sendable_end() const { return telemetry_state_ == TelemetryState::Idle ? tail_ : telemetry_start_; }
 
   Controller& controller_;
   TaskLoader loader_;
   protocol::FrameDecoder decoder_;
   protocol::SequenceTracker rx_sequence_;
   protocol::MessageEncoder encoder_;
+  // The ring: [head_, tail_) queued, positions counted from the start and
+  // taken modulo kTxQueueBytes (which divides 2^32 and 2^64).
   std::uint8_t queue_[kTxQueueBytes] = {};
-  std::size_t queue_size_ = 0;
+  std::size_t head_ = 0;
+  std::size_t tail_ = 0;
+  // The telemetry frame in progress: snapped (its record, sequence number
+  // and queue room taken), then staged in the stream encoder.
+  enum class TelemetryState : std::uint8_t { Idle, Snapped, Staged };
+  TelemetryState telemetry_state_ = TelemetryState::Idle;
+  protocol::Telemetry telemetry_snapshot_;
+  std::uint16_t telemetry_sequence_ = 0;
+  std::size_t telemetry_start_ = 0;  // its queue position
+  protocol::FrameStreamEncoder telemetry_;
+  bool handled_frame_ = false;  // poll() handled a received frame this tick
   std::uint32_t decimation_count_ = 0;
   AnsweredRequest last_request_;
   LinkCounters counters_;

@@ -4,11 +4,14 @@
 //   wire:  COBS( version | id | seq_lo | seq_hi | payload... | crc_lo | crc_hi ) 0x00
 //
 // The CRC-16/MCRF4XX covers version, id, sequence and payload. The decoder is
-// incremental, one byte at a time, with a static buffer: a frame with a bad
-// CRC, length, version or an unknown id is dropped and counted, and the
-// decoder resynchronises at the next 0x00. It never allocates, never reads or
-// writes out of bounds, and consumes every byte in constant time.
+// incremental, with a static buffer: a frame with a bad CRC, length, version
+// or an unknown id is dropped and counted, and the decoder resynchronises at
+// the next 0x00. It never allocates, never reads or writes out of bounds, and
+// consumes every byte in constant time: the CRC runs over the bytes as they
+// arrive, so a frame's delimiter costs no more than any other byte. The encoder builds a frame whole (encode_frame) or a bounded
+// number of bytes at a time (FrameStreamEncoder).
 #include "vf/protocol/cobs.hpp"
+#include "vf/protocol/crc16.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -28,6 +31,50 @@ constexpr std::size_t kMaxWireFrame = cobs_max_encoded_size(kMaxFrame) + 1;
 // Returns its size, or 0 when the payload is too long or `capacity` too small.
 std::size_t encode_frame(std::uint8_t id, std::uint16_t sequence, const std::uint8_t* payload,
                          std::size_t payload_size, std::uint8_t* out, std::size_t capacity);
+
+// One frame encoded a bounded number of bytes at a time into a ring buffer
+// (a transmit queue), with the same bytes as encode_frame. stage() takes the
+// header and payload; each encode_some() CRCs and COBS-encodes at most
+// `budget` of the frame's bytes where they go on the wire. A frame is
+// shorter than a COBS block, so it takes its size + 2 bytes on the wire (one
+// code byte, the delimiter), known when it is staged: the queue reserves that
+// room and sends nothing of it until the frame is complete.
+class FrameStreamEncoder {
+ public:
+  static_assert(kMaxFrame < 254, "a frame fits one COBS block");
+  // `ring` has `capacity` bytes, a power of two; a frame starts at any offset
+  // and wraps at the end.
+  FrameStreamEncoder(std::uint8_t* ring, std::size_t capacity) : ring_(ring), mask_(capacity - 1) {}
+  FrameStreamEncoder(const FrameStreamEncoder&) = delete;
+  FrameStreamEncoder& operator=(const FrameStreamEncoder&) = delete;
+
+  // Stages a frame whose first wire byte goes at ring offset `start` (taken
+  // modulo the capacity). False, and nothing staged, when the payload is
+  // too long or a frame is in progress.
+  bool stage(std::uint8_t id, std::uint16_t sequence, const std::uint8_t* payload, std::size_t payload_size,
+             std::size_t start);
+  // Encodes up to `budget` more of the frame's bytes (the delimiter with the
+  // last); true when the frame is complete.
+  bool encode_some(std::size_t budget);
+  bool busy() const { return busy_; }
+  // The staged frame's bytes on the wire, delimiter included.
+  std::size_t wire_size() const { return raw_size_ + 2; }
+  // The ring offset of its first wire byte, as staged.
+  std::size_t start() const { return start_; }
+
+ private:
+  std::uint8_t* ring_;
+  std::size_t mask_;
+  std::uint8_t raw_[kMaxFrame] = {};  // header, payload, CRC (appended when reached)
+  std::size_t raw_size_ = 0;
+  std::size_t covered_ = 0;           // bytes the CRC covers
+  std::size_t pos_ = 0;               // raw bytes encoded so far
+  std::size_t start_ = 0;
+  std::size_t code_at_ = 0;           // ring offset of the open block's code byte
+  std::uint8_t code_ = 1;             // 1 + data bytes in the open block
+  std::uint16_t crc_ = kCrcInit;
+  bool busy_ = false;
+};
 
 struct FrameView {
   std::uint8_t version = 0;
@@ -54,6 +101,11 @@ class FrameDecoder {
   // Feeds one received byte. Returns true when the byte completed a valid
   // frame; frame() then describes it until the next push().
   bool push(std::uint8_t byte);
+  // Feeds received bytes up to and including the first that completes a
+  // valid frame (then `frame_done` is true and frame() describes it until
+  // the next push()); returns how many bytes it consumed, all of them when
+  // none completed a frame.
+  std::size_t push(const std::uint8_t* data, std::size_t size, bool& frame_done);
   const FrameView& frame() const { return frame_; }
   const DecoderCounters& counters() const { return counters_; }
   // Forgets a partial frame (as if a delimiter had arrived, without counting).
@@ -61,10 +113,12 @@ class FrameDecoder {
 
  private:
   bool finish();
-  void append(std::uint8_t byte);
 
   std::uint8_t buffer_[kMaxFrame] = {};
   std::size_t size_ = 0;
+  // The CRC over buffer_[0, size_): run over the received CRC too, a frame
+  // that arrived intact leaves 0 (the CRC's residue; no final XOR).
+  std::uint32_t crc_ = kCrcInit;
   std::uint8_t block_remaining_ = 0;  // data bytes left in the current COBS block
   bool block_adds_zero_ = false;      // the current block ends with an implied 0x00
   bool started_ = false;              // at least one byte since the last delimiter

@@ -273,6 +273,11 @@ struct Telemetry {
   std::uint32_t path_vertices = 0;
 };
 
+// Its payload's size (fixed): 132 bytes, a 138-byte frame.
+constexpr std::size_t kTelemetryPayloadSize = 132;
+// The frame's bytes on the wire, delimiter included.
+constexpr std::size_t kTelemetryWireSize = kHeaderSize + kTelemetryPayloadSize + kCrcSize + 2;
+
 struct FaultReport {
   static constexpr MessageId kId = MessageId::FaultReport;
   std::uint32_t tick = 0;
@@ -414,6 +419,9 @@ class MessageEncoder {
     if (size != 0) ++next_sequence_;
     return size;
   }
+  // Uses up the next sequence number, for a frame built later (that of a
+  // FrameStreamEncoder).
+  std::uint16_t take_sequence() { return next_sequence_++; }
   std::uint16_t next_sequence() const { return next_sequence_; }
   void set_next_sequence(std::uint16_t s) { next_sequence_ = s; }
 

@@ -34,6 +34,7 @@ class WireWriter {
 
  private:
   void put(std::uint8_t b);
+  bool room(std::size_t n);
   std::uint8_t* out_;
   std::size_t capacity_;
   std::size_t size_ = 0;
@@ -62,6 +63,7 @@ class WireReader {
 
  private:
   std::uint8_t get();
+  const std::uint8_t* field(std::size_t n);
   const std::uint8_t* data_;
   std::size_t size_;
   std::size_t pos_ = 0;

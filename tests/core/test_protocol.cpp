@@ -109,6 +109,30 @@ Bytes hex_block_after(const std::string& doc, const std::string& marker) {
 
 }  // namespace
 
+// Feeds `stream` to a new decoder in chunks of 1..max_chunk bytes through
+// `decode` (decoder, bytes, size: the frames completed) and checks that the
+// frames are `expected`; returns the decoder's counters.
+template <class Decode>
+DecoderCounters decode_in_chunks(vf_test::Rng& rng, const Bytes& stream, std::size_t max_chunk,
+                                 const std::vector<vf_test::DecodedFrame>& expected, Decode decode) {
+  FrameDecoder d;
+  std::vector<vf_test::DecodedFrame> got;
+  std::size_t at = 0;
+  while (at < stream.size()) {
+    std::size_t chunk = 1 + rng.next() % max_chunk;
+    if (chunk > stream.size() - at) chunk = stream.size() - at;
+    const auto part = decode(d, stream.data() + at, chunk);
+    got.insert(got.end(), part.begin(), part.end());
+    at += chunk;
+  }
+  CHECK_EQUAL(expected.size(), got.size());
+  for (std::size_t i = 0; i < got.size() && i < expected.size(); ++i) {
+    CHECK_EQUAL(expected[i].sequence, got[i].sequence);
+    CHECK_TRUE(expected[i].payload == got[i].payload);
+  }
+  return d.counters();
+}
+
 TEST_GROUP(Protocol){};
 
 TEST(Protocol, testThatCrc16Mcrf4xxOfCheckStringIs6F91) {
@@ -426,22 +450,11 @@ TEST(Protocol, testThatAnyChunkSplittingGivesTheSameFrames) {
   const auto expected = vf_test::decode_all(whole, stream);
   CHECK_EQUAL(50U, expected.size());
   for (int trial = 0; trial < 50; ++trial) {
-    FrameDecoder d;
-    std::vector<vf_test::DecodedFrame> got;
-    std::size_t at = 0;
-    while (at < stream.size()) {
-      std::size_t chunk = 1 + rng.next() % 64;
-      if (chunk > stream.size() - at) chunk = stream.size() - at;
-      const auto part = vf_test::decode_all(d, stream.data() + at, chunk);
-      got.insert(got.end(), part.begin(), part.end());
-      at += chunk;
-    }
-    CHECK_EQUAL(expected.size(), got.size());
-    for (std::size_t i = 0; i < got.size(); ++i) {
-      CHECK_EQUAL(expected[i].sequence, got[i].sequence);
-      CHECK_TRUE(expected[i].payload == got[i].payload);
-    }
-    CHECK_EQUAL(whole.counters().dropped(), d.counters().dropped());
+    const DecoderCounters c = decode_in_chunks(rng, stream, 64, expected, [](FrameDecoder& d, const std::uint8_t* data,
+                                                                            std::size_t size) {
+      return vf_test::decode_all(d, data, size);
+    });
+    CHECK_EQUAL(whole.counters().dropped(), c.dropped());
   }
 }
 
@@ -468,36 +481,28 @@ TEST(Protocol, testThatBulkPushAgreesWithBytePushOnAnyStream) {
   CHECK_TRUE(expected.size() > 50);
   CHECK_TRUE(bytewise.counters().crc_errors > 0 && bytewise.counters().cobs_errors + bytewise.counters().length_errors > 0);
   for (int trial = 0; trial < 20; ++trial) {
-    FrameDecoder d;
-    std::vector<vf_test::DecodedFrame> got;
-    std::size_t at = 0;
-    while (at < stream.size()) {
-      std::size_t chunk = 1 + rng.next() % 300;
-      if (chunk > stream.size() - at) chunk = stream.size() - at;
+    const DecoderCounters c = decode_in_chunks(rng, stream, 300, expected, [](FrameDecoder& d, const std::uint8_t* data,
+                                                                             std::size_t size) {
+      std::vector<vf_test::DecodedFrame> frames;
       std::size_t used = 0;
-      while (used < chunk) {
+      while (used < size) {
         bool done = false;
-        const std::size_t n = d.push(stream.data() + at + used, chunk - used, done);
-        CHECK_TRUE(n >= 1 && n <= chunk - used);
+        const std::size_t n = d.push(data + used, size - used, done);
+        CHECK_TRUE(n >= 1 && n <= size - used);
         used += n;
         if (done) {
           const FrameView& f = d.frame();
-          got.push_back({f.id, f.sequence, Bytes(f.payload, f.payload + f.payload_size)});
+          frames.push_back({f.id, f.sequence, Bytes(f.payload, f.payload + f.payload_size)});
         } else {
-          CHECK_EQUAL(chunk, used);  // without a frame, all of it is consumed
+          CHECK_EQUAL(size, used);  // without a frame, all of it is consumed
         }
       }
-      at += chunk;
-    }
-    CHECK_EQUAL(expected.size(), got.size());
-    for (std::size_t i = 0; i < got.size() && i < expected.size(); ++i) {
-      CHECK_EQUAL(expected[i].sequence, got[i].sequence);
-      CHECK_TRUE(expected[i].payload == got[i].payload);
-    }
-    CHECK_EQUAL(bytewise.counters().frames_ok, d.counters().frames_ok);
-    CHECK_EQUAL(bytewise.counters().crc_errors, d.counters().crc_errors);
-    CHECK_EQUAL(bytewise.counters().cobs_errors, d.counters().cobs_errors);
-    CHECK_EQUAL(bytewise.counters().length_errors, d.counters().length_errors);
+      return frames;
+    });
+    CHECK_EQUAL(bytewise.counters().frames_ok, c.frames_ok);
+    CHECK_EQUAL(bytewise.counters().crc_errors, c.crc_errors);
+    CHECK_EQUAL(bytewise.counters().cobs_errors, c.cobs_errors);
+    CHECK_EQUAL(bytewise.counters().length_errors, c.length_errors);
   }
 }
 

@@ -606,7 +606,7 @@ TEST(RuntimeLoop, testThatTelemetryIsSpreadOverTicksAndSentOnlyWhole) {
   vf::protocol::SequenceTracker order;
   for (int k = 0; k < 200; ++k) {
     // Answered while a frame is being built (snapped at k = 19, 39, ...).
-    if (k % 20 == 1) rig.send(command(CommandCode::Stop));
+    if (k > 20 && k % 20 == 1) rig.send(command(CommandCode::Stop));
     rig.tick();
     const std::size_t size = rig.serial.tx_size();
     CHECK_TRUE_TEXT(size == 0 || rig.serial.tx()[size - 1] == 0x00, "the port got part of a frame");
@@ -629,8 +629,8 @@ TEST(RuntimeLoop, testThatTelemetryIsSpreadOverTicksAndSentOnlyWhole) {
       }
     }
   }
-  CHECK_EQUAL(10U, telemetry);
-  CHECK_EQUAL(10U, acks);
+  CHECK_EQUAL(9U, telemetry);  // the tenth, snapped at k = 199, is still being built
+  CHECK_EQUAL(9U, acks);
   CHECK_EQUAL(0U, order.counters().gaps + order.counters().duplicates);
 }
 

@@ -106,33 +106,40 @@ bool FrameDecoder::push(std::uint8_t byte) {
 
 std::size_t FrameDecoder::push(const std::uint8_t* data, std::size_t size, bool& frame_done) {
   frame_done = false;
-  // The state in locals for the loop, stored back before finish() and at
-  // the end.
-  std::size_t n = size_;
-  std::uint32_t crc = crc_;
-  std::uint8_t remaining = block_remaining_;
-  bool adds_zero = block_adds_zero_;
-  bool started = started_;
-  bool overflow = overflow_;
+  // The state in locals for the loop, stored back before finish() (which
+  // reads it and resets it) and at the end.
+  std::size_t n = 0;
+  std::uint32_t crc = 0;
+  std::uint8_t remaining = 0;
+  bool adds_zero = false;
+  bool started = false;
+  bool overflow = false;
+  const auto load = [&] {
+    n = size_;
+    crc = crc_;
+    remaining = block_remaining_;
+    adds_zero = block_adds_zero_;
+    started = started_;
+    overflow = overflow_;
+  };
+  const auto store = [&] {
+    size_ = n;
+    crc_ = crc;
+    block_remaining_ = remaining;
+    block_adds_zero_ = adds_zero;
+    started_ = started;
+    overflow_ = overflow;
+  };
+  load();
   for (std::size_t i = 0; i < size; ++i) {
     const std::uint8_t b = data[i];
     if (b == kDelimiter) {
-      size_ = n;
-      crc_ = crc;
-      block_remaining_ = remaining;
-      block_adds_zero_ = adds_zero;
-      started_ = started;
-      overflow_ = overflow;
+      store();
       if (finish()) {
         frame_done = true;
         return i + 1;
       }
-      n = 0;
-      crc = kCrcInit;
-      remaining = 0;
-      adds_zero = false;
-      started = false;
-      overflow = false;
+      load();
       continue;
     }
     if (started && remaining > 0 && n < kMaxFrame) {
@@ -174,12 +181,7 @@ std::size_t FrameDecoder::push(const std::uint8_t* data, std::size_t size, bool&
       overflow = true;  // keep consuming until the delimiter; the frame is dropped there
     }
   }
-  size_ = n;
-  crc_ = crc;
-  block_remaining_ = remaining;
-  block_adds_zero_ = adds_zero;
-  started_ = started;
-  overflow_ = overflow;
+  store();
   return size;
 }
 

@@ -655,11 +655,10 @@ __attribute__((noinline)) void run_parts(const vf::FixtureConfig& curve, const v
     const std::size_t size = encoder.encode(m, wire, sizeof wire);
     vf::protocol::FrameDecoder decoder;
     run_part("part_link_decode_tracker_frame", [&](std::uint32_t t) {
-      for (std::size_t i = 0; i < size; ++i) {
-        if (!decoder.push(wire[i])) continue;
-        vf::protocol::TrackerMeasurement out;
-        if (vf::protocol::decode_message(decoder.frame(), out)) sink = out.point[0] + static_cast<Real>(t);
-      }
+      bool done = false;
+      (void)decoder.push(wire, size, done);
+      vf::protocol::TrackerMeasurement out;
+      if (done && vf::protocol::decode_message(decoder.frame(), out)) sink = out.point[0] + static_cast<Real>(t);
     });
   }
   // The bare eq. (6) with D formed (n = 2 style), for comparison.

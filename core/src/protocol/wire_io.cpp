@@ -59,7 +59,7 @@ std::size_t WireWriter::count(const std::uint8_t& n, std::size_t max) {
 
 std::uint8_t WireReader::get() {
   const std::uint8_t* p = field(1);
-  return p == nullptr ? 0 : *p;
+  return p == nullptr ? std::uint8_t{0} : *p;
 }
 
 // The field's bytes when they are all there (one bounds check), or null:
@@ -77,7 +77,7 @@ const std::uint8_t* WireReader::field(std::size_t n) {
 
 void WireReader::u16(std::uint16_t& v) {
   const std::uint8_t* p = field(2);
-  v = p == nullptr ? 0 : static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+  v = p == nullptr ? std::uint16_t{0} : static_cast<std::uint16_t>(p[0] | (p[1] << 8));
 }
 
 namespace {

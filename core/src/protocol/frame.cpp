@@ -90,12 +90,7 @@ std::uint32_t DecoderCounters::dropped() const {
 }
 
 void FrameDecoder::reset() {
-  size_ = 0;
-  crc_ = kCrcInit;
-  block_remaining_ = 0;
-  block_adds_zero_ = false;
-  started_ = false;
-  overflow_ = false;
+  state_ = State();
 }
 
 bool FrameDecoder::push(std::uint8_t byte) {
@@ -106,92 +101,68 @@ bool FrameDecoder::push(std::uint8_t byte) {
 
 std::size_t FrameDecoder::push(const std::uint8_t* data, std::size_t size, bool& frame_done) {
   frame_done = false;
-  // The state in locals for the loop, stored back before finish() (which
-  // reads it and resets it) and at the end.
-  std::size_t n = 0;
-  std::uint32_t crc = 0;
-  std::uint8_t remaining = 0;
-  bool adds_zero = false;
-  bool started = false;
-  bool overflow = false;
-  const auto load = [&] {
-    n = size_;
-    crc = crc_;
-    remaining = block_remaining_;
-    adds_zero = block_adds_zero_;
-    started = started_;
-    overflow = overflow_;
-  };
-  const auto store = [&] {
-    size_ = n;
-    crc_ = crc;
-    block_remaining_ = remaining;
-    block_adds_zero_ = adds_zero;
-    started_ = started;
-    overflow_ = overflow;
-  };
-  load();
+  State st = state_;  // in registers for the loop; stored back at the end
   for (std::size_t i = 0; i < size; ++i) {
     const std::uint8_t b = data[i];
     if (b == kDelimiter) {
-      store();
-      if (finish()) {
+      const State received = st;
+      st = State();
+      state_ = st;
+      if (finish(received)) {
         frame_done = true;
         return i + 1;
       }
-      load();
       continue;
     }
-    if (started && remaining > 0 && n < kMaxFrame) {
+    if (st.started && st.block_remaining > 0 && st.size < kMaxFrame) {
       // Inside a block: its data bytes as they are, up to the block's end,
       // the buffer's, the input's or a delimiter (the loop's next byte).
-      std::size_t run = remaining;
+      std::size_t run = st.block_remaining;
       if (run > size - i) run = size - i;
-      if (run > kMaxFrame - n) run = kMaxFrame - n;
+      if (run > kMaxFrame - st.size) run = kMaxFrame - st.size;
       std::size_t j = 0;
       for (; j < run; ++j) {
         const std::uint8_t d = data[i + j];
         if (d == kDelimiter) break;
-        buffer_[n + j] = d;
-        crc = crc16_step(crc, d);
+        buffer_[st.size + j] = d;
+        st.crc = crc16_step(st.crc, d);
       }
-      n += j;
-      remaining = static_cast<std::uint8_t>(remaining - j);
+      st.size += j;
+      st.block_remaining = static_cast<std::uint8_t>(st.block_remaining - j);
       i += j - 1;  // j >= 1: data[i] is no delimiter
       continue;
     }
     std::uint8_t data_byte = b;
-    if (!started || remaining == 0) {
+    if (!st.started || st.block_remaining == 0) {
       // A code byte: it opens a block of (b - 1) data bytes. The block
       // before it, unless it was a full 254-byte block, ended with an
       // implied zero.
-      const bool zero = started && adds_zero;
-      started = true;
-      remaining = static_cast<std::uint8_t>(b - 1U);
-      adds_zero = b != 0xFF;
+      const bool zero = st.started && st.block_adds_zero;
+      st.started = true;
+      st.block_remaining = static_cast<std::uint8_t>(b - 1U);
+      st.block_adds_zero = b != 0xFF;
       if (!zero) continue;
       data_byte = 0;
     } else {
-      --remaining;
+      --st.block_remaining;
     }
-    if (n < kMaxFrame) {
-      buffer_[n++] = data_byte;
-      crc = crc16_step(crc, data_byte);
+    if (st.size < kMaxFrame) {
+      buffer_[st.size++] = data_byte;
+      st.crc = crc16_step(st.crc, data_byte);
     } else {
-      overflow = true;  // keep consuming until the delimiter; the frame is dropped there
+      st.overflow = true;  // keep consuming until the delimiter; the frame is dropped there
     }
   }
-  store();
+  state_ = st;
   return size;
 }
 
-bool FrameDecoder::finish() {
-  if (!started_) return false;  // back-to-back delimiters: an empty frame is no error
-  const bool cut = block_remaining_ != 0;
-  const bool overflow = overflow_;
-  const std::size_t size = size_;
-  const bool crc_ok = crc_ == 0;
-  reset();
+bool FrameDecoder::finish(const State& s) {
+  if (!s.started) return false;  // back-to-back delimiters: an empty frame is no error
+  const bool cut = s.block_remaining != 0;
+  const bool overflow = s.overflow;
+  const std::size_t size = s.size;
+  const bool crc_ok = s.crc == 0;
   if (cut) {
     saturating_add(counters_.cobs_errors);
     return false;

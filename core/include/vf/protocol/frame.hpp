@@ -112,17 +112,21 @@ class FrameDecoder {
   void reset();
 
  private:
-  bool finish();
+  // The frame being received (push() works on a copy in locals).
+  struct State {
+    std::size_t size = 0;
+    // The CRC over buffer_[0, size): run over the received CRC too, a frame
+    // that arrived intact leaves 0 (the CRC's residue; no final XOR).
+    std::uint32_t crc = kCrcInit;
+    std::uint8_t block_remaining = 0;  // data bytes left in the current COBS block
+    bool block_adds_zero = false;      // the current block ends with an implied 0x00
+    bool started = false;              // at least one byte since the last delimiter
+    bool overflow = false;
+  };
+  bool finish(const State& s);
 
   std::uint8_t buffer_[kMaxFrame] = {};
-  std::size_t size_ = 0;
-  // The CRC over buffer_[0, size_): run over the received CRC too, a frame
-  // that arrived intact leaves 0 (the CRC's residue; no final XOR).
-  std::uint32_t crc_ = kCrcInit;
-  std::uint8_t block_remaining_ = 0;  // data bytes left in the current COBS block
-  bool block_adds_zero_ = false;      // the current block ends with an implied 0x00
-  bool started_ = false;              // at least one byte since the last delimiter
-  bool overflow_ = false;
+  State state_;
   FrameView frame_;
   DecoderCounters counters_;
 };

@@ -109,6 +109,30 @@ Bytes hex_block_after(const std::string& doc, const std::string& marker) {
 
 }  // namespace
 
+// Feeds `stream` to a new decoder in chunks of 1..max_chunk bytes through
+// `decode` (decoder, bytes, size: the frames completed) and checks that the
+// frames are `expected`; returns the decoder's counters.
+template <class Decode>
+DecoderCounters decode_in_chunks(vf_test::Rng& rng, const Bytes& stream, std::size_t max_chunk,
+                                 const std::vector<vf_test::DecodedFrame>& expected, Decode decode) {
+  FrameDecoder d;
+  std::vector<vf_test::DecodedFrame> got;
+  std::size_t at = 0;
+  while (at < stream.size()) {
+    std::size_t chunk = 1 + rng.next() % max_chunk;
+    if (chunk > stream.size() - at) chunk = stream.size() - at;
+    const auto part = decode(d, stream.data() + at, chunk);
+    got.insert(got.end(), part.begin(), part.end());
+    at += chunk;
+  }
+  CHECK_EQUAL(expected.size(), got.size());
+  for (std::size_t i = 0; i < got.size() && i < expected.size(); ++i) {
+    CHECK_EQUAL(expected[i].sequence, got[i].sequence);
+    CHECK_TRUE(expected[i].payload == got[i].payload);
+  }
+  return d.counters();
+}
+
 TEST_GROUP(Protocol){};
 
 TEST(Protocol, testThatCrc16Mcrf4xxOfCheckStringIs6F91) {
@@ -426,22 +450,94 @@ TEST(Protocol, testThatAnyChunkSplittingGivesTheSameFrames) {
   const auto expected = vf_test::decode_all(whole, stream);
   CHECK_EQUAL(50U, expected.size());
   for (int trial = 0; trial < 50; ++trial) {
-    FrameDecoder d;
-    std::vector<vf_test::DecodedFrame> got;
-    std::size_t at = 0;
-    while (at < stream.size()) {
-      std::size_t chunk = 1 + rng.next() % 64;
-      if (chunk > stream.size() - at) chunk = stream.size() - at;
-      const auto part = vf_test::decode_all(d, stream.data() + at, chunk);
-      got.insert(got.end(), part.begin(), part.end());
-      at += chunk;
+    const DecoderCounters c = decode_in_chunks(rng, stream, 64, expected, [](FrameDecoder& d, const std::uint8_t* data,
+                                                                            std::size_t size) {
+      return vf_test::decode_all(d, data, size);
+    });
+    CHECK_EQUAL(whole.counters().dropped(), c.dropped());
+  }
+}
+
+// The decoder's bulk push() (what the host link uses) sees the same frames
+// and counts the same errors as one byte at a time, on a stream of good
+// frames, corrupted ones, cut ones and noise, fed in chunks of any size.
+TEST(Protocol, testThatBulkPushAgreesWithBytePushOnAnyStream) {
+  vf_test::Rng rng(31);
+  Bytes stream;
+  for (int i = 0; i < 200; ++i) {
+    Bytes frame;
+    vf_test::append_frame(frame, sample_telemetry(rng), static_cast<std::uint16_t>(i));
+    switch (rng.next() % 4) {
+      case 0: frame[1 + rng.next() % (frame.size() - 2)] ^= 0x10; break;  // a flipped bit
+      case 1: frame.resize(frame.size() / 2); break;                     // cut short
+      default: break;
     }
-    CHECK_EQUAL(expected.size(), got.size());
-    for (std::size_t i = 0; i < got.size(); ++i) {
-      CHECK_EQUAL(expected[i].sequence, got[i].sequence);
-      CHECK_TRUE(expected[i].payload == got[i].payload);
+    stream.insert(stream.end(), frame.begin(), frame.end());
+    if (rng.next() % 3 == 0) stream.push_back(static_cast<std::uint8_t>(rng.next()));
+    if (rng.next() % 5 == 0) stream.push_back(0x00);
+  }
+  FrameDecoder bytewise;
+  const auto expected = vf_test::decode_all(bytewise, stream);
+  CHECK_TRUE(expected.size() > 50);
+  CHECK_TRUE(bytewise.counters().crc_errors > 0 && bytewise.counters().cobs_errors + bytewise.counters().length_errors > 0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const DecoderCounters c = decode_in_chunks(rng, stream, 300, expected, [](FrameDecoder& d, const std::uint8_t* data,
+                                                                             std::size_t size) {
+      std::vector<vf_test::DecodedFrame> frames;
+      std::size_t used = 0;
+      while (used < size) {
+        bool done = false;
+        const std::size_t n = d.push(data + used, size - used, done);
+        CHECK_TRUE(n >= 1 && n <= size - used);
+        used += n;
+        if (done) {
+          const FrameView& f = d.frame();
+          frames.push_back({f.id, f.sequence, Bytes(f.payload, f.payload + f.payload_size)});
+        } else {
+          CHECK_EQUAL(size, used);  // without a frame, all of it is consumed
+        }
+      }
+      return frames;
+    });
+    CHECK_EQUAL(bytewise.counters().frames_ok, c.frames_ok);
+    CHECK_EQUAL(bytewise.counters().crc_errors, c.crc_errors);
+    CHECK_EQUAL(bytewise.counters().cobs_errors, c.cobs_errors);
+    CHECK_EQUAL(bytewise.counters().length_errors, c.length_errors);
+  }
+}
+
+// A frame encoded a slice at a time into a ring is byte for byte the frame
+// encode_frame builds, whatever the slice size, the payload (zeros, 0xFF,
+// random; empty to the largest) and where in the ring it starts and wraps.
+TEST(Protocol, testThatTheStreamEncoderWritesTheBytesOfEncodeFrame) {
+  vf_test::Rng rng(47);
+  constexpr std::size_t kRing = 512;
+  std::uint8_t ring[kRing] = {};
+  FrameStreamEncoder stream(ring, kRing);
+  for (int trial = 0; trial < 600; ++trial) {
+    const std::size_t size = trial % 3 == 0 ? kMaxPayload - trial % 7 : rng.next() % (kMaxPayload + 1);
+    Bytes payload(size);
+    for (auto& b : payload) {
+      switch (trial % 4) {
+        case 0: b = 0; break;
+        case 1: b = 0xFF; break;
+        default: b = static_cast<std::uint8_t>(rng.next() % 3 == 0 ? 0 : rng.next()); break;
+      }
     }
-    CHECK_EQUAL(whole.counters().dropped(), d.counters().dropped());
+    const auto sequence = static_cast<std::uint16_t>(rng.next());
+    std::uint8_t whole[kMaxWireFrame];
+    const std::size_t n = encode_frame(0x20, sequence, payload.data(), size, whole, sizeof whole);
+    CHECK_TRUE(n > 0);
+    const std::size_t start = rng.next() % kRing;
+    CHECK_TRUE(stream.stage(0x20, sequence, payload.data(), size, start));
+    CHECK_EQUAL(n, stream.wire_size());
+    CHECK_FALSE(stream.stage(0x20, sequence, payload.data(), size, start));  // one frame at a time
+    const std::size_t budget = 1 + rng.next() % 64;
+    std::size_t slices = 1;
+    while (!stream.encode_some(budget)) ++slices;
+    CHECK_EQUAL((size + kHeaderSize + kCrcSize + budget - 1) / budget, slices);
+    CHECK_FALSE(stream.busy());
+    for (std::size_t i = 0; i < n; ++i) CHECK_EQUAL(whole[i], ring[(start + i) % kRing]);
   }
 }
 

@@ -72,6 +72,13 @@ class VirtualFixture {
   // Back to the start: positioning disengaged, task at segment 0, tracker
   // searching afresh.
   void reset();
+  // Back to the start as reset() is, in place, with the tracker keeping what
+  // it knows; with a new k_d (which the segments take at configuration).
+  void restart() { configure(); }
+  void restart(Real k_d) {
+    config_.k_d = k_d;
+    configure();
+  }
   const TaskRunner& task() const { return task_; }
   // The task segments' storage, for an upload that writes the next task's
   // segments in place (vf::runtime::TaskLoader), so that a task is kept

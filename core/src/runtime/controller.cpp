@@ -133,7 +133,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // 1. Sense: each device is read once; the device and motion detectors
   // check what was read and what it became.
   std::uint32_t counts[kAxisCount] = {0, 0, 0};
-  std::int32_t codes[kMaxForceChannels] = {};
+  std::int32_t (&codes)[kMaxForceChannels] = force_codes_;
   const std::uint8_t encoder_status = encoders.read(counts);
   const std::uint8_t force_status = force.read(codes);
   const SensedState& sensed =
@@ -145,7 +145,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
 
   // 2. Reference: vision's age and staleness every tick (the vision
   // detector), the reference itself at fixture ticks (below).
-  s.reference = reference_.observe(now_us, sensed, vision_detector_, faults_);
+  reference_.observe(now_us, sensed, vision_detector_, faults_, s.reference);
 
   // The fixture rate: every fixture_rate_divisor-th tick, counted from the
   // tick that starts Running.
@@ -182,9 +182,11 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
     on_faults();
   }
 
-  // No silent stall: a notice, not a fault (the command is untouched).
+  // No silent stall: a notice, not a fault (the command is untouched). Off
+  // (stall_time_s 0, set only by configure(), which starts a new monitor),
+  // it never reports a stall, so its measure is not taken.
   if (!running) progress_.reset();
-  s.stalled = running && progress_.update(progress_.measure(fixture_.config(), s.fixture, sensed.x_m, sensed.v_mps,
+  s.stalled = running && config_.progress.stall_time_s > 0 && progress_.update(progress_.measure(fixture_.config(), s.fixture, sensed.x_m, sensed.v_mps,
                                                             config_.vision_mode != VisionMode::Paper, period_s_),
                                           period_s_, s.fixture.reached);
 

@@ -53,18 +53,11 @@ void FixtureStage::advance_ramp() {
   s.kappa = ramp_value(ramp_from_s_.kappa, ramp_to_s_.kappa, w);
   s.v_max = ramp_value(ramp_from_s_.v_max, ramp_to_s_.v_max, w);
   const Real k_d = ramp_value(ramp_from_k_d_, ramp_to_k_d_, w);
-  if (k_d != fixture_.config().k_d) {
-    // VirtualFixture has no k_d setter: rebuild it, keeping the tracker
-    // (k_d_live() said the fixture holds no other state).
-    FixtureConfig c = fixture_.config();
-    c.k_d = k_d;
-    c.admittance = a;
-    c.scaling = s;
-    fixture_ = VirtualFixture(c, &path_, &tracker_);
-    return;
-  }
   fixture_.set_admittance(a);
   fixture_.set_scaling(s);
+  // A new k_d restarts the law in place, keeping the tracker (k_d_live()
+  // said the fixture holds no other state).
+  if (k_d != fixture_.config().k_d) fixture_.restart(k_d);
 }
 
 FixtureConfig FixtureStage::ramp_target() const {

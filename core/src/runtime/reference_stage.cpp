@@ -12,11 +12,13 @@ void ReferenceStage::configure(const ReferenceConfig& config) {
   local_path_valid_ = false;
 }
 
-const ReferenceState& ReferenceStage::observe(std::uint64_t now_us, const SensedState& sensed,
-                                              safety::VisionDetector& detector, safety::FaultLatch& faults) {
-  ReferenceState& s = state_;
+void ReferenceStage::observe(std::uint64_t now_us, const SensedState& sensed, safety::VisionDetector& detector,
+                             safety::FaultLatch& faults, ReferenceState& s) {
   if (config_.vision_mode == VisionMode::Paper) history_.push(now_us, sensed.x_m);
-  s.vision = vision_.latest();
+  if (vision_copied_ != vision_.changes()) {
+    s.vision = vision_.latest();
+    vision_copied_ = vision_.changes();
+  }
   s.vision_age_s = vision_.age_s(now_us);
   // Vision in use: the vision detector decides staleness (and latches it).
   // Vision off: only what telemetry reports.
@@ -27,22 +29,23 @@ const ReferenceState& ReferenceStage::observe(std::uint64_t now_us, const Sensed
     const Vec3& p = s.vision.point_m;
     const std::size_t n = path_.size();
     if (n == 0 || (p - path_.vertex(n - 1)).norm() >= config_.accumulate_spacing_m) {
-      if (path_.append(p) == PathAppend::Full) ++s.path_full_drops;
+      if (path_.append(p) == PathAppend::Full) ++path_full_drops_;
     }
   }
+  vision_stale_ = s.vision_stale;
+  s.path_full_drops = path_full_drops_;
   s.path_vertices = static_cast<std::uint32_t>(path_.size());
-  return s;
 }
 
 Reference ReferenceStage::at(const Vec3& x_a, const Vec3& v_mps) const {
   Reference r;
   r.from_vision = config_.vision_mode == VisionMode::Paper;
-  r.stale = vision_used() && state_.vision_stale;
+  r.stale = vision_used() && vision_stale_;
   if (!r.from_vision || r.stale) return r;
   const VisionPrediction& vp = config_.prediction;
   ClosestPoint& cp = r.measured;
-  cp.point = state_.vision.point_m;
-  cp.tangent = state_.vision.tangent;
+  cp.point = vision_.latest().point_m;
+  cp.tangent = vision_.latest().tangent;
   if ((vp.latency_compensation || vp.curvature_feed_forward) && local_path_valid_) {
     const Real max_shift_m = vp.latency_compensation ? vp.max_shift_m : Real(0);
     const Real lead_m = vp.curvature_feed_forward ? std::sqrt(v_mps.squaredNorm()) * vp.lead_time_s : Real(0);

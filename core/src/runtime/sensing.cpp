@@ -3,6 +3,17 @@
 #include "vf/runtime/rotation.hpp"
 
 namespace vf::runtime {
+namespace {
+
+// The same value as static_cast<Real>(n) (both round the same integer to
+// the nearest float), with the FPU's one-instruction 32-bit conversion
+// whenever n fits: an int64 conversion is a library call on a Cortex-M4F.
+Real to_real(std::int64_t n) {
+  const auto narrow = static_cast<std::int32_t>(n);
+  return narrow == n ? static_cast<Real>(narrow) : static_cast<Real>(n);
+}
+
+}  // namespace
 
 CalibrationMatrix SensingConfig::default_calibration() {
   CalibrationMatrix c = CalibrationMatrix::Zero();
@@ -120,8 +131,7 @@ const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
   for (std::size_t i = 0; i < kAxisCount; ++i) {
     const std::int64_t c = unwrap_[i].update(counts[i], counter_bits);
     state_.counts[i] = c;
-    x(static_cast<int>(i)) =
-        static_cast<Real>(c - config_.axis[i].offset_counts) * metres_per_count_[i];
+    x(static_cast<int>(i)) = to_real(c - config_.axis[i].offset_counts) * metres_per_count_[i];
   }
   if (have_previous_) velocity_filter_.update((x - previous_x_) * inverse_period_);
   previous_x_ = x;
@@ -147,10 +157,10 @@ const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
     return state_;
   }
   state_.taring = false;
-  Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1> tared =
-      Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1>::Zero();
-  for (std::size_t i = 0; i < channels; ++i) {
-    tared(static_cast<int>(i)) = static_cast<Real>(codes[i]) - bias_[i];
+  // Every entry written once (unused channels 0): no separate zeroing pass.
+  Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1> tared;
+  for (std::size_t i = 0; i < kMaxForceChannels; ++i) {
+    tared(static_cast<int>(i)) = i < channels ? static_cast<Real>(codes[i]) - bias_[i] : Real(0);
   }
   const Eigen::Matrix<Real, 6, 1> wrench = config_.calibration * tared;
   const Mat3& r = config_.sensor_to_base;

@@ -55,6 +55,7 @@ MeasurementResult VisionInput::accept(const VisionSample& m, std::uint64_t now_u
   if (!has_half_width) v.half_width_m = 0;
   latest_ = v;
   new_ = true;
+  ++changes_;
   return MeasurementResult::Accepted;
 }
 

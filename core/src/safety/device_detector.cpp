@@ -10,6 +10,14 @@ void DeviceDetector::configure(const SafetyConfig& config, Real period_s) {
   config_ = config;
   period_s_ = period_s;
   stuck_limit_ticks_ = config.force_stuck_s > 0 ? ticks_in(config.force_stuck_s, period_s, 2) : 0;
+  // check_devices' rails, strictly inside: rail_low < code < rail_high.
+  const std::int64_t low = static_cast<std::int64_t>(config.force_code_min) + config.force_rail_margin_codes + 1;
+  const std::int64_t high = static_cast<std::int64_t>(config.force_code_max) - config.force_rail_margin_codes - 1;
+  const std::int64_t fine_min = low > config.force_code_min ? low : config.force_code_min;
+  const std::int64_t fine_max = high < config.force_code_max ? high : config.force_code_max;
+  // Both lie within [force_code_min, force_code_max], so within int32.
+  fine_code_min_ = fine_min <= fine_max ? static_cast<std::int32_t>(fine_min) : 1;
+  fine_code_max_ = fine_min <= fine_max ? static_cast<std::int32_t>(fine_max) : 0;
   reset_history();
 }
 
@@ -54,7 +62,10 @@ void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32
   for (std::size_t ch = 0; ch < channels; ++ch) {
     const std::int32_t code = codes[ch];
     const auto axis = static_cast<std::uint8_t>(ch);
-    if (code < config_.force_code_min || code > config_.force_code_max) {
+    const bool fine = code >= fine_code_min_ && code <= fine_code_max_;
+    if (fine) {
+      // In range and off the rails.
+    } else if (code < config_.force_code_min || code > config_.force_code_max) {
       latch.detect(Fault::ForceOutOfRange, axis, static_cast<float>(code));
     } else if (code <= rail_low || code >= rail_high) {
       latch.detect(Fault::ForceSaturated, axis, static_cast<float>(code));

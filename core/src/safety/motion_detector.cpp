@@ -16,15 +16,19 @@ void MotionDetector::reset_history() {
 }
 
 void MotionDetector::check_sensed(const Vec3& x_m, const Vec3& v_mps, const Vec3& f_n, FaultLatch& latch) {
-  const Vec3* vectors[3] = {&x_m, &v_mps, &f_n};
-  const std::uint8_t sources[3] = {kWherePosition, kWhereVelocity, kWhereForce};
-  for (std::size_t k = 0; k < 3; ++k) {
-    for (int i = 0; i < 3; ++i) {
-      const Real v = (*vectors[k])(i);
-      if (!is_computable(v)) latch.detect(Fault::NonFinite, static_cast<std::uint8_t>(sources[k] | i), v);
+  const bool x_ok = is_computable(x_m);
+  if (!(x_ok & is_computable(v_mps) & is_computable(f_n))) {
+    // Which ones, each on record.
+    const Vec3* vectors[3] = {&x_m, &v_mps, &f_n};
+    const std::uint8_t sources[3] = {kWherePosition, kWhereVelocity, kWhereForce};
+    for (std::size_t k = 0; k < 3; ++k) {
+      for (int i = 0; i < 3; ++i) {
+        const Real v = (*vectors[k])(i);
+        if (!is_computable(v)) latch.detect(Fault::NonFinite, static_cast<std::uint8_t>(sources[k] | i), v);
+      }
     }
   }
-  if (!is_computable(x_m)) {
+  if (!x_ok) {
     have_x_ = false;  // no position to hold or to compare with
     return;
   }

@@ -190,6 +190,9 @@ class Controller {
   ProgressMonitor progress_;
   std::uint16_t fixture_phase_ = 0;  // servo ticks since the last fixture tick
   bool driving_ = false;             // the motors were on at the start of the last tick
+  // The force ADC's codes, read into in place each tick; channels the driver
+  // does not fill stay 0.
+  std::int32_t force_codes_[kMaxForceChannels] = {};
   StateRecord state_;
 };
 

@@ -17,7 +17,9 @@ class FixtureStage {
   void install(const FixtureConfig& config, Real period_s);
   // Back to the start (positioning disengaged, task at segment 0). The
   // tracker keeps what it knows (its answers do not depend on its history).
-  void reset() { fixture_ = VirtualFixture(fixture_.config(), &path_, &tracker_); }
+  // In place: a VirtualFixture temporary would put a whole FixtureConfig
+  // (its task segments) on the tick's stack.
+  void reset() { fixture_.restart(); }
   // Before running (while taring): the tracker acquires the closest point to
   // x_m, a tick's bounded work at a time, so that the first fixture tick has
   // an answer.

@@ -87,9 +87,12 @@ class ReferenceStage {
   bool vision_used() const { return config_.vision_mode != VisionMode::Off; }
 
   // Every servo tick: the position history, vision staleness (the vision
-  // detector decides it), and in accumulate mode the path's growth.
-  const ReferenceState& observe(std::uint64_t now_us, const SensedState& sensed, safety::VisionDetector& detector,
-                                safety::FaultLatch& faults);
+  // detector decides it), and in accumulate mode the path's growth, written
+  // into `state` (the controller's StateRecord: no copy per tick). `state`
+  // is the same object at every tick: its vision measurement is copied
+  // only when a new one has arrived.
+  void observe(std::uint64_t now_us, const SensedState& sensed, safety::VisionDetector& detector,
+               safety::FaultLatch& faults, ReferenceState& state);
   // At a fixture tick: the reference for the tool at x_a moving at v.
   Reference at(const Vec3& x_a, const Vec3& v_mps) const;
 
@@ -102,7 +105,6 @@ class ReferenceStage {
               safety::FaultLatch& faults, MeasurementResult* result);
   VisionInput& input() { return vision_; }
   const VisionInput& input() const { return vision_; }
-  const ReferenceState& state() const { return state_; }
 
  private:
   void take_measurement_for_prediction();
@@ -110,7 +112,9 @@ class ReferenceStage {
   Path& path_;
   ReferenceConfig config_;
   VisionInput vision_;
-  ReferenceState state_;
+  bool vision_stale_ = true;            // as of the last observe()
+  std::uint32_t vision_copied_ = ~0U;   // VisionInput::changes() at the last copy into the state
+  std::uint32_t path_full_drops_ = 0;
   PositionHistory history_;
   CurvatureEstimator curvature_;
   LocalPath local_path_;

@@ -64,12 +64,20 @@ class VisionInput {
     new_ = false;
     return was;
   }
-  void clear() { latest_ = VisionMeasurement(); new_ = false; }
+  void clear() {
+    latest_ = VisionMeasurement();
+    new_ = false;
+    ++changes_;
+  }
+  // Counts every change of latest() (accept, clear): a copy of latest() is
+  // current while this is unchanged.
+  std::uint32_t changes() const { return changes_; }
 
  private:
   CameraCalibration calibration_;
   VisionMeasurement latest_;
   bool new_ = false;
+  std::uint32_t changes_ = 0;
 };
 
 }  // namespace vf::runtime

@@ -35,6 +35,11 @@ class DeviceDetector {
   std::int32_t last_codes_[hal::kMaxForceChannels] = {};
   std::uint32_t stuck_ticks_ = 0;
   std::uint32_t stuck_limit_ticks_ = 0;
+  // The codes that are in range and off both rails, [min, max] closed (an
+  // empty range, min > max, when there are none): the common case, decided
+  // with two 32-bit comparisons.
+  std::int32_t fine_code_min_ = 1;
+  std::int32_t fine_code_max_ = 0;
 };
 
 }  // namespace vf::safety

@@ -4,15 +4,21 @@
 #include "vf/config_error.hpp"
 #include "vf/types.hpp"
 
+#include <cmath>
+
 namespace vf::safety {
 
 // A value this large cannot be computed with: its square overflows binary32
 // (sqrt(FLT_MAX) is about 1.8e19), so a norm or a dot product becomes inf.
 // The detectors treat it like inf (Fault::NonFinite).
 constexpr Real kMaxComputable = 1.0e18F;
-inline bool is_computable(Real x) { return is_finite(x) && x < kMaxComputable && x > -kMaxComputable; }
+// |x| < kMaxComputable is false for NaN (every comparison with NaN is) and
+// for +-inf: one comparison decides finite and in range.
+inline bool is_computable(Real x) { return std::fabs(x) < kMaxComputable; }
+// All three at once, without a branch per component.
 inline bool is_computable(const Vec3& v) {
-  return is_computable(v.x()) && is_computable(v.y()) && is_computable(v.z());
+  return (std::fabs(v.x()) < kMaxComputable) & (std::fabs(v.y()) < kMaxComputable) &
+         (std::fabs(v.z()) < kMaxComputable);
 }
 
 enum class VisionSafeMode : std::uint8_t {

@@ -420,6 +420,53 @@ TEST(SafetyDetectors, testThatACodeOnTheRailMarginIsSaturatedAndOneInsideIsNot) 
   }
 }
 
+// Each of the nine sensed components alone, not computable, latches
+// NonFinite with that component on record (source | axis), at the tick it
+// arrives; the other eight good.
+TEST(SafetyDetectors, testThatEachSensedComponentAloneIsCheckedAndNamed) {
+  const Real bad[] = {std::numeric_limits<Real>::quiet_NaN(), std::numeric_limits<Real>::infinity(),
+                      -std::numeric_limits<Real>::infinity(), 2.0e18F};
+  const std::uint8_t sources[] = {kWherePosition, kWhereVelocity, kWhereForce};
+  for (int k = 0; k < 3; ++k) {
+    for (int axis = 0; axis < 3; ++axis) {
+      for (const Real v : bad) {
+        Harness h;
+        h.good_ticks(2);
+        Vec3* vectors[] = {&h.in.sensed.x_m, &h.in.sensed.v_mps, &h.in.sensed.f_n};
+        (*vectors[k])(axis) = v;
+        h.step();
+        CHECK_TRUE((h.sup.latched() & fault_bit(Fault::NonFinite)) != 0);
+        CHECK_EQUAL(sources[k] | axis, h.sup.record(Fault::NonFinite).axis);
+        CHECK_EQUAL(h.tick, h.sup.record(Fault::NonFinite).tick);
+      }
+    }
+  }
+}
+
+// With no rail margin, the converter's own range decides: its end codes are
+// saturated, one past them is out of range, one inside is good, on every
+// channel.
+TEST(SafetyDetectors, testThatWithoutAMarginTheRangeEndsAreSaturatedAndBeyondIsOutOfRange) {
+  struct Case {
+    std::int32_t code;
+    std::uint32_t faults;
+  };
+  const Case cases[] = {{32767, fault_bit(Fault::ForceSaturated)}, {-32768, fault_bit(Fault::ForceSaturated)},
+                        {32768, fault_bit(Fault::ForceOutOfRange)}, {-32769, fault_bit(Fault::ForceOutOfRange)},
+                        {32766, 0U}, {-32767, 0U}};
+  for (std::size_t ch = 1; ch < 6; ++ch) {
+    for (const Case& c : cases) {
+      Harness h;
+      h.config.force_rail_margin_codes = 0;
+      h.reconfigure();
+      h.good_ticks(2);
+      h.in.codes[ch] = c.code;
+      h.step();
+      CHECK_EQUAL(c.faults, h.sup.latched());
+    }
+  }
+}
+
 // An encoder step is a jump as soon as it is over max_joint_speed_mps T
 // plus the margin, not only far over it.
 TEST(SafetyDetectors, testThatAnEncoderStepJustOverItsLimitIsAJump) {

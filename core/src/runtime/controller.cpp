@@ -136,9 +136,8 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   std::int32_t (&codes)[kMaxForceChannels] = force_codes_;
   const std::uint8_t encoder_status = encoders.read(counts);
   const std::uint8_t force_status = force.read(codes);
-  const SensedState& sensed =
-      sensing_.update(counts, encoders.counter_bits(), encoder_status, codes, force_status);
-  s.sensed = sensed;
+  sensing_.update(counts, encoders.counter_bits(), encoder_status, codes, force_status, s.sensed);
+  const SensedState& sensed = s.sensed;
   device_detector_.check_devices(encoder_status, codes, config_.sensing.force_channels, force_status, driving,
                                  faults_);
   motion_detector_.check_sensed(sensed.x_m, sensed.v_mps, sensed.f_n, faults_);
@@ -166,9 +165,12 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // running: the fixture has state (fine positioning, task progress) that
   // must follow the commands actually executed. v is the command as it goes
   // through the gates; between fixture ticks it is the last one, held.
-  if (fixture_tick) s.fixture = FixtureOutput();
   Vec3 v = running ? s.v_command_mps : Vec3::Zero();
-  if (s.fixture_ran) s.fixture = fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps));
+  if (s.fixture_ran) {
+    s.fixture = fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps));
+  } else if (fixture_tick) {
+    s.fixture = FixtureOutput();
+  }
   if (running) {
     // A fixture tick gates the fixture's new command; between fixture ticks
     // the servo tracks the last one. Either way stale (or no) vision takes

@@ -119,25 +119,31 @@ void Sensing::start_tare() {
   tare_target_ = config_.tare_samples;
 }
 
-const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
-                                   std::uint8_t counter_bits, std::uint8_t encoder_status,
-                                   const std::int32_t (&codes)[kMaxForceChannels],
+const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount], std::uint8_t counter_bits,
+                                   std::uint8_t encoder_status, const std::int32_t (&codes)[kMaxForceChannels],
                                    std::uint8_t force_status) {
-  state_.encoder_status = encoder_status;
-  state_.force_status = force_status;
+  update(counts, counter_bits, encoder_status, codes, force_status, state_);
+  return state_;
+}
+
+void Sensing::update(const std::uint32_t (&counts)[kAxisCount], std::uint8_t counter_bits,
+                     std::uint8_t encoder_status, const std::int32_t (&codes)[kMaxForceChannels],
+                     std::uint8_t force_status, SensedState& state) {
+  state.encoder_status = encoder_status;
+  state.force_status = force_status;
 
   // Positions and velocity.
   Vec3 x;
   for (std::size_t i = 0; i < kAxisCount; ++i) {
     const std::int64_t c = unwrap_[i].update(counts[i], counter_bits);
-    state_.counts[i] = c;
+    state.counts[i] = c;
     x(static_cast<int>(i)) = to_real(c - config_.axis[i].offset_counts) * metres_per_count_[i];
   }
   if (have_previous_) velocity_filter_.update((x - previous_x_) * inverse_period_);
   previous_x_ = x;
   have_previous_ = true;
-  state_.x_m = x;
-  state_.v_mps = velocity_filter_.value();
+  state.x_m = x;
+  state.v_mps = velocity_filter_.value();
 
   // Force: tare, calibration matrix, rotation, low-pass.
   const std::size_t channels = config_.force_channels;
@@ -150,13 +156,13 @@ const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
       force_filter_.reset(Vec3::Zero());
       torque_filter_.reset(Vec3::Zero());
     }
-    state_.taring = true;
-    state_.f_raw_n.setZero();
-    state_.f_n.setZero();
-    state_.torque_nm.setZero();
-    return state_;
+    state.taring = true;
+    state.f_raw_n.setZero();
+    state.f_n.setZero();
+    state.torque_nm.setZero();
+    return;
   }
-  state_.taring = false;
+  state.taring = false;
   // Every entry written once (unused channels 0): no separate zeroing pass.
   Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1> tared;
   for (std::size_t i = 0; i < kMaxForceChannels; ++i) {
@@ -164,10 +170,9 @@ const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
   }
   const Eigen::Matrix<Real, 6, 1> wrench = config_.calibration * tared;
   const Mat3& r = config_.sensor_to_base;
-  state_.f_raw_n = r * wrench.head<3>();
-  state_.f_n = force_filter_.update(state_.f_raw_n);
-  state_.torque_nm = torque_filter_.update(r * wrench.tail<3>());
-  return state_;
+  state.f_raw_n = r * wrench.head<3>();
+  state.f_n = force_filter_.update(state.f_raw_n);
+  state.torque_nm = torque_filter_.update(r * wrench.tail<3>());
 }
 
 }  // namespace vf::runtime

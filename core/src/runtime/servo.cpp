@@ -44,9 +44,11 @@ void JointServo::reset(const Vec3& x_m) {
   last_.x_d_m = x_m;
 }
 
-ServoOutput JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps) {
-  ServoOutput out;
+const ServoOutput& JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps) {
+  ServoOutput& out = last_;
   out.v_d_mps = v_d_mps;
+  out.saturated = 0;
+  out.held = 0;
   const Real limit = config_.duty_limit;
   const Real e_max = config_.max_following_error_m;
   for (int i = 0; i < 3; ++i) {
@@ -82,7 +84,6 @@ ServoOutput JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v
   out.x_d_m = x_m + lead_;
   last_x_ = x_m;
   last_v_ = v_mps;
-  last_ = out;
   return out;
 }
 

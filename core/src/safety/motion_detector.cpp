@@ -6,6 +6,7 @@ void MotionDetector::configure(const SafetyConfig& config, Real period_s) {
   config_ = config;
   period_s_ = period_s;
   following_limit_ticks_ = ticks_in(config.following_error_time_s, period_s, 1);
+  jump_limit_m_ = config.max_joint_speed_mps * period_s + config.encoder_jump_margin_m;
   reset_history();
 }
 
@@ -33,7 +34,7 @@ void MotionDetector::check_sensed(const Vec3& x_m, const Vec3& v_mps, const Vec3
     return;
   }
   if (have_x_) {
-    const Real limit_m = config_.max_joint_speed_mps * period_s_ + config_.encoder_jump_margin_m;
+    const Real limit_m = jump_limit_m_;
     for (int i = 0; i < 3; ++i) {
       const Real step_m = x_m(i) > last_x_(i) ? x_m(i) - last_x_(i) : last_x_(i) - x_m(i);
       if (step_m > limit_m) latch.detect(Fault::EncoderJump, static_cast<std::uint8_t>(i), step_m);

@@ -12,11 +12,6 @@ Real seconds_between(std::uint64_t a_us, std::uint64_t b_us) {
   return b_us > a_us ? static_cast<Real>(b_us - a_us) * 1e-6F : Real(0);
 }
 
-bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
-  return p.x() >= lo.x() && p.y() >= lo.y() && p.z() >= lo.z() && p.x() <= hi.x() && p.y() <= hi.y() &&
-         p.z() <= hi.z();
-}
-
 ConfigError check(const SafetyConfig& c) {
   // Each value against its row of the parameter table (vf/parameters.hpp);
   // then the relations between them.

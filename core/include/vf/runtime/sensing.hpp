@@ -80,6 +80,11 @@ class Sensing {
                             std::uint8_t encoder_status,
                             const std::int32_t (&codes)[kMaxForceChannels],
                             std::uint8_t force_status);
+  // The same, written into `state` in place (every field, every call)
+  // instead of into state().
+  void update(const std::uint32_t (&counts)[kAxisCount], std::uint8_t counter_bits, std::uint8_t encoder_status,
+              const std::int32_t (&codes)[kMaxForceChannels], std::uint8_t force_status, SensedState& state);
+  // As of the last update() that wrote into the sensing's own state.
   const SensedState& state() const { return state_; }
   const SensingConfig& config() const { return config_; }
   Real bias(std::size_t channel) const { return bias_[channel]; }

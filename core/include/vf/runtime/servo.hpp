@@ -45,7 +45,8 @@ class JointServo {
   ConfigError configure(const ServoConfig& config, Real period_s);
   // x_d = x and no memory: the next step starts without a bump.
   void reset(const Vec3& x_m);
-  ServoOutput step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps);
+  // The output is last(), written in place.
+  const ServoOutput& step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps);
   // Changes k_p and k_v without a bump in u: x_d is re-seeded so that the
   // last step's u is unchanged under the new gains,
   //   x_d' - x = (k_p (x_d - x) + (k_v - k_v') (v_d - v)) / k_p'.

@@ -27,6 +27,7 @@ class MotionDetector {
   bool outside_ = false;
   std::uint32_t following_ticks_ = 0;
   std::uint32_t following_limit_ticks_ = 1;
+  Real jump_limit_m_ = 0;  // max_joint_speed_mps T + encoder_jump_margin_m, set by configure()
 };
 
 }  // namespace vf::safety

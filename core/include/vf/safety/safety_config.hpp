@@ -91,6 +91,10 @@ ConfigError check(const SafetyConfig& c);
 std::uint32_t ticks_in(Real duration_s, Real period_s, std::uint32_t floor);
 // Seconds between two microsecond stamps (b after a); 0 when b is not after a.
 Real seconds_between(std::uint64_t a_us, std::uint64_t b_us);
-bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi);
+// Inside the box [lo, hi], its faces included (every tick: inline).
+inline bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  return p.x() >= lo.x() && p.y() >= lo.y() && p.z() >= lo.z() && p.x() <= hi.x() && p.y() <= hi.y() &&
+         p.z() <= hi.z();
+}
 
 }  // namespace vf::safety

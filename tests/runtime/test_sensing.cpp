@@ -5,6 +5,8 @@
 
 #include "support/random.hpp"
 
+#include <cstring>
+
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
@@ -154,6 +156,41 @@ TEST(Sensing, testThatCalibrationMatrixTareAndRotationGiveTheBaseWrench) {
   }
   // Base x is sensor z.
   DOUBLES_EQUAL(static_cast<double>(w(2)), static_cast<double>(st.f_n.x()), 1e-5);
+}
+
+// Without the torque estimate the force is the same to the bit (each row of
+// the calibration product is its own sum) and the torque stays 0, over
+// random calibrations, biases and loads.
+TEST(Sensing, testThatTheForceWithoutTheTorqueEstimateIsTheSameToTheBit) {
+  vf_test::Rng rng(5);
+  for (int trial = 0; trial < 50; ++trial) {
+    SensingConfig c;
+    c.force_cutoff_hz = 30;
+    c.tare_samples = 2;
+    c.calibration.setZero();
+    for (int row = 0; row < 6; ++row) {
+      for (int col = 0; col < 6; ++col) c.calibration(row, col) = rng.uniform(-0.01F, 0.01F);
+    }
+    Sensing with_torque;
+    Sensing without_torque;
+    CHECK_TRUE(with_torque.configure(c, 0.001F).ok());
+    CHECK_TRUE(without_torque.configure(c, 0.001F).ok());
+    without_torque.set_torque_estimate(false);
+    with_torque.start_tare();
+    without_torque.start_tare();
+    Samples in;
+    for (int k = 0; k < 20; ++k) {
+      for (int i = 0; i < 6; ++i) in.codes[i] = static_cast<std::int32_t>(rng.uniform(-5000.0F, 5000.0F));
+      const SensedState a = feed(with_torque, in);
+      const SensedState b = feed(without_torque, in);
+      for (int i = 0; i < 3; ++i) {
+        CHECK_EQUAL(0, std::memcmp(&a.f_n(i), &b.f_n(i), sizeof(Real)));
+        CHECK_EQUAL(0, std::memcmp(&a.f_raw_n(i), &b.f_raw_n(i), sizeof(Real)));
+      }
+      CHECK_TRUE(b.torque_nm.isZero());
+      if (k > 2) CHECK_FALSE(a.torque_nm.isZero());
+    }
+  }
 }
 
 TEST(Sensing, testThatTareOnCommandRemovesANewBias) {

@@ -86,6 +86,9 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   period_s_ = 1 / config.rate_hz;
   fixture_period_s_ = runtime::fixture_period_s(config);
   (void)sensing_.configure(config.sensing, period_s_);
+  // No stage uses the torque: not estimated (StateRecord::sensed.torque_nm
+  // stays 0), which saves a third of the calibration product per tick.
+  sensing_.set_torque_estimate(false);
   (void)servo_.configure(config.servo, period_s_);
   faults_.configure(config.safety.vision_safe_mode);
   device_detector_.configure(config.safety, period_s_);

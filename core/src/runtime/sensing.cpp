@@ -168,8 +168,17 @@ void Sensing::update(const std::uint32_t (&counts)[kAxisCount], std::uint8_t cou
   for (std::size_t i = 0; i < kMaxForceChannels; ++i) {
     tared(static_cast<int>(i)) = i < channels ? static_cast<Real>(codes[i]) - bias_[i] : Real(0);
   }
-  const Eigen::Matrix<Real, 6, 1> wrench = config_.calibration * tared;
   const Mat3& r = config_.sensor_to_base;
+  if (!torque_estimate_) {
+    // Each row of the product is its own sum: the force rows alone are the
+    // same numbers as in the whole wrench.
+    const Vec3 force = config_.calibration.topRows<3>() * tared;
+    state.f_raw_n = r * force;
+    state.f_n = force_filter_.update(state.f_raw_n);
+    state.torque_nm.setZero();
+    return;
+  }
+  const Eigen::Matrix<Real, 6, 1> wrench = config_.calibration * tared;
   state.f_raw_n = r * wrench.head<3>();
   state.f_n = force_filter_.update(state.f_raw_n);
   state.torque_nm = torque_filter_.update(r * wrench.tail<3>());

@@ -72,6 +72,11 @@ class Sensing {
   // New filter corners, applied from the next sample without a reset (a
   // first-order filter's state is its output, so the change is bumpless).
   ConfigError set_cutoffs(Real force_cutoff_hz, Real velocity_cutoff_hz);
+  // The torque rows of the wrench (SensedState::torque_nm), on by default.
+  // Off, torque_nm stays 0 and the calibration's torque rows are not
+  // multiplied: the force is the same to the bit.
+  void set_torque_estimate(bool on) { torque_estimate_ = on; }
+  bool torque_estimate() const { return torque_estimate_; }
   // Starts a tare: the next tare_samples force samples give the bias.
   void start_tare();
   bool taring() const { return tare_count_ < tare_target_; }
@@ -104,6 +109,7 @@ class Sensing {
   std::int64_t tare_sum_[kMaxForceChannels] = {};
   std::uint32_t tare_count_ = 0;
   std::uint32_t tare_target_ = 0;
+  bool torque_estimate_ = true;
   SensedState state_;
 };
 

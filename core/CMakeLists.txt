@@ -62,7 +62,6 @@ add_library(vfruntime STATIC
   src/safety/vision_detector.cpp
   src/safety/link_detector.cpp
   src/safety/command_gate.cpp
-  src/safety/actuation_gate.cpp
 )
 target_link_libraries(vfruntime PUBLIC vfcore vfhal PRIVATE vf_warnings)
 target_compile_options(vfruntime PRIVATE -fno-exceptions -fno-rtti)

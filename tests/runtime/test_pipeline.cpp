@@ -162,6 +162,43 @@ TEST(Pipeline, testThatAFaultDisablesTheMotorsAtTheServoTickNotTheNextFixtureTic
   CHECK_TRUE(rig.motors.brake());
 }
 
+// Every supervisor check of the sensed data runs at every servo tick, not
+// only at fixture ticks: a bad input faults at the servo tick it arrives
+// (the bound is 0 ticks), the motors off there. Each servo-only tick of one
+// fixture period, for each kind of bad input.
+TEST(Pipeline, testThatABadInputFaultsAtTheServoOnlyTickItArrives) {
+  enum class Bad { CodeOutOfRange, CodeOnTheRail, EncoderJump, EncoderFault, ForceTimeout };
+  const Bad kinds[] = {Bad::CodeOutOfRange, Bad::CodeOnTheRail, Bad::EncoderJump, Bad::EncoderFault,
+                       Bad::ForceTimeout};
+  const vf::safety::Fault expected[] = {vf::safety::Fault::ForceOutOfRange, vf::safety::Fault::ForceSaturated,
+                                        vf::safety::Fault::EncoderJump, vf::safety::Fault::Encoder,
+                                        vf::safety::Fault::ForceTimeout};
+  for (std::size_t k = 0; k < 5; ++k) {
+    for (int phase = 1; phase < 10; ++phase) {
+      RuntimeRig rig;
+      start(rig, two_rate_config(10));
+      set_force_x(rig, 0.5F);
+      // To a fixture tick, then on to the servo-only tick before `phase`.
+      for (int i = 0; i < 10 && !state(rig).fixture_ran; ++i) rig.tick();
+      CHECK_TRUE(state(rig).fixture_ran);
+      rig.tick(phase - 1);
+      CHECK_EQUAL(0U, state(rig).faults);
+      switch (kinds[k]) {
+        case Bad::CodeOutOfRange: rig.force.set_code(5, 9000000); break;
+        case Bad::CodeOnTheRail: rig.force.set_code(3, 8388607); break;
+        case Bad::EncoderJump: rig.set_position_counts(50000 + 20000, 0, 0); break;  // 20 mm in 1 ms
+        case Bad::EncoderFault: rig.encoders.set_status(vf::hal::kEncoderFault); break;
+        case Bad::ForceTimeout: rig.force.set_status(vf::hal::kForceTimeout); break;
+      }
+      rig.tick();
+      CHECK_FALSE(state(rig).fixture_ran);
+      CHECK_TRUE((state(rig).faults & vf::safety::fault_bit(expected[k])) != 0);
+      CHECK_TRUE(state(rig).run_state == RunState::Fault);
+      CHECK_FALSE(rig.motors.enabled());
+    }
+  }
+}
+
 TEST(Pipeline, testThatTheAccelerationLimitUsesTheFixturePeriod) {
   // A 0.1 m/s^2 limit: a step of 0.5 mm/s between fixture ticks is
   // 0.05 m/s^2 over 10 ms (allowed), where it would be 0.5 m/s^2 over 1 ms.

@@ -161,7 +161,6 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   const Real c = fixture_.config().admittance.c;
   const Real v_max = fixture_.config().scaling.v_max;
   const bool stale = reference_.vision_used() && s.reference.vision_stale;
-  const safety::Reaction stale_reaction = faults_.reaction_of(safety::Fault::VisionStale);
   const bool outside = motion_detector_.outside();
 
   // 3. Fixture and 4. command gate, at fixture ticks and only while
@@ -179,7 +178,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
     // the servo tracks the last one. Either way stale (or no) vision takes
     // the vision safe mode, stop or isotropic-slow, at once.
     if (s.fixture_ran) v = s.fixture.v;
-    if (stale) v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
+    if (stale) v = command_gate_.safe_command(faults_.reaction_of(safety::Fault::VisionStale), sensed.f_n, c, v_max);
     // A new command: non-finite, velocity and acceleration limits, and the
     // workspace wall; a held one: the wall.
     v = s.fixture_ran ? command_gate_.filter(v, sensed.x_m, sensed.f_n, outside, faults_)

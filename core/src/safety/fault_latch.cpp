@@ -51,18 +51,6 @@ void FaultLatch::reset_history() {
   ticked_ = false;
 }
 
-void FaultLatch::begin_tick(std::uint32_t tick) {
-  tick_ = tick;
-  in_tick_ = true;
-  ticked_ = true;
-}
-
-void FaultLatch::end_tick() {
-  in_tick_ = false;
-  last_active_ = active_;
-  active_ = 0;
-}
-
 void FaultLatch::detect(Fault f, std::uint8_t axis, float value) {
   const std::size_t i = fault_index(f);
   const std::uint32_t bit = fault_bit(f);
@@ -96,15 +84,7 @@ bool FaultLatch::request_clear() {
   return true;
 }
 
-std::uint32_t FaultLatch::take_new_faults() {
-  const std::uint32_t n = new_;
-  new_ = 0;
-  return n;
-}
-
-Reaction FaultLatch::reaction() const {
-  // Nothing latched is every tick's case: skip the walk over the faults.
-  if (latched_ == 0) return Reaction::None;
+Reaction FaultLatch::latched_reaction() const {
   Reaction r = Reaction::None;
   for (std::size_t i = 0; i < kFaultCount; ++i) {
     if ((latched_ & (1U << i)) == 0) continue;

@@ -91,7 +91,8 @@ std::uint32_t g_bounded_cases = 0;
 std::uint32_t g_unbounded_cases = 0;
 bool g_bounds_ok = true;
 
-void check_bounds(const char* name, const Tally& t, bool enforced) {
+// `part` names one population of a case's ticks ("" for all of them).
+void check_bounds(const char* name, const Tally& t, bool enforced, const char* part = "") {
   const std::uint32_t worst = t.max_counts * kInsnsPerSysTick;
   const std::uint32_t mean = t.mean_insns();
   const bool within = mean > 0 && 2 * worst <= 3 * mean && worst <= kWorstTickBound;
@@ -99,6 +100,7 @@ void check_bounds(const char* name, const Tally& t, bool enforced) {
   if (!within && enforced) g_bounds_ok = false;
   vf::semihost::write("bench ");
   vf::semihost::write(name);
+  vf::semihost::write(part);
   vf::semihost::write(" worst_over_mean_x1000=");
   vf::semihost::write_unsigned(mean == 0 ? 0 : 1000UL * worst / mean);
   vf::semihost::write(within ? " within_bounds" : (enforced ? " OUT_OF_BOUNDS" : " out_of_bounds (reported)"));
@@ -361,6 +363,11 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     vf::semihost::write(" fixture_tick_max_insns=");
     vf::semihost::write_unsigned(fixture_ticks.max_counts * kInsnsPerSysTick);
     vf::semihost::write("\n");
+    // Two populations by design: a servo-only tick and a tick that also runs
+    // the fixture stage. The all-ticks ratio above mixes them; each is
+    // bounded on its own (reported, like the all-ticks line).
+    check_bounds(name, servo_only, false, "_servo_only");
+    check_bounds(name, fixture_ticks, false, "_fixture_ticks");
   }
   g_last_tally = tally;
   controller->~Controller();

@@ -14,6 +14,12 @@ struct Actuation {
 
 // running: the run state is Running; faulted: a fault is latched (the run
 // state is Fault); motors_on: they were enabled after the last tick.
-Actuation actuation(bool running, bool faulted, bool was_running, bool motors_on, Reaction reaction);
+// Every tick: inline.
+inline Actuation actuation(bool running, bool faulted, bool was_running, bool motors_on, Reaction reaction) {
+  Actuation a;
+  a.hold = faulted && reaction != Reaction::Disable && (was_running || motors_on);
+  a.drive = running || a.hold;
+  return a;
+}
 
 }  // namespace vf::safety

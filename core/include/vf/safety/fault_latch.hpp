@@ -30,9 +30,17 @@ class FaultLatch {
   // reconfiguration); keeps latched faults.
   void reset_history();
 
-  void begin_tick(std::uint32_t tick);
+  void begin_tick(std::uint32_t tick) {
+    tick_ = tick;
+    in_tick_ = true;
+    ticked_ = true;
+  }
   // Closes the tick: what fired in it decides whether a clear may succeed.
-  void end_tick();
+  void end_tick() {
+    in_tick_ = false;
+    last_active_ = active_;
+    active_ = 0;
+  }
 
   // A detector fired on this tick's data (or, between ticks, on a request).
   void detect(Fault f, std::uint8_t axis, float value);
@@ -45,10 +53,15 @@ class FaultLatch {
 
   std::uint32_t latched() const { return latched_; }
   // Bits latched since the last take_new_faults() (one per tick).
-  std::uint32_t take_new_faults();
+  std::uint32_t take_new_faults() {
+    const std::uint32_t n = new_;
+    new_ = 0;
+    return n;
+  }
   // Detectors that fired in the last completed tick or since.
   std::uint32_t active() const { return active_ | last_active_; }
-  Reaction reaction() const;
+  // Nothing latched is every tick's case: no walk over the faults then.
+  Reaction reaction() const { return latched_ == 0 ? Reaction::None : latched_reaction(); }
   // The reaction one fault alone would have.
   Reaction reaction_of(Fault f) const;
   const FaultRecord& record(Fault f) const { return records_[fault_index(f)]; }
@@ -56,6 +69,8 @@ class FaultLatch {
   const LatchCounters& counters() const { return counters_; }
 
  private:
+  Reaction latched_reaction() const;
+
   VisionSafeMode vision_safe_mode_ = VisionSafeMode::Stop;
   std::uint32_t tick_ = 0;
   bool in_tick_ = false;

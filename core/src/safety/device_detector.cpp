@@ -47,6 +47,16 @@ void DeviceDetector::check_timing(std::uint64_t now_us, bool driving, FaultLatch
   if (!driving) stuck_ticks_ = 0;
 }
 
+void DeviceDetector::check_code(std::int32_t code, std::uint8_t channel, FaultLatch& latch) const {
+  if (code < config_.force_code_min || code > config_.force_code_max) {
+    latch.detect(Fault::ForceOutOfRange, channel, static_cast<float>(code));
+    return;
+  }
+  const std::int64_t rail_low = static_cast<std::int64_t>(config_.force_code_min) + config_.force_rail_margin_codes;
+  const std::int64_t rail_high = static_cast<std::int64_t>(config_.force_code_max) - config_.force_rail_margin_codes;
+  if (code <= rail_low || code >= rail_high) latch.detect(Fault::ForceSaturated, channel, static_cast<float>(code));
+}
+
 void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32_t (&codes)[hal::kMaxForceChannels],
                                    std::uint8_t force_channels, std::uint8_t force_status, bool driving,
                                    FaultLatch& latch) {
@@ -56,20 +66,10 @@ void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32
   if ((force_status & hal::kForceSaturated) != 0) latch.detect(Fault::ForceSaturated, 0xFF, 0);
   if ((force_status & hal::kForceTimeout) != 0) latch.detect(Fault::ForceTimeout, 0xFF, 0);
   const std::size_t channels = force_channels < hal::kMaxForceChannels ? force_channels : hal::kMaxForceChannels;
-  const std::int64_t rail_low = static_cast<std::int64_t>(config_.force_code_min) + config_.force_rail_margin_codes;
-  const std::int64_t rail_high = static_cast<std::int64_t>(config_.force_code_max) - config_.force_rail_margin_codes;
   bool same = have_codes_;
   for (std::size_t ch = 0; ch < channels; ++ch) {
     const std::int32_t code = codes[ch];
-    const auto axis = static_cast<std::uint8_t>(ch);
-    const bool fine = code >= fine_code_min_ && code <= fine_code_max_;
-    if (fine) {
-      // In range and off the rails.
-    } else if (code < config_.force_code_min || code > config_.force_code_max) {
-      latch.detect(Fault::ForceOutOfRange, axis, static_cast<float>(code));
-    } else if (code <= rail_low || code >= rail_high) {
-      latch.detect(Fault::ForceSaturated, axis, static_cast<float>(code));
-    }
+    if (code < fine_code_min_ || code > fine_code_max_) check_code(code, static_cast<std::uint8_t>(ch), latch);
     if (code != last_codes_[ch]) same = false;
     last_codes_[ch] = code;
   }

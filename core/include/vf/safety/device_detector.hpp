@@ -25,6 +25,10 @@ class DeviceDetector {
   Real worst_interval_s() const { return worst_interval_s_; }
 
  private:
+  // A code outside [fine_code_min_, fine_code_max_]: out of range, or at a
+  // rail (within force_rail_margin_codes of it).
+  void check_code(std::int32_t code, std::uint8_t channel, FaultLatch& latch) const;
+
   SafetyConfig config_;
   Real period_s_ = 0.001F;
   bool have_tick_time_ = false;

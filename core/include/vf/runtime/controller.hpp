@@ -92,7 +92,7 @@ struct StateRecord {
   RunState run_state = RunState::Idle;
   std::uint32_t faults = 0;       // latched
   std::uint32_t new_faults = 0;   // latched at this tick
-  SensedState sensed;             // stage 1
+  SensedState sensed;             // stage 1 (torque_nm is 0: no stage uses the torque)
   ReferenceState reference;       // stage 2
   bool fixture_ran = false;       // stages 2-4 ran at this tick (else the last command is held)
   FixtureOutput fixture;          // stage 3, as the fixture gave it

@@ -18,7 +18,7 @@ void MotionDetector::reset_history() {
 
 void MotionDetector::check_sensed(const Vec3& x_m, const Vec3& v_mps, const Vec3& f_n, FaultLatch& latch) {
   const bool x_ok = is_computable(x_m);
-  if (!(x_ok & is_computable(v_mps) & is_computable(f_n))) {
+  if (!(x_ok && is_computable(v_mps) && is_computable(f_n))) {
     // Which ones, each on record.
     const Vec3* vectors[3] = {&x_m, &v_mps, &f_n};
     const std::uint8_t sources[3] = {kWherePosition, kWhereVelocity, kWhereForce};

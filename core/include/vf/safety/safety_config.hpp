@@ -15,10 +15,8 @@ constexpr Real kMaxComputable = 1.0e18F;
 // |x| < kMaxComputable is false for NaN (every comparison with NaN is) and
 // for +-inf: one comparison decides finite and in range.
 inline bool is_computable(Real x) { return std::fabs(x) < kMaxComputable; }
-// All three at once, without a branch per component.
 inline bool is_computable(const Vec3& v) {
-  return (std::fabs(v.x()) < kMaxComputable) & (std::fabs(v.y()) < kMaxComputable) &
-         (std::fabs(v.z()) < kMaxComputable);
+  return is_computable(v.x()) && is_computable(v.y()) && is_computable(v.z());
 }
 
 enum class VisionSafeMode : std::uint8_t {

@@ -86,6 +86,9 @@ ConfigError Controller::configure(const ControllerConfig& config, bool watchdog_
   period_s_ = 1 / config.rate_hz;
   fixture_period_s_ = runtime::fixture_period_s(config);
   (void)sensing_.configure(config.sensing, period_s_);
+  // No stage uses the torque: not estimated (StateRecord::sensed.torque_nm
+  // stays 0), which saves a third of the calibration product per tick.
+  sensing_.set_torque_estimate(false);
   (void)servo_.configure(config.servo, period_s_);
   faults_.configure(config.safety.vision_safe_mode);
   device_detector_.configure(config.safety, period_s_);
@@ -133,19 +136,18 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // 1. Sense: each device is read once; the device and motion detectors
   // check what was read and what it became.
   std::uint32_t counts[kAxisCount] = {0, 0, 0};
-  std::int32_t codes[kMaxForceChannels] = {};
+  std::int32_t (&codes)[kMaxForceChannels] = force_codes_;
   const std::uint8_t encoder_status = encoders.read(counts);
   const std::uint8_t force_status = force.read(codes);
-  const SensedState& sensed =
-      sensing_.update(counts, encoders.counter_bits(), encoder_status, codes, force_status);
-  s.sensed = sensed;
+  sensing_.update(counts, encoders.counter_bits(), encoder_status, codes, force_status, s.sensed);
+  const SensedState& sensed = s.sensed;
   device_detector_.check_devices(encoder_status, codes, config_.sensing.force_channels, force_status, driving,
                                  faults_);
   motion_detector_.check_sensed(sensed.x_m, sensed.v_mps, sensed.f_n, faults_);
 
   // 2. Reference: vision's age and staleness every tick (the vision
   // detector), the reference itself at fixture ticks (below).
-  s.reference = reference_.observe(now_us, sensed, vision_detector_, faults_);
+  reference_.observe(now_us, sensed, vision_detector_, faults_, s.reference);
 
   // The fixture rate: every fixture_rate_divisor-th tick, counted from the
   // tick that starts Running.
@@ -159,22 +161,24 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   const Real c = fixture_.config().admittance.c;
   const Real v_max = fixture_.config().scaling.v_max;
   const bool stale = reference_.vision_used() && s.reference.vision_stale;
-  const safety::Reaction stale_reaction = faults_.reaction_of(safety::Fault::VisionStale);
   const bool outside = motion_detector_.outside();
 
   // 3. Fixture and 4. command gate, at fixture ticks and only while
   // running: the fixture has state (fine positioning, task progress) that
   // must follow the commands actually executed. v is the command as it goes
   // through the gates; between fixture ticks it is the last one, held.
-  if (fixture_tick) s.fixture = FixtureOutput();
   Vec3 v = running ? s.v_command_mps : Vec3::Zero();
-  if (s.fixture_ran) s.fixture = fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps));
+  if (s.fixture_ran) {
+    s.fixture = fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps));
+  } else if (fixture_tick) {
+    s.fixture = FixtureOutput();
+  }
   if (running) {
     // A fixture tick gates the fixture's new command; between fixture ticks
     // the servo tracks the last one. Either way stale (or no) vision takes
     // the vision safe mode, stop or isotropic-slow, at once.
     if (s.fixture_ran) v = s.fixture.v;
-    if (stale) v = command_gate_.safe_command(stale_reaction, sensed.f_n, c, v_max);
+    if (stale) v = command_gate_.safe_command(faults_.reaction_of(safety::Fault::VisionStale), sensed.f_n, c, v_max);
     // A new command: non-finite, velocity and acceleration limits, and the
     // workspace wall; a held one: the wall.
     v = s.fixture_ran ? command_gate_.filter(v, sensed.x_m, sensed.f_n, outside, faults_)
@@ -182,9 +186,11 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
     on_faults();
   }
 
-  // No silent stall: a notice, not a fault (the command is untouched).
+  // No silent stall: a notice, not a fault (the command is untouched). Off
+  // (stall_time_s 0, set only by configure(), which starts a new monitor),
+  // it never reports a stall, so its measure is not taken.
   if (!running) progress_.reset();
-  s.stalled = running && progress_.update(progress_.measure(fixture_.config(), s.fixture, sensed.x_m, sensed.v_mps,
+  s.stalled = running && config_.progress.stall_time_s > 0 && progress_.update(progress_.measure(fixture_.config(), s.fixture, sensed.x_m, sensed.v_mps,
                                                             config_.vision_mode != VisionMode::Paper, period_s_),
                                           period_s_, s.fixture.reached);
 

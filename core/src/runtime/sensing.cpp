@@ -3,6 +3,17 @@
 #include "vf/runtime/rotation.hpp"
 
 namespace vf::runtime {
+namespace {
+
+// The same value as static_cast<Real>(n) (both round the same integer to
+// the nearest float), with the FPU's one-instruction 32-bit conversion
+// whenever n fits: an int64 conversion is a library call on a Cortex-M4F.
+Real to_real(std::int64_t n) {
+  const auto narrow = static_cast<std::int32_t>(n);
+  return narrow == n ? static_cast<Real>(narrow) : static_cast<Real>(n);
+}
+
+}  // namespace
 
 CalibrationMatrix SensingConfig::default_calibration() {
   CalibrationMatrix c = CalibrationMatrix::Zero();
@@ -108,26 +119,31 @@ void Sensing::start_tare() {
   tare_target_ = config_.tare_samples;
 }
 
-const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
-                                   std::uint8_t counter_bits, std::uint8_t encoder_status,
-                                   const std::int32_t (&codes)[kMaxForceChannels],
+const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount], std::uint8_t counter_bits,
+                                   std::uint8_t encoder_status, const std::int32_t (&codes)[kMaxForceChannels],
                                    std::uint8_t force_status) {
-  state_.encoder_status = encoder_status;
-  state_.force_status = force_status;
+  update(counts, counter_bits, encoder_status, codes, force_status, state_);
+  return state_;
+}
+
+void Sensing::update(const std::uint32_t (&counts)[kAxisCount], std::uint8_t counter_bits,
+                     std::uint8_t encoder_status, const std::int32_t (&codes)[kMaxForceChannels],
+                     std::uint8_t force_status, SensedState& state) {
+  state.encoder_status = encoder_status;
+  state.force_status = force_status;
 
   // Positions and velocity.
   Vec3 x;
   for (std::size_t i = 0; i < kAxisCount; ++i) {
     const std::int64_t c = unwrap_[i].update(counts[i], counter_bits);
-    state_.counts[i] = c;
-    x(static_cast<int>(i)) =
-        static_cast<Real>(c - config_.axis[i].offset_counts) * metres_per_count_[i];
+    state.counts[i] = c;
+    x(static_cast<int>(i)) = to_real(c - config_.axis[i].offset_counts) * metres_per_count_[i];
   }
   if (have_previous_) velocity_filter_.update((x - previous_x_) * inverse_period_);
   previous_x_ = x;
   have_previous_ = true;
-  state_.x_m = x;
-  state_.v_mps = velocity_filter_.value();
+  state.x_m = x;
+  state.v_mps = velocity_filter_.value();
 
   // Force: tare, calibration matrix, rotation, low-pass.
   const std::size_t channels = config_.force_channels;
@@ -140,24 +156,32 @@ const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
       force_filter_.reset(Vec3::Zero());
       torque_filter_.reset(Vec3::Zero());
     }
-    state_.taring = true;
-    state_.f_raw_n.setZero();
-    state_.f_n.setZero();
-    state_.torque_nm.setZero();
-    return state_;
+    state.taring = true;
+    state.f_raw_n.setZero();
+    state.f_n.setZero();
+    state.torque_nm.setZero();
+    return;
   }
-  state_.taring = false;
-  Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1> tared =
-      Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1>::Zero();
-  for (std::size_t i = 0; i < channels; ++i) {
-    tared(static_cast<int>(i)) = static_cast<Real>(codes[i]) - bias_[i];
+  state.taring = false;
+  // Every entry written once (unused channels 0): no separate zeroing pass.
+  Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1> tared;
+  for (std::size_t i = 0; i < kMaxForceChannels; ++i) {
+    tared(static_cast<int>(i)) = i < channels ? static_cast<Real>(codes[i]) - bias_[i] : Real(0);
+  }
+  const Mat3& r = config_.sensor_to_base;
+  if (!torque_estimate_) {
+    // Each row of the product is its own sum: the force rows alone are the
+    // same numbers as in the whole wrench.
+    const Vec3 force = config_.calibration.topRows<3>() * tared;
+    state.f_raw_n = r * force;
+    state.f_n = force_filter_.update(state.f_raw_n);
+    state.torque_nm.setZero();
+    return;
   }
   const Eigen::Matrix<Real, 6, 1> wrench = config_.calibration * tared;
-  const Mat3& r = config_.sensor_to_base;
-  state_.f_raw_n = r * wrench.head<3>();
-  state_.f_n = force_filter_.update(state_.f_raw_n);
-  state_.torque_nm = torque_filter_.update(r * wrench.tail<3>());
-  return state_;
+  state.f_raw_n = r * wrench.head<3>();
+  state.f_n = force_filter_.update(state.f_raw_n);
+  state.torque_nm = torque_filter_.update(r * wrench.tail<3>());
 }
 
 }  // namespace vf::runtime

@@ -10,6 +10,14 @@ void DeviceDetector::configure(const SafetyConfig& config, Real period_s) {
   config_ = config;
   period_s_ = period_s;
   stuck_limit_ticks_ = config.force_stuck_s > 0 ? ticks_in(config.force_stuck_s, period_s, 2) : 0;
+  // check_devices' rails, strictly inside: rail_low < code < rail_high.
+  const std::int64_t low = static_cast<std::int64_t>(config.force_code_min) + config.force_rail_margin_codes + 1;
+  const std::int64_t high = static_cast<std::int64_t>(config.force_code_max) - config.force_rail_margin_codes - 1;
+  const std::int64_t fine_min = low > config.force_code_min ? low : config.force_code_min;
+  const std::int64_t fine_max = high < config.force_code_max ? high : config.force_code_max;
+  // Both lie within [force_code_min, force_code_max], so within int32.
+  fine_code_min_ = fine_min <= fine_max ? static_cast<std::int32_t>(fine_min) : 1;
+  fine_code_max_ = fine_min <= fine_max ? static_cast<std::int32_t>(fine_max) : 0;
   reset_history();
 }
 
@@ -39,6 +47,16 @@ void DeviceDetector::check_timing(std::uint64_t now_us, bool driving, FaultLatch
   if (!driving) stuck_ticks_ = 0;
 }
 
+void DeviceDetector::check_code(std::int32_t code, std::uint8_t channel, FaultLatch& latch) const {
+  if (code < config_.force_code_min || code > config_.force_code_max) {
+    latch.detect(Fault::ForceOutOfRange, channel, static_cast<float>(code));
+    return;
+  }
+  const std::int64_t rail_low = static_cast<std::int64_t>(config_.force_code_min) + config_.force_rail_margin_codes;
+  const std::int64_t rail_high = static_cast<std::int64_t>(config_.force_code_max) - config_.force_rail_margin_codes;
+  if (code <= rail_low || code >= rail_high) latch.detect(Fault::ForceSaturated, channel, static_cast<float>(code));
+}
+
 void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32_t (&codes)[hal::kMaxForceChannels],
                                    std::uint8_t force_channels, std::uint8_t force_status, bool driving,
                                    FaultLatch& latch) {
@@ -48,17 +66,10 @@ void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32
   if ((force_status & hal::kForceSaturated) != 0) latch.detect(Fault::ForceSaturated, 0xFF, 0);
   if ((force_status & hal::kForceTimeout) != 0) latch.detect(Fault::ForceTimeout, 0xFF, 0);
   const std::size_t channels = force_channels < hal::kMaxForceChannels ? force_channels : hal::kMaxForceChannels;
-  const std::int64_t rail_low = static_cast<std::int64_t>(config_.force_code_min) + config_.force_rail_margin_codes;
-  const std::int64_t rail_high = static_cast<std::int64_t>(config_.force_code_max) - config_.force_rail_margin_codes;
   bool same = have_codes_;
   for (std::size_t ch = 0; ch < channels; ++ch) {
     const std::int32_t code = codes[ch];
-    const auto axis = static_cast<std::uint8_t>(ch);
-    if (code < config_.force_code_min || code > config_.force_code_max) {
-      latch.detect(Fault::ForceOutOfRange, axis, static_cast<float>(code));
-    } else if (code <= rail_low || code >= rail_high) {
-      latch.detect(Fault::ForceSaturated, axis, static_cast<float>(code));
-    }
+    if (code < fine_code_min_ || code > fine_code_max_) check_code(code, static_cast<std::uint8_t>(ch), latch);
     if (code != last_codes_[ch]) same = false;
     last_codes_[ch] = code;
   }

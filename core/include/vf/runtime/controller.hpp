@@ -92,7 +92,7 @@ struct StateRecord {
   RunState run_state = RunState::Idle;
   std::uint32_t faults = 0;       // latched
   std::uint32_t new_faults = 0;   // latched at this tick
-  SensedState sensed;             // stage 1
+  SensedState sensed;             // stage 1 (torque_nm is 0: no stage uses the torque)
   ReferenceState reference;       // stage 2
   bool fixture_ran = false;       // stages 2-4 ran at this tick (else the last command is held)
   FixtureOutput fixture;          // stage 3, as the fixture gave it
@@ -190,6 +190,9 @@ class Controller {
   ProgressMonitor progress_;
   std::uint16_t fixture_phase_ = 0;  // servo ticks since the last fixture tick
   bool driving_ = false;             // the motors were on at the start of the last tick
+  // The force ADC's codes, read into in place each tick; channels the driver
+  // does not fill stay 0.
+  std::int32_t force_codes_[kMaxForceChannels] = {};
   StateRecord state_;
 };
 

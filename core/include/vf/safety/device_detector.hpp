@@ -25,6 +25,10 @@ class DeviceDetector {
   Real worst_interval_s() const { return worst_interval_s_; }
 
  private:
+  // A code outside [fine_code_min_, fine_code_max_]: out of range, or at a
+  // rail (within force_rail_margin_codes of it).
+  void check_code(std::int32_t code, std::uint8_t channel, FaultLatch& latch) const;
+
   SafetyConfig config_;
   Real period_s_ = 0.001F;
   bool have_tick_time_ = false;
@@ -35,6 +39,11 @@ class DeviceDetector {
   std::int32_t last_codes_[hal::kMaxForceChannels] = {};
   std::uint32_t stuck_ticks_ = 0;
   std::uint32_t stuck_limit_ticks_ = 0;
+  // The codes that are in range and off both rails, [min, max] closed (an
+  // empty range, min > max, when there are none): the common case, decided
+  // with two 32-bit comparisons.
+  std::int32_t fine_code_min_ = 1;
+  std::int32_t fine_code_max_ = 0;
 };
 
 }  // namespace vf::safety

@@ -4,13 +4,17 @@
 #include "vf/config_error.hpp"
 #include "vf/types.hpp"
 
+#include <cmath>
+
 namespace vf::safety {
 
 // A value this large cannot be computed with: its square overflows binary32
 // (sqrt(FLT_MAX) is about 1.8e19), so a norm or a dot product becomes inf.
 // The detectors treat it like inf (Fault::NonFinite).
 constexpr Real kMaxComputable = 1.0e18F;
-inline bool is_computable(Real x) { return is_finite(x) && x < kMaxComputable && x > -kMaxComputable; }
+// |x| < kMaxComputable is false for NaN (every comparison with NaN is) and
+// for +-inf: one comparison decides finite and in range.
+inline bool is_computable(Real x) { return std::fabs(x) < kMaxComputable; }
 inline bool is_computable(const Vec3& v) {
   return is_computable(v.x()) && is_computable(v.y()) && is_computable(v.z());
 }
@@ -85,6 +89,10 @@ ConfigError check(const SafetyConfig& c);
 std::uint32_t ticks_in(Real duration_s, Real period_s, std::uint32_t floor);
 // Seconds between two microsecond stamps (b after a); 0 when b is not after a.
 Real seconds_between(std::uint64_t a_us, std::uint64_t b_us);
-bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi);
+// Inside the box [lo, hi], its faces included (every tick: inline).
+inline bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  return p.x() >= lo.x() && p.y() >= lo.y() && p.z() >= lo.z() && p.x() <= hi.x() && p.y() <= hi.y() &&
+         p.z() <= hi.z();
+}
 
 }  // namespace vf::safety

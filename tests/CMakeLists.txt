@@ -159,6 +159,10 @@ add_test(NAME core_no_transcendentals
 # type is seen below the host link.
 add_test(NAME core_layers
   COMMAND ${CMAKE_COMMAND} -DCORE=${PROJECT_SOURCE_DIR}/core -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_core_layers.cmake)
+# Every loop of core/ has a compile-time bound: a constant in its condition or
+# a `// bound:` comment naming one.
+add_test(NAME core_loop_bounds
+  COMMAND ${CMAKE_COMMAND} -DCORE=${PROJECT_SOURCE_DIR}/core -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_loop_bounds.cmake)
 vf_add_suite(test_vision runtime/test_vision.cpp)
 target_link_libraries(test_vision PRIVATE vfruntime)
 vf_add_suite(test_task_upload runtime/test_task_upload.cpp)

@@ -47,6 +47,7 @@ ClosestPoint closest_point_global(const Path& path, const Vec3& x) {
   if (path.size() == 1) return single_vertex(path, x);
   std::size_t best = 0;
   SegmentHit best_hit = nearest_on_segment(path.vertex(0), path.vertex(1), x);
+  // bound: Capacity - 1 segments of the PathBuffer; not called in a tick
   for (std::size_t i = 1; i < path.segment_count(); ++i) {
     const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
     if (h.distance2 < best_hit.distance2) {
@@ -57,25 +58,75 @@ ClosestPoint closest_point_global(const Path& path, const Vec3& x) {
   return make_result(path, best, best_hit.t, best_hit.distance2);
 }
 
-void ClosestPointTracker::set_key(std::size_t block, Real key) {
+template <bool kRebasing>
+Real ClosestPointTracker::node_key(std::size_t node) const {
+  return kRebasing && node < rebase_next_ ? tree_[node] - rebase_offset_m_ : tree_[node];
+}
+
+template <bool kRebasing>
+void ClosestPointTracker::set_node_key(std::size_t node, Real key) {
+  tree_[node] = kRebasing && node < rebase_next_ ? key + rebase_offset_m_ : key;
+}
+
+template <bool kRebasing>
+void ClosestPointTracker::set_key_in(std::size_t block, Real key) {
   std::size_t node = leaves_ + block;
-  tree_[node] = key;
+  set_node_key<kRebasing>(node, key);
+  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
   while (node > 1) {
     node /= 2;
-    const Real l = tree_[2 * node];
-    const Real r = tree_[2 * node + 1];
-    tree_[node] = l < r ? l : r;
+    const Real l = node_key<kRebasing>(2 * node);
+    const Real r = node_key<kRebasing>(2 * node + 1);
+    set_node_key<kRebasing>(node, l < r ? l : r);
   }
 }
 
-bool ClosestPointTracker::find_block_below(Real threshold, std::size_t* block) const {
+void ClosestPointTracker::set_key(std::size_t block, Real key) {
+  if (rebase_next_ == 0) {
+    set_key_in<false>(block, key);
+  } else {
+    set_key_in<true>(block, key);
+  }
+}
+
+template <bool kRebasing>
+bool ClosestPointTracker::find_block_below_in(Real threshold, std::size_t* block) const {
   // Every inner node is the minimum of its children: the leaf of the least
   // key, in log2(leaves_) steps, nearest first (ties to the left).
-  if (!(tree_[1] < threshold)) return false;
+  if (!(node_key<kRebasing>(1) < threshold)) return false;
   std::size_t node = 1;
-  while (node < leaves_) node = tree_[2 * node + 1] < tree_[2 * node] ? 2 * node + 1 : 2 * node;
+  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
+  while (node < leaves_) {
+    node = node_key<kRebasing>(2 * node + 1) < node_key<kRebasing>(2 * node) ? 2 * node + 1 : 2 * node;
+  }
   *block = node - leaves_;
   return true;
+}
+
+bool ClosestPointTracker::find_block_below(Real threshold, std::size_t* block) const {
+  return rebase_next_ == 0 ? find_block_below_in<false>(threshold, block) : find_block_below_in<true>(threshold, block);
+}
+
+void ClosestPointTracker::rebase_step() {
+  if (rebase_next_ == 0 && travelled_m_ > kRebaseTravel_m && sweep_next_ == 2 * leaves_ - 1) {
+    // Rebase T to zero so that key - T keeps sub-micrometre resolution:
+    // every node's key falls by the old T, a share of the nodes per tick.
+    // Until a node's turn it reads as its stored key less the offset, so
+    // the tree stays whole meanwhile (rounding is monotonic, so every inner
+    // node stays the minimum of its children).
+    rebase_offset_m_ = travelled_m_;
+    rest_key_m_ -= travelled_m_;
+    home_key_m_ -= travelled_m_;
+    travelled_m_ = 0;
+    rebase_next_ = 2 * leaves_;
+    ++stats_.rebases;
+  }
+  if (rebase_next_ == 0) return;
+  // Highest index first: leaves, then inner nodes from the bottom up.
+  const std::size_t stop = rebase_next_ > kRebaseNodesPerTick + 1 ? rebase_next_ - kRebaseNodesPerTick : 1;
+  // bound: kRebaseNodesPerTick
+  for (std::size_t node = rebase_next_ - 1; node >= stop; --node) tree_[node] -= rebase_offset_m_;
+  rebase_next_ = stop == 1 ? 0 : stop;
 }
 
 bool ClosestPointTracker::sweep(const Path& path, const Vec3& x) {
@@ -83,11 +134,13 @@ bool ClosestPointTracker::sweep(const Path& path, const Vec3& x) {
   // from the bottom up, so that each node's children are written before it.
   const std::size_t nodes = 2 * leaves_ - 1;
   std::size_t work = 0;
+  // bound: kSweepWorkPerTick / kSweepLeafWork leaves
   for (; sweep_next_ < leaves_ && work + kSweepLeafWork <= kSweepWorkPerTick; ++sweep_next_) {
     const std::size_t b = sweep_next_;
     tree_[leaves_ + b] = b < block_count_ ? travelled_m_ + block_bound(path, b, x) : kInfinity;
     work += b < block_count_ ? kSweepLeafWork : 1;
   }
+  // bound: kSweepWorkPerTick inner nodes
   for (; sweep_next_ >= leaves_ && sweep_next_ < nodes && work < kSweepWorkPerTick; ++sweep_next_, ++work) {
     const std::size_t node = nodes - sweep_next_;  // leaves_ - 1 down to 1
     const Real l = tree_[2 * node];
@@ -111,6 +164,33 @@ ClosestPoint ClosestPointTracker::acquiring() {
   return r;
 }
 
+void ClosestPointTracker::enter_home(std::size_t home) {
+  // The block left behind gets back a key: its distance at the last window
+  // (every one of its segments was measured or bounded there).
+  if (home_excluded_) set_key(home_block_, home_key_m_);
+  set_key(home, kInfinity);  // the window covers it; no search finds it
+  home_block_ = home;
+  home_excluded_ = true;
+  bounds_known_ = 0;
+  rest_known_ = false;
+}
+
+void ClosestPointTracker::refresh_bound(const Path& path, std::size_t segment, const SegmentHit& hit,
+                                        const Vec3& x, const Vec3& x_rel) {
+  // The distance to a segment is convex in x, so it lies above its tangent
+  // plane at x: d(x') >= d(x) + u . (x' - x), u the unit direction from the
+  // nearest point to x. Kept as c + u . x_rel (x_rel = x - the home block's
+  // first vertex), so that a tool moving along the path keeps the bound.
+  const Vec3& a = path.vertex(segment);
+  const Vec3& b = path.vertex(segment + 1);
+  const Vec3 q = hit.t >= Real(1) ? b : (hit.t > Real(0) ? Vec3(a + hit.t * (b - a)) : a);
+  const Real distance = std::sqrt(hit.distance2);
+  const std::size_t k = segment - first_segment(home_block_);
+  bound_u_[k] = distance > Real(0) ? Vec3((x - q) / distance) : Vec3::Zero();
+  bound_c_m_[k] = distance - bound_u_[k].dot(x_rel);
+  bounds_known_ |= 1U << k;
+}
+
 ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   if (path.size() == 0 || !is_finite(x)) {
     initialized_ = false;
@@ -127,11 +207,16 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     const std::size_t old_blocks = block_count_;
     block_count_ = path.block_count();
     path_revision_ = path.revision();
-    if (block_count_ > leaves_ || block_count_ < old_blocks) {
-      initialized_ = false;
+    if (block_count_ > leaves_ || block_count_ < old_blocks ||
+        block_count_ - old_blocks >= kMaxBlockChecksPerTick) {
+      initialized_ = false;  // shorter, or more new blocks than a tick's checks: rebuild
     } else if (initialized_ && old_blocks > 0) {
-      // Appended vertices: the last old block and all new ones have no bound yet.
-      for (std::size_t b = old_blocks - 1; b < block_count_; ++b) set_key(b, -kInfinity);
+      // Appended vertices: the last old block and all new ones have no bound
+      // yet (the home block has none in the tree; its segments' bounds stay).
+      // bound: kMaxBlockChecksPerTick blocks (more rebuild, above)
+      for (std::size_t b = old_blocks - 1; b < block_count_; ++b) {
+        if (!(home_excluded_ && b == home_block_)) set_key(b, -kInfinity);
+      }
     }
   }
   if (block_count_ > leaves_) {
@@ -141,6 +226,8 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     block_count_ = path.block_count() < leaves_ ? path.block_count() : leaves_;
     ++stats_.acquisitions;
     sweep_next_ = 0;
+    home_excluded_ = false;
+    rebase_next_ = 0;  // the rebuild rewrites every node
     travelled_m_ = 0;
     last_x_ = x;
     initialized_ = true;
@@ -152,16 +239,12 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     // new answer sooner than the stale ones would.
     ++stats_.acquisitions;
     sweep_next_ = 0;
+    home_excluded_ = false;
+    rebase_next_ = 0;
   }
   travelled_m_ += step_m;
   last_x_ = x;
-  if (travelled_m_ > Real(0.25)) {
-    // Rebase T so that key - T keeps sub-micrometre resolution. Rounding is
-    // monotonic, so every inner node stays the minimum of its children.
-    for (std::size_t node = 1; node < 2 * leaves_; ++node) tree_[node] -= travelled_m_;
-    rest_key_m_ -= travelled_m_;
-    travelled_m_ = 0;
-  }
+  rebase_step();
   if (sweep_next_ < 2 * leaves_ - 1) {
     if (!sweep(path, x)) return acquiring();
     // Whole: the window starts at the block that may be nearest, this tick
@@ -170,40 +253,63 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     rest_known_ = false;
   }
 
-  // The window: the block holding s_hat. While s_hat stays inside its
-  // segment, and that segment is nearer than a bound on the rest of the block,
-  // only that segment is measured; otherwise the whole block is.
+  // The window: the block holding s_hat, which has no key in the tree. While
+  // s_hat stays inside its segment, and that segment is nearer than a bound
+  // on the rest of the block, only that segment is measured. Otherwise every
+  // other segment of the block is measured unless its tangent-plane bound
+  // already puts it beyond the best.
   const std::size_t home = last_.segment / kSegmentsPerBlock;
+  if (!home_excluded_ || home != home_block_) enter_home(home);
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
-  const bool within_segment = rest_known_ && best_hit.t > Real(0) &&
-                              std::sqrt(best_hit.distance2) < rest_key_m_ - travelled_m_;
+  Real best_distance = std::sqrt(best_hit.distance2);
+  const bool within_segment = rest_known_ && best_hit.t > Real(0) && best_distance < rest_key_m_ - travelled_m_;
   if (!within_segment) {
     ++stats_.window_scans;
-    best = first_segment(home);
-    best_hit = SegmentHit{kInfinity, 0};
-    Real rest2 = kInfinity;  // the nearest segment of the block but the best
-    for (std::size_t i = first_segment(home); i < end_segment(path, home); ++i) {
+    const std::size_t first = first_segment(home);
+    const Vec3 x_rel = x - path.vertex(Path::first_vertex(home));
+    // Rounding of the bounds (their terms are at most |x_rel| and the
+    // distance), with a wide factor: a segment is passed over only when its
+    // bound clears the best by this much.
+    const Real margin_m = Real(0x1p-18) * (std::fabs(x_rel.x()) + std::fabs(x_rel.y()) + std::fabs(x_rel.z()) +
+                                           best_distance) + Real(1e-9);
+    refresh_bound(path, best, best_hit, x, x_rel);
+    Real rest = kInfinity;  // a lower bound on the block's segments but the best
+    // bound: kSegmentsPerBlock
+    for (std::size_t i = first; i < end_segment(path, home); ++i) {
+      if (i == last_.segment) continue;
+      const std::size_t k = i - first;
+      if ((bounds_known_ & (1U << k)) != 0) {
+        const Real lower = bound_c_m_[k] + bound_u_[k].dot(x_rel) - margin_m;
+        if (lower >= best_distance) {
+          if (lower < rest) rest = lower;
+          continue;
+        }
+      }
+      ++stats_.segments_measured;
       const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
-      if (h.distance2 < best_hit.distance2) {
-        rest2 = best_hit.distance2;
+      refresh_bound(path, i, h, x, x_rel);
+      const Real distance = std::sqrt(h.distance2);
+      // Ties go to the lower index, as in a scan from the block's start.
+      if (h.distance2 < best_hit.distance2 || (h.distance2 == best_hit.distance2 && i < best)) {
+        if (best_distance < rest) rest = best_distance;
         best = i;
         best_hit = h;
-      } else if (h.distance2 < rest2) {
-        rest2 = h.distance2;
+        best_distance = distance;
+      } else if (distance < rest) {
+        rest = distance;
       }
     }
-    rest_key_m_ = travelled_m_ + std::sqrt(rest2);
+    rest_key_m_ = travelled_m_ + rest;
     rest_known_ = true;
   }
-  // The home block's key is the window's best, so that no search below finds it.
-  set_key(home, travelled_m_ + std::sqrt(best_hit.distance2));
+  home_key_m_ = travelled_m_ + best_distance;  // the block's distance, for when the window leaves it
 
   // Certify: every other block must be at least as far as the window's best.
-  Real best_distance = std::sqrt(best_hit.distance2);
   std::size_t checks = 0;
   std::size_t scans = 0;
   std::size_t candidate = 0;
+  // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {
     if (checks == kMaxBlockChecksPerTick) {
       last_.segment = best;  // the next tick's window, and its keys so far, carry on
@@ -223,6 +329,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     ++scans;
     ++stats_.block_scans;
     Real block_best2 = kInfinity;
+    // bound: kSegmentsPerBlock
     for (std::size_t i = first_segment(candidate); i < end_segment(path, candidate); ++i) {
       const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
       if (h.distance2 < block_best2) block_best2 = h.distance2;
@@ -238,7 +345,6 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       ++stats_.jumps;
     }
   }
-  if (best / kSegmentsPerBlock != home) rest_known_ = false;  // the answer left the home block
   if (best > 0 && !(best_hit.t > Real(0))) {
     // The answer is the segment's first vertex, which the previous segment
     // shares: in the wedge outside a corner both tie exactly. Ties go to the

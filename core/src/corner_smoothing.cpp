@@ -44,6 +44,7 @@ bool append_arc(Path& out, const Vec3& v, const Vec3& d1, const Vec3& d2, Real m
   if (!append_point(out, t1)) return false;
   Real c = 1;
   Real s = 0;
+  // bound: 1 << kMaxArcHalvings chords
   for (int j = 1; j < chords; ++j) {
     const Real c_next = c * cos_phi - s * sin_phi;
     s = s * cos_phi + c * sin_phi;
@@ -63,6 +64,7 @@ RoundingResult round_corners(const Path& in, const CornerRounding& rounding, Pat
   const std::size_t n = in.size();
   if (n == 0) return RoundingResult::Ok;
   if (!append_point(out, in.vertex(0))) return RoundingResult::Full;
+  // bound: Capacity of the input PathBuffer; at configuration, not in a tick
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Vec3 in_step = in.vertex(i) - in.vertex(i - 1);
     const Vec3 out_step = in.vertex(i + 1) - in.vertex(i);

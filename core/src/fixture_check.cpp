@@ -110,6 +110,7 @@ void check_task(Check& c, const FixtureConfig& cfg) {
   if (t.count == 0) c.fail(ParamKey::Segment, "a task needs at least one [[task.segment]]");
   if (t.count > kMaxTaskSegments) c.fail(ParamKey::Segment, "a task has at most 8 segments");
   if (!c.ok()) return;
+  // bound: kMaxTaskSegments (t.count is checked above)
   for (std::size_t i = 0; i < t.count; ++i) {
     const TaskSegment& s = t.segments[i];
     c.segment = static_cast<int>(i);

@@ -149,12 +149,14 @@ struct Text {
   std::size_t capacity = 0;
   std::size_t size = 0;
   void add(const char* s) {
+    // bound: the caller's buffer capacity, at most kMaxPayload in every caller
     for (; *s != '\0' && size + 1 < capacity; ++s) out[size++] = *s;
     out[size] = '\0';
   }
   void add(unsigned n) {
     char digits[4] = {};
     std::size_t k = 0;
+    // bound: sizeof digits
     do {
       digits[k++] = static_cast<char>('0' + n % 10U);
       n /= 10U;

@@ -30,6 +30,7 @@ void Path::update_block(std::size_t b) {
   const std::size_t first = first_vertex(b);
   const std::size_t last = last_vertex(b);
   Real radius2 = 0;
+  // bound: kSegmentsPerBlock
   for (std::size_t i = first + 1; i < last; ++i) {
     const Real d2 = nearest_on_segment(vertices_[first], vertices_[last], vertices_[i]).distance2;
     if (d2 > radius2) radius2 = d2;
@@ -46,6 +47,7 @@ Vec3 Path::point_at(Real s_m) const {
   // Binary search for the segment holding s.
   std::size_t lo = 0;
   std::size_t hi = count_ - 1;
+  // bound: log2(Capacity) halvings
   while (hi - lo > 1) {
     const std::size_t mid = lo + (hi - lo) / 2;
     if (arc_length_m_[mid] <= s_m) lo = mid; else hi = mid;

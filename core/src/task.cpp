@@ -42,6 +42,7 @@ bool path_follows_chord(const Path& path, const ClosestPoint& cp, Real s_end_m, 
   const Real chord_length = std::sqrt(chord.squaredNorm());
   if (!(chord_length > slack_m)) return true;
   const Vec3 u = chord / chord_length;
+  // bound: Capacity of the PathBuffer; the tick of a task switch only
   for (std::size_t i = cp.segment + 1; i < path.size() && path.arc_length(i) < s_end_m; ++i) {
     const Vec3 d = target - path.vertex(i);
     const Real along = d.dot(u);

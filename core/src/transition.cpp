@@ -6,6 +6,7 @@ Real integer_power(Real x, int n) {
   if (n < 1) n = 1;
   if (n > kMaxShapeExponent) n = kMaxShapeExponent;
   Real r = x;
+  // bound: kMaxShapeExponent (n is clamped above)
   for (int i = 1; i < n; ++i) r *= x;
   return r;
 }

@@ -35,6 +35,7 @@ bool PositionHistory::at(std::uint64_t time_us, Vec3* x) const {
   // Binary search over ages: sample(lo) is newer than time_us, sample(hi) older or equal.
   std::size_t lo = 0;
   std::size_t hi = count_ - 1;
+  // bound: log2(kCapacity) halvings
   while (hi - lo > 1) {
     const std::size_t mid = lo + (hi - lo) / 2;
     if (sample(mid).time_us > time_us) lo = mid; else hi = mid;

@@ -200,17 +200,55 @@ TEST(ClosestPoint, testThatTrackerCostPerTickIsBoundedAlongPath) {
   CHECK_EQUAL(1U, tracker.stats().acquisitions - start.acquisitions);
   CHECK_TRUE(tracker.stats().acquiring_ticks - start.acquiring_ticks <= vf::reacquire_tick_bound(4096));
   // The work per tick, in segment measurements (a capsule check counts as
-  // one): below the 16 of a two-block window, although the path is dense
-  // (17 um between vertices, the tool 0.3 mm off), so that most ticks measure
-  // the whole home block and a neighbour's capsule.
+  // one): the segment of s_hat, the window's segments that their
+  // tangent-plane bounds do not clear, capsules and block scans. The path is
+  // dense (17 um between vertices, the tool 0.3 mm off), so that most ticks
+  // go past the one-segment fast path, yet measure few of the home block's
+  // other segments.
   const vf::TrackerStats& now = tracker.stats();
-  const std::uint32_t window_scans = now.window_scans - start.window_scans;
-  const double segments = static_cast<double>(window_scans) * vf::kSegmentsPerBlock +
-                          static_cast<double>(static_cast<std::uint32_t>(ticks) - window_scans) +
+  const double segments = static_cast<double>(ticks) +
+                          static_cast<double>(now.segments_measured - start.segments_measured) +
                           static_cast<double>(now.block_checks - start.block_checks) +
                           static_cast<double>(now.block_scans - start.block_scans) * vf::kSegmentsPerBlock;
   std::printf("\n  tracker work along a dense path: %.2f segments per tick\n", segments / ticks);
-  CHECK_TRUE(segments / ticks < 12.0);
+  CHECK_TRUE(segments / ticks < 4.0);
+}
+
+// The tool goes along a dense 4,096-vertex path and back until it has
+// travelled over 0.75 m: T is rebased at least twice, each rebase spread over
+// at most rebase_tick_bound(4096) ticks of kRebaseNodesPerTick nodes, and the
+// answer during and after it equals the global search's.
+TEST(ClosestPoint, testThatARebaseIsSpreadOverTicksAndKeepsTheAnswerExact) {
+  constexpr std::size_t kCapacity = 4096;
+  vf::PathBuffer<kCapacity>& path = g_path_4096;
+  dense_sine(path, kCapacity);
+  vf::ClosestPointTrackerBuffer<kCapacity>& tracker = g_tracker_4096;
+  tracker.reset();
+  const vf::TrackerStats start = tracker.stats();
+  std::size_t rebase_ticks = 0;
+  std::size_t longest_rebase = 0;
+  int compared = 0;
+  const int ticks = 3 * 2 * 9000;  // 10 um per tick, 90 mm each way
+  for (int t = 0; t < ticks; ++t) {
+    const int phase = t % 18000;
+    const float along = 0.005F + 1e-5F * static_cast<float>(phase < 9000 ? phase : 18000 - phase);
+    const Vec3 x(along, 0.01F * std::sin(6.2831853F * along / 0.05F) + 0.0002F, 0);
+    const vf::ClosestPoint cp = tracker.update(path, x);
+    rebase_ticks = tracker.rebasing() ? rebase_ticks + 1 : 0;
+    if (rebase_ticks > longest_rebase) longest_rebase = rebase_ticks;
+    if (!cp.valid || (t % 7 != 0 && !tracker.rebasing())) continue;
+    const vf::ClosestPoint global = vf::closest_point_global(path, x);
+    CHECK_EQUAL(global.segment, cp.segment);
+    CHECK_TRUE(global.distance_m == cp.distance_m);
+    ++compared;
+  }
+  std::printf("\n  rebases: %u, the longest over %zu ticks (bound %zu), %d ticks compared\n",
+              static_cast<unsigned>(tracker.stats().rebases - start.rebases), longest_rebase, vf::rebase_tick_bound(kCapacity),
+              compared);
+  CHECK_TRUE(tracker.stats().rebases - start.rebases >= 2);
+  CHECK_TRUE(longest_rebase >= 2);  // spread, not done in one tick
+  CHECK_TRUE(longest_rebase <= vf::rebase_tick_bound(kCapacity));
+  CHECK_EQUAL(1U, tracker.stats().acquisitions - start.acquisitions);
 }
 
 TEST(ClosestPoint, testThatTrackerFollowsAppendedVertices) {

@@ -53,6 +53,8 @@ struct TrackerStats {
   std::uint32_t block_checks = 0;     // capsule bounds evaluated
   std::uint32_t block_scans = 0;      // blocks searched segment by segment
   std::uint32_t jumps = 0;            // the answer left the window for a closer block
+  std::uint32_t segments_measured = 0;  // window segments measured beyond the one of s_hat
+  std::uint32_t rebases = 0;          // rebases of T (each spread over ticks)
 };
 
 class ClosestPointTracker {
@@ -66,6 +68,10 @@ class ClosestPointTracker {
   // leaf (a block's capsule bound) counts as kSweepLeafWork of them.
   static constexpr std::size_t kSweepWorkPerTick = 128;
   static constexpr std::size_t kSweepLeafWork = 8;
+  // T is rebased to zero after this much travel, kRebaseNodesPerTick tree
+  // nodes per tick.
+  static constexpr Real kRebaseTravel_m = 0.25F;
+  static constexpr std::size_t kRebaseNodesPerTick = 64;
 
   ClosestPointTracker(const ClosestPointTracker&) = delete;
   ClosestPointTracker& operator=(const ClosestPointTracker&) = delete;
@@ -73,6 +79,8 @@ class ClosestPointTracker {
   ClosestPoint update(const Path& path, const Vec3& x);
   void reset() { initialized_ = false; }
   const TrackerStats& stats() const { return stats_; }
+  // A rebase of T is in progress (docs/architecture.md, "Closest point").
+  bool rebasing() const { return rebase_next_ != 0; }
 
  protected:
   ClosestPointTracker(Real* tree, std::size_t leaves) : tree_(tree), leaves_(leaves) {}
@@ -85,6 +93,20 @@ class ClosestPointTracker {
   ClosestPoint acquiring();
   void set_key(std::size_t block, Real key);
   bool find_block_below(Real threshold, std::size_t* block) const;
+  // The tree read and written through a rebase in progress (kRebasing), or not.
+  template <bool kRebasing>
+  Real node_key(std::size_t node) const;
+  template <bool kRebasing>
+  void set_node_key(std::size_t node, Real key);
+  template <bool kRebasing>
+  void set_key_in(std::size_t block, Real key);
+  template <bool kRebasing>
+  bool find_block_below_in(Real threshold, std::size_t* block) const;
+  void rebase_step();
+  // The window moves to block `home`: the block left gets its key back.
+  void enter_home(std::size_t home);
+  // Segment `segment` of the home block measured at x: its tangent-plane bound.
+  void refresh_bound(const Path& path, std::size_t segment, const SegmentHit& hit, const Vec3& x, const Vec3& x_rel);
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
   std::size_t leaves_;  // a power of two >= block count
@@ -96,6 +118,21 @@ class ClosestPointTracker {
   Real rest_key_m_ = 0;
   bool rest_known_ = false;
   std::size_t sweep_next_ = 0;  // next tree node of the rebuild; 2 * leaves_ - 1 when whole
+  // A rebase in progress: nodes [1, rebase_next_) still hold key + rebase_offset_m_
+  // (0: none).
+  std::size_t rebase_next_ = 0;
+  Real rebase_offset_m_ = 0;
+  // The home block, whose leaf holds kInfinity while home_excluded_, and
+  // home_key_m_ - T, its distance at the last window.
+  std::size_t home_block_ = 0;
+  bool home_excluded_ = false;
+  Real home_key_m_ = 0;
+  // Tangent-plane lower bounds on the home block's segments: segment
+  // first + k is at least bound_c_m_[k] + bound_u_[k] . (x - first vertex)
+  // away, when bit k of bounds_known_ is set.
+  Vec3 bound_u_[kSegmentsPerBlock] = {};
+  Real bound_c_m_[kSegmentsPerBlock] = {};
+  std::uint32_t bounds_known_ = 0;
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set
   ClosestPoint last_;
@@ -104,6 +141,7 @@ class ClosestPointTracker {
 
 constexpr std::size_t tracker_leaf_count(std::size_t vertex_capacity) {
   std::size_t n = 1;
+  // bound: log2(path_block_count(vertex_capacity)) + 1 doublings, at compile time
   while (n < path_block_count(vertex_capacity)) n *= 2;
   return n;
 }
@@ -125,6 +163,12 @@ constexpr std::size_t reacquire_tick_bound(std::size_t vertex_capacity) {
   return sweep_ticks - 1 +
          (blocks + ClosestPointTracker::kMaxBlockScansPerTick - 1) / ClosestPointTracker::kMaxBlockScansPerTick +
          1;
+}
+
+// Ticks a rebase of T takes: every tree node, kRebaseNodesPerTick per tick.
+constexpr std::size_t rebase_tick_bound(std::size_t vertex_capacity) {
+  return (2 * tracker_leaf_count(vertex_capacity) - 1 + ClosestPointTracker::kRebaseNodesPerTick - 1) /
+         ClosestPointTracker::kRebaseNodesPerTick;
 }
 
 template <std::size_t Capacity = kDefaultPathCapacity>

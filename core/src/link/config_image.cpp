@@ -59,6 +59,7 @@ void count_field(WireReader& r, std::size_t& n, std::size_t max) {
 // Fixed-size Eigen matrices: every coefficient in storage (column-major) order.
 template <class Io, class M>
 void matrix_field(Io& io, M& m) {
+  // bound: the fixed-size matrix's coefficients, at most 6 x kMaxForceChannels
   for (Eigen::Index i = 0; i < m.size(); ++i) io.f32(m.data()[i]);
 }
 

@@ -236,6 +236,7 @@ void HostLink::flush(hal::SerialPort& port) {
   if (queue_size_ == 0) return;
   const std::size_t n = port.write(queue_, queue_size_);
   const std::size_t sent = n < queue_size_ ? n : queue_size_;
+  // bound: kTxQueueBytes (queue_size_ never exceeds it)
   for (std::size_t i = sent; i < queue_size_; ++i) queue_[i - sent] = queue_[i];
   queue_size_ -= sent;
 }

@@ -158,6 +158,7 @@ Reply TaskLoader::vertices(const protocol::TaskUpload& m) {
   if (static_cast<std::size_t>(m.first_vertex) + m.chunk_count > header_.vertex_count) {
     return Reply::nack(Refusal::OutOfRange, m.first_vertex);
   }
+  // bound: kMaxVerticesPerChunk (the decoder caps chunk_count)
   for (std::size_t i = 0; i < m.chunk_count; ++i) {
     const auto index = static_cast<std::uint16_t>(m.first_vertex + i);
     if (path_.append(vec3(m.vertices[i])) != PathAppend::Ok) {
@@ -193,6 +194,7 @@ Reply TaskLoader::commit(const protocol::TaskUpload& m, Real period_s, FixtureCo
     needs_path = uses_path(s.kind);
   } else {
     c.task.count = header_.segment_count;
+    // bound: kMaxTaskSegments (the header is checked on arrival)
     for (std::size_t i = 0; i < header_.segment_count; ++i) {
       c.task.segments[i] = segments_[i];
       needs_path = needs_path || uses_path(segments_[i].kind);

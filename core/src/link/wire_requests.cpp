@@ -40,6 +40,7 @@ ParamRequest params_from_wire(const protocol::ParamSet& m, safety::FaultLatch& f
   r.count = static_cast<std::uint8_t>(n);
   // The first value not computable latches; the later ones are still refused.
   bool latched = false;
+  // bound: kMaxParamsPerMessage
   for (std::size_t i = 0; i < n; ++i) {
     const protocol::ParamEntry& e = m.entries[i];
     ParamChange& c = r.changes[i];
@@ -151,6 +152,7 @@ bool check_task_values(const protocol::TaskUpload& m, safety::FaultLatch& faults
     case protocol::TaskPart::Vertices: {
       const std::size_t n =
           m.chunk_count < protocol::kMaxVerticesPerChunk ? m.chunk_count : protocol::kMaxVerticesPerChunk;
+      // bound: kMaxVerticesPerChunk
       for (std::size_t i = 0; i < n; ++i) check.add(m.vertices[i]);
       break;
     }

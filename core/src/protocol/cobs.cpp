@@ -8,6 +8,7 @@ std::size_t cobs_encode(const std::uint8_t* data, std::size_t size, std::uint8_t
   std::size_t code_at = 0;  // where the current block's code byte goes
   std::size_t n = 1;
   std::uint8_t code = 1;    // 1 + data bytes in the current block
+  // bound: kMaxFrame (every caller encodes one frame)
   for (std::size_t i = 0; i < size; ++i) {
     if (data[i] == 0) {
       out[code_at] = code;

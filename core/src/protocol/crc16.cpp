@@ -37,6 +37,7 @@ constexpr CrcTables kTables = make_tables();
 std::uint16_t crc16_update(std::uint16_t crc, const std::uint8_t* data, std::size_t size) {
   std::uint32_t c = crc;
   std::size_t i = 0;
+  // bound: kMaxFrame / 2 (every caller checks one frame)
   for (; i + 2 <= size; i += 2) {
     c ^= static_cast<std::uint32_t>(data[i]) | (static_cast<std::uint32_t>(data[i + 1]) << 8);
     c = static_cast<std::uint32_t>(kTables.byte[c >> 8]) ^ kTables.pair[c & 0xFFU];

@@ -14,6 +14,7 @@ std::size_t encode_frame(std::uint8_t id, std::uint16_t sequence, const std::uin
   raw[1] = id;
   raw[2] = static_cast<std::uint8_t>(sequence & 0xFFU);
   raw[3] = static_cast<std::uint8_t>(sequence >> 8);
+  // bound: kMaxPayload (checked above)
   for (std::size_t i = 0; i < payload_size; ++i) raw[kHeaderSize + i] = payload[i];
   const std::size_t covered = kHeaderSize + payload_size;
   const std::uint16_t crc = crc16(raw, covered);

@@ -32,6 +32,7 @@ void fields_command(Io& io, M& m) {
 template <class Io, class M>
 void fields_param_set(Io& io, M& m) {
   const std::size_t n = io.count(m.count, kMaxParamsPerMessage);
+  // bound: kMaxParamsPerMessage
   for (std::size_t i = 0; i < n; ++i) {
     io.u8(m.entries[i].param);
     io.f32(m.entries[i].value);
@@ -87,6 +88,7 @@ void fields_task_upload(Io& io, M& m) {
     case TaskPart::Vertices: {
       io.u16(m.first_vertex);
       const std::size_t n = io.count(m.chunk_count, kMaxVerticesPerChunk);
+      // bound: kMaxVerticesPerChunk
       for (std::size_t i = 0; i < n; ++i) io.f32s(m.vertices[i]);
       return;
     }
@@ -183,6 +185,7 @@ void fields_hil_path(Io& io, M& m) {
   io.u16(m.first_vertex);
   const std::size_t n = io.count(m.count, kMaxVerticesPerChunk);
   if (n == 0) io.fail();
+  // bound: kMaxVerticesPerChunk
   for (std::size_t i = 0; i < n; ++i) io.f32s(m.vertices[i]);
 }
 template <class Io, class M>
@@ -225,6 +228,7 @@ static_assert(kTaskMaxSize <= kMaxPayload, "a full vertex chunk must fit a frame
 }  // namespace
 
 std::uint16_t vertex_crc(std::uint16_t crc, const float (*vertices)[3], std::size_t count) {
+  // bound: kMaxVerticesPerChunk (a chunk), or Capacity of the host's plan
   for (std::size_t i = 0; i < count; ++i) {
     std::uint8_t bytes[kMaxPayload];
     Writer w(bytes, sizeof bytes);

@@ -34,6 +34,7 @@ void WireWriter::f32(const float& v) {
 }
 
 void WireWriter::bytes(const std::uint8_t* data, std::size_t size) {
+  // bound: kMaxPayload (the writer's buffer)
   for (std::size_t i = 0; i < size; ++i) put(data[i]);
 }
 
@@ -78,6 +79,7 @@ void WireReader::f32(float& v) {
 }
 
 void WireReader::bytes(std::uint8_t* data, std::size_t size) {
+  // bound: kMaxPayload (the reader's buffer)
   for (std::size_t i = 0; i < size; ++i) data[i] = get();
 }
 

@@ -327,6 +327,7 @@ void Controller::apply_param(const ParamChange& c, FixtureConfig& target) {
 Reply Controller::set_params(const ParamRequest& r) {
   // All or nothing: every change is checked before any is applied.
   const std::size_t n = r.count < kMaxParamChanges ? r.count : kMaxParamChanges;
+  // bound: kMaxParamChanges
   for (std::size_t i = 0; i < n; ++i) {
     Reply answer = check_param(r.changes[i]);
     if (!answer.ok) {
@@ -336,6 +337,7 @@ Reply Controller::set_params(const ParamRequest& r) {
   }
   FixtureConfig target = fixture_.ramp_target();
   const Real k_d_before = target.k_d;
+  // bound: kMaxParamChanges
   for (std::size_t i = 0; i < n; ++i) apply_param(r.changes[i], target);
   reference_.update(reference_config());
   const bool running = state_.run_state == RunState::Running;
@@ -362,6 +364,7 @@ Reply Controller::commit_task(const FixtureConfig& config) {
   if (busy()) return Reply::nack(Refusal::Busy);
   // Every vertex inside the workspace.
   const std::size_t n = path_.size() < path_.capacity() ? path_.size() : path_.capacity();
+  // bound: Capacity of the PathBuffer (kDefaultPathCapacity in the firmware); the tick of a commit only
   for (std::size_t i = 0; i < n; ++i) {
     if (!vision_detector_.check_path_point(path_.vertex(i), faults_)) {
       return Reply::nack(Refusal::TaskInvalid, static_cast<std::uint16_t>(i));

@@ -132,10 +132,12 @@ const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
   // Force: tare, calibration matrix, rotation, low-pass.
   const std::size_t channels = config_.force_channels;
   if (taring()) {
+    // bound: kMaxForceChannels (configure refuses more)
     for (std::size_t i = 0; i < channels; ++i) tare_sum_[i] += codes[i];
     ++tare_count_;
     if (!taring()) {
       const Real n = static_cast<Real>(tare_count_);
+      // bound: kMaxForceChannels (configure refuses more)
       for (std::size_t i = 0; i < channels; ++i) bias_[i] = static_cast<Real>(tare_sum_[i]) / n;
       force_filter_.reset(Vec3::Zero());
       torque_filter_.reset(Vec3::Zero());
@@ -149,6 +151,7 @@ const SensedState& Sensing::update(const std::uint32_t (&counts)[kAxisCount],
   state_.taring = false;
   Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1> tared =
       Eigen::Matrix<Real, static_cast<int>(kMaxForceChannels), 1>::Zero();
+  // bound: kMaxForceChannels (configure refuses more)
   for (std::size_t i = 0; i < channels; ++i) {
     tared(static_cast<int>(i)) = static_cast<Real>(codes[i]) - bias_[i];
   }

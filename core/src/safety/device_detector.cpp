@@ -51,6 +51,7 @@ void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32
   const std::int64_t rail_low = static_cast<std::int64_t>(config_.force_code_min) + config_.force_rail_margin_codes;
   const std::int64_t rail_high = static_cast<std::int64_t>(config_.force_code_max) - config_.force_rail_margin_codes;
   bool same = have_codes_;
+  // bound: kMaxForceChannels (clamped above)
   for (std::size_t ch = 0; ch < channels; ++ch) {
     const std::int32_t code = codes[ch];
     const auto axis = static_cast<std::uint8_t>(ch);

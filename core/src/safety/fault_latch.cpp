@@ -117,6 +117,7 @@ Reaction FaultLatch::reaction() const {
 Reaction FaultLatch::reaction_of(Fault f) const { return severity(fault_index(f), vision_safe_mode_); }
 
 void RequestCheck::add(const float* values, std::size_t n) {
+  // bound: kMaxVerticesPerChunk x 3 values, the largest a caller passes
   for (std::size_t i = 0; i < n; ++i, ++count_) {
     if (!is_computable(values[i]) && ok_) {
       ok_ = false;

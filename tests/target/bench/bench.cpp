@@ -463,51 +463,74 @@ __attribute__((noinline)) Tally run_part(const char* name, Body body) {
 }
 
 // A 20 mm jump of the tool, every 250 ticks, beside the dense path (4,096
-// vertices over 0.1 m), through a hard tube's VirtualFixture::step: the
-// tracker re-acquires over a few ticks of bounded work, the tube holding
-// still meanwhile.
+// vertices over 0.1 m), timed as whole Controller ticks of a hard tube: the
+// x encoder reads 20 mm more (20,000 counts of the sim stage) for 250 ticks,
+// then true again. The tracker re-acquires over ticks of bounded work, the
+// tube holding still meanwhile. The supervisor would latch such a jump, and
+// the following error it makes, as faults; here the jump is the tracker's
+// test, so those two margins take it.
 __attribute__((noinline)) bool run_jump_case(const vf::FixtureConfig& tube) {
+  constexpr const char* kName = "jump_20mm_tube_4096_dense";
   constexpr std::uint32_t kJumpEvery = 250;
-  g_tracker_4096.reset();
-  vf::VirtualFixture fixture(tube, &g_path_4096, &g_tracker_4096);
-  auto tool = [](std::uint32_t t) {
-    const Real jump_m = (t / kJumpEvery) % 2 == 0 ? 0.0F : 0.02F;
-    const Real x = 0.02F + 1e-5F * static_cast<Real>(t % kJumpEvery) + jump_m;
-    return Vec3(x, 0.0002F + 0.01F * std::sin(6.2831853F * x / 0.05F), 0);
-  };
-  // Start-up acquisition, outside the timed ticks (the controller's warm-up).
-  for (std::uint32_t t = 0; t < 100; ++t) (void)fixture.step({tool(0), kHandForce_n});
-  const vf::TrackerStats before = g_tracker_4096.stats();
+  constexpr std::uint32_t kJumpCounts = 20000;
+  vf::board::sim::SimStage plant;
+  auto* controller = new (g_controller_storage) vf::runtime::Controller(g_path_4096, g_tracker_4096);
+  vf::runtime::ControllerConfig config = controller_config(tube);
+  config.safety.encoder_jump_margin_m = 0.03F;
+  config.safety.following_error_limit_m = 0.03F;
+  bool ok = true;
+  const vf::ConfigError e = controller->configure(config);
+  if (!e.ok()) ok = fail(kName, e.field, 0, e.problem);
+  if (ok) (void)controller->command(vf::runtime::RunCommand::Start);
+  Tally tally;
+  vf::TrackerStats before;
   std::uint32_t holding = 0;
   std::uint32_t longest_hold = 0;
-  volatile Real sink = 0;
-  const Tally tally = run_part("jump_20mm_tube_4096_dense", [&](std::uint32_t t) {
-    const vf::FixtureOutput out = fixture.step({tool(t), kHandForce_n});
-    sink = out.v.x();
-    holding = out.mode == vf::Mode::Degenerate ? holding + 1 : 0;
-    if (holding > longest_hold) longest_hold = holding;
-  });
-  (void)sink;
-  vf::semihost::write("bench jump_20mm_tube_4096_dense jumps=");
-  vf::semihost::write_unsigned(kMeasuredTicks / kJumpEvery);
-  vf::semihost::write(" acquiring_ticks=");
-  vf::semihost::write_unsigned(g_tracker_4096.stats().acquiring_ticks - before.acquiring_ticks);
-  vf::semihost::write(" longest_hold_ticks=");
-  vf::semihost::write_unsigned(longest_hold);
-  vf::semihost::write(" bound_ticks=");
-  vf::semihost::write_unsigned(vf::reacquire_tick_bound(4096));
-  vf::semihost::write("\n");
-  // Timed alone, the fixture step has no tick around it: its ratio is
-  // reported; its worst must stay within kWorstTickBound, and every hold
-  // within the stated bound.
-  check_bounds("jump_20mm_tube_4096_dense", tally, false);
-  if (tally.max_counts * kInsnsPerSysTick > kWorstTickBound) {
-    return fail("jump_20mm_tube_4096_dense", "a step took more than 8,000 instructions");
+  std::uint64_t now_us = 0;
+  const std::size_t stack_base = vf::cortex_m::repaint_stack();
+  for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
+    set_hand(plant, t >= kWarmupTicks / 2);
+    if (t == kWarmupTicks) before = g_tracker_4096.stats();
+    if (t >= kWarmupTicks && ((t - kWarmupTicks) / kJumpEvery) % 2 == 1) {
+      std::uint32_t counts[vf::hal::kAxisCount];
+      (void)plant.encoders.read(counts);
+      plant.encoders.set_count(0, counts[0] + kJumpCounts);
+    }
+    const std::uint32_t start = meter_now();
+    controller->tick(plant.encoders, plant.force, plant.motors, now_us);
+    const std::uint32_t end = meter_now();
+    if (t >= kWarmupTicks) {
+      tally.add(meter_elapsed(start, end));
+      holding = controller->state().fixture.mode == vf::Mode::Degenerate ? holding + 1 : 0;
+      if (holding > longest_hold) longest_hold = holding;
+    }
+    plant.advance(kPeriod_s);
+    now_us += 1000;
   }
-  if (longest_hold > vf::reacquire_tick_bound(4096)) {
-    return fail("jump_20mm_tube_4096_dense", "re-acquisition took longer than its bound");
+  const std::size_t stack = vf::cortex_m::stack_high_water_bytes() - stack_base;
+  if (ok && controller->state().run_state != vf::runtime::RunState::Running) {
+    ok = fail(kName, "the controller is not running (fault or still taring)", controller->state().faults);
   }
-  return true;
+  const vf::TrackerStats& after = g_tracker_4096.stats();
+  if (ok && after.acquisitions - before.acquisitions < kMeasuredTicks / kJumpEvery - 1) {
+    ok = fail(kName, "the tracker did not see every jump");
+  }
+  if (ok) {
+    print_case(kName, tally, stack);
+    vf::semihost::write("bench jump_20mm_tube_4096_dense jumps=");
+    vf::semihost::write_unsigned(after.acquisitions - before.acquisitions);
+    vf::semihost::write(" acquiring_ticks=");
+    vf::semihost::write_unsigned(after.acquiring_ticks - before.acquiring_ticks);
+    vf::semihost::write(" longest_hold_ticks=");
+    vf::semihost::write_unsigned(longest_hold);
+    vf::semihost::write(" bound_ticks=");
+    vf::semihost::write_unsigned(vf::reacquire_tick_bound(4096));
+    vf::semihost::write("\n");
+    check_bounds(kName, tally, true);
+  }
+  if (ok && longest_hold > vf::reacquire_tick_bound(4096)) ok = fail(kName, "re-acquisition took longer than its bound");
+  controller->~Controller();
+  return ok;
 }
 
 // The tool's path for the fixture-only parts: 10 um per tick along x, 0.2 mm

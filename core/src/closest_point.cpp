@@ -171,24 +171,7 @@ void ClosestPointTracker::enter_home(std::size_t home) {
   set_key(home, kInfinity);  // the window covers it; no search finds it
   home_block_ = home;
   home_excluded_ = true;
-  bounds_known_ = 0;
   rest_known_ = false;
-}
-
-void ClosestPointTracker::refresh_bound(const Path& path, std::size_t segment, const SegmentHit& hit,
-                                        const Vec3& x, const Vec3& x_rel) {
-  // The distance to a segment is convex in x, so it lies above its tangent
-  // plane at x: d(x') >= d(x) + u . (x' - x), u the unit direction from the
-  // nearest point to x. Kept as c + u . x_rel (x_rel = x - the home block's
-  // first vertex), so that a tool moving along the path keeps the bound.
-  const Vec3& a = path.vertex(segment);
-  const Vec3& b = path.vertex(segment + 1);
-  const Vec3 q = hit.t >= Real(1) ? b : (hit.t > Real(0) ? Vec3(a + hit.t * (b - a)) : a);
-  const Real distance = std::sqrt(hit.distance2);
-  const std::size_t k = segment - first_segment(home_block_);
-  bound_u_[k] = distance > Real(0) ? Vec3((x - q) / distance) : Vec3::Zero();
-  bound_c_m_[k] = distance - bound_u_[k].dot(x_rel);
-  bounds_known_ |= 1U << k;
 }
 
 ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
@@ -212,7 +195,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       initialized_ = false;  // shorter, or more new blocks than a tick's checks: rebuild
     } else if (initialized_ && old_blocks > 0) {
       // Appended vertices: the last old block and all new ones have no bound
-      // yet (the home block has none in the tree; its segments' bounds stay).
+      // yet (the home block has none in the tree: the window measures it).
       // bound: kMaxBlockChecksPerTick blocks (more rebuild, above)
       for (std::size_t b = old_blocks - 1; b < block_count_; ++b) {
         if (!(home_excluded_ && b == home_block_)) set_key(b, -kInfinity);
@@ -255,54 +238,35 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
 
   // The window: the block holding s_hat, which has no key in the tree. While
   // s_hat stays inside its segment, and that segment is nearer than a bound
-  // on the rest of the block, only that segment is measured. Otherwise every
-  // other segment of the block is measured unless its tangent-plane bound
-  // already puts it beyond the best.
+  // on the rest of the block, only that segment is measured; otherwise the
+  // whole block is.
   const std::size_t home = last_.segment / kSegmentsPerBlock;
   if (!home_excluded_ || home != home_block_) enter_home(home);
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
-  Real best_distance = std::sqrt(best_hit.distance2);
-  const bool within_segment = rest_known_ && best_hit.t > Real(0) && best_distance < rest_key_m_ - travelled_m_;
+  const bool within_segment = rest_known_ && best_hit.t > Real(0) &&
+                              std::sqrt(best_hit.distance2) < rest_key_m_ - travelled_m_;
   if (!within_segment) {
     ++stats_.window_scans;
-    const std::size_t first = first_segment(home);
-    const Vec3 x_rel = x - path.vertex(Path::first_vertex(home));
-    // Rounding of the bounds (their terms are at most |x_rel| and the
-    // distance), with a wide factor: a segment is passed over only when its
-    // bound clears the best by this much.
-    const Real margin_m = Real(0x1p-18) * (std::fabs(x_rel.x()) + std::fabs(x_rel.y()) + std::fabs(x_rel.z()) +
-                                           best_distance) + Real(1e-9);
-    refresh_bound(path, best, best_hit, x, x_rel);
-    Real rest = kInfinity;  // a lower bound on the block's segments but the best
+    best = first_segment(home);
+    best_hit = SegmentHit{kInfinity, 0};
+    Real rest2 = kInfinity;  // the nearest segment of the block but the best
     // bound: kSegmentsPerBlock
-    for (std::size_t i = first; i < end_segment(path, home); ++i) {
-      if (i == last_.segment) continue;
-      const std::size_t k = i - first;
-      if ((bounds_known_ & (1U << k)) != 0) {
-        const Real lower = bound_c_m_[k] + bound_u_[k].dot(x_rel) - margin_m;
-        if (lower >= best_distance) {
-          if (lower < rest) rest = lower;
-          continue;
-        }
-      }
-      ++stats_.segments_measured;
+    for (std::size_t i = first_segment(home); i < end_segment(path, home); ++i) {
       const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
-      refresh_bound(path, i, h, x, x_rel);
-      const Real distance = std::sqrt(h.distance2);
-      // Ties go to the lower index, as in a scan from the block's start.
-      if (h.distance2 < best_hit.distance2 || (h.distance2 == best_hit.distance2 && i < best)) {
-        if (best_distance < rest) rest = best_distance;
+      if (h.distance2 < best_hit.distance2) {
+        rest2 = best_hit.distance2;
         best = i;
         best_hit = h;
-        best_distance = distance;
-      } else if (distance < rest) {
-        rest = distance;
+      } else if (h.distance2 < rest2) {
+        rest2 = h.distance2;
       }
     }
-    rest_key_m_ = travelled_m_ + rest;
+    stats_.segments_measured += static_cast<std::uint32_t>(end_segment(path, home) - first_segment(home) - 1);
+    rest_key_m_ = travelled_m_ + std::sqrt(rest2);
     rest_known_ = true;
   }
+  Real best_distance = std::sqrt(best_hit.distance2);
   home_key_m_ = travelled_m_ + best_distance;  // the block's distance, for when the window leaves it
 
   // Certify: every other block must be at least as far as the window's best.

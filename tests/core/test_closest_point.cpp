@@ -147,10 +147,11 @@ TEST(ClosestPoint, testThatResolvedTrackerIsExactWheneverMinimiserIsUnique) {
   std::printf("\n  random walk: %d ticks compared with brute force, %u acquiring\n", compared,
               static_cast<unsigned>(tracker.stats().acquiring_ticks));
   // Steps of up to 0.87 mm per tick (58 times v_max at 1 kHz) and a jump
-  // every 50 ticks: bounded work per tick leaves about a fifth of the ticks
-  // acquiring (hard fixtures hold, soft ones go isotropic at c_tau).
-  CHECK_TRUE(compared > 11000);
-  CHECK_TRUE(tracker.stats().acquiring_ticks < 15000 / 4);
+  // every 50 ticks: bounded work per tick (64 units of a rebuild) leaves
+  // about a quarter of the ticks acquiring (hard fixtures hold, soft ones go
+  // isotropic at c_tau).
+  CHECK_TRUE(compared > 10500);
+  CHECK_TRUE(tracker.stats().acquiring_ticks < 15000 * 28 / 100);
 }
 
 // A hairpin: two legs 2 mm apart joined by a U-turn. Moving along the path,
@@ -200,18 +201,18 @@ TEST(ClosestPoint, testThatTrackerCostPerTickIsBoundedAlongPath) {
   CHECK_EQUAL(1U, tracker.stats().acquisitions - start.acquisitions);
   CHECK_TRUE(tracker.stats().acquiring_ticks - start.acquiring_ticks <= vf::reacquire_tick_bound(4096));
   // The work per tick, in segment measurements (a capsule check counts as
-  // one): the segment of s_hat, the window's segments that their
-  // tangent-plane bounds do not clear, capsules and block scans. The path is
-  // dense (17 um between vertices, the tool 0.3 mm off), so that most ticks
-  // go past the one-segment fast path, yet measure few of the home block's
-  // other segments.
+  // one): the segment of s_hat, the rest of the home block when the
+  // one-segment fast path fails, capsules and block scans. Below the 16 of a
+  // two-block window, although the path is dense (17 um between vertices, the
+  // tool 0.3 mm off), so that most ticks measure the whole home block and a
+  // neighbour's capsule.
   const vf::TrackerStats& now = tracker.stats();
   const double segments = static_cast<double>(ticks) +
                           static_cast<double>(now.segments_measured - start.segments_measured) +
                           static_cast<double>(now.block_checks - start.block_checks) +
                           static_cast<double>(now.block_scans - start.block_scans) * vf::kSegmentsPerBlock;
   std::printf("\n  tracker work along a dense path: %.2f segments per tick\n", segments / ticks);
-  CHECK_TRUE(segments / ticks < 4.0);
+  CHECK_TRUE(segments / ticks < 12.0);
 }
 
 // The tool goes along a dense 4,096-vertex path and back until it has

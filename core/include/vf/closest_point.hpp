@@ -6,7 +6,8 @@
 // docs/architecture.md, "Closest point"):
 // - each tick it measures the segment of the last s_hat and, unless that is
 //   certified nearer than the rest of its block (a bound kept like the
-//   blocks' below), the whole block: the window;
+//   blocks' below), the whole block: the window; that block (home) has no
+//   key in the tree while the window holds it;
 // - every other block carries a lower bound on its distance to the tool,
 //   kept valid as the tool moves by the 1-Lipschitz property of distance
 //   (bound - distance travelled since it was computed); a min-tree over the
@@ -15,7 +16,9 @@
 //   kMaxBlockChecksPerTick capsule bounds and kMaxBlockScansPerTick exact
 //   block scans per tick.
 // No tick searches globally. On start-up, after reset(), after a jump of more
-// than kRestartStep_m and when the path shrinks, the bounds are rebuilt from the blocks' capsules, at most
+// than kRestartStep_m, when the path shrinks and when more blocks than
+// kMaxBlockChecksPerTick are appended at once, the bounds are rebuilt from the
+// blocks' capsules, at most
 // kSweepWorkPerTick of work per tick; and when a tick's checks run out
 // before every block is cleared, the next tick carries on from the keys
 // refreshed so far. Until an answer is certified, update() returns an invalid
@@ -24,7 +27,8 @@
 // at c_tau. For a tool that holds still it takes at most
 // reacquire_tick_bound(capacity) ticks.
 // So every valid answer equals the global minimiser of eq. (9) whenever that
-// is unique.
+// is unique. T is rebased to zero every kRebaseTravel_m of travel, spread
+// over at most rebase_tick_bound(capacity) ticks of kRebaseNodesPerTick nodes.
 // Ties between neighbouring segments (the tool in the wedge outside a corner,
 // where both clamp to the shared vertex) go to the lower index, exactly as in
 // closest_point_global. A tie between distant parts of the path keeps the
@@ -66,7 +70,7 @@ class ClosestPointTracker {
   static constexpr Real kRestartStep_m = 0.002F;
   // The rebuild's work per tick, in inner nodes (a minimum of two keys); a
   // leaf (a block's capsule bound) counts as kSweepLeafWork of them.
-  static constexpr std::size_t kSweepWorkPerTick = 128;
+  static constexpr std::size_t kSweepWorkPerTick = 64;
   static constexpr std::size_t kSweepLeafWork = 8;
   // T is rebased to zero after this much travel, kRebaseNodesPerTick tree
   // nodes per tick.
@@ -105,8 +109,6 @@ class ClosestPointTracker {
   void rebase_step();
   // The window moves to block `home`: the block left gets its key back.
   void enter_home(std::size_t home);
-  // Segment `segment` of the home block measured at x: its tangent-plane bound.
-  void refresh_bound(const Path& path, std::size_t segment, const SegmentHit& hit, const Vec3& x, const Vec3& x_rel);
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
   std::size_t leaves_;  // a power of two >= block count
@@ -127,12 +129,6 @@ class ClosestPointTracker {
   std::size_t home_block_ = 0;
   bool home_excluded_ = false;
   Real home_key_m_ = 0;
-  // Tangent-plane lower bounds on the home block's segments: segment
-  // first + k is at least bound_c_m_[k] + bound_u_[k] . (x - first vertex)
-  // away, when bit k of bounds_known_ is set.
-  Vec3 bound_u_[kSegmentsPerBlock] = {};
-  Real bound_c_m_[kSegmentsPerBlock] = {};
-  std::uint32_t bounds_known_ = 0;
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set
   ClosestPoint last_;

@@ -129,7 +129,7 @@ void ClosestPointTracker::rebase_step() {
   rebase_next_ = stop == 1 ? 0 : stop;
 }
 
-bool ClosestPointTracker::sweep(const Path& path, const Vec3& x) {
+bool ClosestPointTracker::sweep(const Path& path, const Vec3& x, std::size_t* work_done) {
   // Leaves first (a block's capsule bound, or no block), then the inner nodes
   // from the bottom up, so that each node's children are written before it.
   const std::size_t nodes = 2 * leaves_ - 1;
@@ -147,6 +147,7 @@ bool ClosestPointTracker::sweep(const Path& path, const Vec3& x) {
     const Real r = tree_[2 * node + 1];
     tree_[node] = l < r ? l : r;
   }
+  *work_done = work;
   return sweep_next_ == nodes;
 }
 
@@ -229,11 +230,16 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   last_x_ = x;
   rebase_step();
   if (sweep_next_ < 2 * leaves_ - 1) {
-    if (!sweep(path, x)) return acquiring();
-    // Whole: the window starts at the block that may be nearest, this tick
-    // (a tick's work is then the rest of the rebuild and one window).
+    const bool started_this_tick = sweep_next_ == 0;
+    std::size_t sweep_work = 0;
+    if (!sweep(path, x, &sweep_work)) return acquiring();
+    // Whole: the window starts at the block that may be nearest. It runs this
+    // tick when the rebuild left it at least half a tick's work, or took this
+    // one tick (a short path); otherwise next tick, so that no tick does a
+    // full share of both.
     last_.segment = first_segment(min_block());
     rest_known_ = false;
+    if (!started_this_tick && 2 * sweep_work > kSweepWorkPerTick) return acquiring();
   }
 
   // The window: the block holding s_hat, which has no key in the tree. While

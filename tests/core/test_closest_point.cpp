@@ -147,11 +147,10 @@ TEST(ClosestPoint, testThatResolvedTrackerIsExactWheneverMinimiserIsUnique) {
   std::printf("\n  random walk: %d ticks compared with brute force, %u acquiring\n", compared,
               static_cast<unsigned>(tracker.stats().acquiring_ticks));
   // Steps of up to 0.87 mm per tick (58 times v_max at 1 kHz) and a jump
-  // every 50 ticks: bounded work per tick (64 units of a rebuild) leaves
-  // about a quarter of the ticks acquiring (hard fixtures hold, soft ones go
-  // isotropic at c_tau).
-  CHECK_TRUE(compared > 10500);
-  CHECK_TRUE(tracker.stats().acquiring_ticks < 15000 * 28 / 100);
+  // every 50 ticks: bounded work per tick leaves about a fifth of the ticks
+  // acquiring (hard fixtures hold, soft ones go isotropic at c_tau).
+  CHECK_TRUE(compared > 11000);
+  CHECK_TRUE(tracker.stats().acquiring_ticks < 15000 / 4);
 }
 
 // A hairpin: two legs 2 mm apart joined by a U-turn. Moving along the path,

@@ -70,7 +70,7 @@ class ClosestPointTracker {
   static constexpr Real kRestartStep_m = 0.002F;
   // The rebuild's work per tick, in inner nodes (a minimum of two keys); a
   // leaf (a block's capsule bound) counts as kSweepLeafWork of them.
-  static constexpr std::size_t kSweepWorkPerTick = 64;
+  static constexpr std::size_t kSweepWorkPerTick = 128;
   static constexpr std::size_t kSweepLeafWork = 8;
   // T is rebased to zero after this much travel, kRebaseNodesPerTick tree
   // nodes per tick.
@@ -92,7 +92,8 @@ class ClosestPointTracker {
 
  private:
   // One tick's share of rebuilding every key; true when the tree is whole.
-  bool sweep(const Path& path, const Vec3& x);
+  // *work: the work done this tick.
+  bool sweep(const Path& path, const Vec3& x, std::size_t* work);
   std::size_t min_block() const;
   ClosestPoint acquiring();
   void set_key(std::size_t block, Real key);
@@ -144,7 +145,8 @@ constexpr std::size_t tracker_leaf_count(std::size_t vertex_capacity) {
 
 // Ticks from start-up (or a jump whose answer the window cannot certify) to a
 // certified answer, for a tool that holds still, on a path of
-// `vertex_capacity` vertices: the rebuild, then ticks that each clear at least
+// `vertex_capacity` vertices: the rebuild (whose last tick certifies nothing
+// when the rebuild filled over half of it), then ticks that each clear at least
 // kMaxBlockScansPerTick blocks for good (a cleared block's key is at least
 // the best distance, which only falls), then the certifying tick. Tested at
 // full capacity with every block equally near (the tool at a circle's centre).
@@ -156,7 +158,7 @@ constexpr std::size_t reacquire_tick_bound(std::size_t vertex_capacity) {
   const std::size_t sweep_ticks = (sweep_work + ClosestPointTracker::kSweepWorkPerTick - 1) /
                                       (ClosestPointTracker::kSweepWorkPerTick - ClosestPointTracker::kSweepLeafWork + 1) +
                                   1;
-  return sweep_ticks - 1 +
+  return sweep_ticks +
          (blocks + ClosestPointTracker::kMaxBlockScansPerTick - 1) / ClosestPointTracker::kMaxBlockScansPerTick +
          1;
 }

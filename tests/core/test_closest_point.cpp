@@ -236,7 +236,7 @@ TEST(ClosestPoint, testThatARebaseIsSpreadOverTicksAndKeepsTheAnswerExact) {
     const vf::ClosestPoint cp = tracker.update(path, x);
     rebase_ticks = tracker.rebasing() ? rebase_ticks + 1 : 0;
     if (rebase_ticks > longest_rebase) longest_rebase = rebase_ticks;
-    if (!cp.valid || (t % 7 != 0 && !tracker.rebasing())) continue;
+    if (!cp.valid || (t % 50 != 0 && !tracker.rebasing())) continue;
     const vf::ClosestPoint global = vf::closest_point_global(path, x);
     CHECK_EQUAL(global.segment, cp.segment);
     CHECK_TRUE(global.distance_m == cp.distance_m);

@@ -47,6 +47,7 @@ ClosestPoint closest_point_global(const Path& path, const Vec3& x) {
   if (path.size() == 1) return single_vertex(path, x);
   std::size_t best = 0;
   SegmentHit best_hit = nearest_on_segment(path.vertex(0), path.vertex(1), x);
+  // bound: Capacity - 1 segments of the PathBuffer; not called in a tick
   for (std::size_t i = 1; i < path.segment_count(); ++i) {
     const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
     if (h.distance2 < best_hit.distance2) {
@@ -57,43 +58,96 @@ ClosestPoint closest_point_global(const Path& path, const Vec3& x) {
   return make_result(path, best, best_hit.t, best_hit.distance2);
 }
 
-void ClosestPointTracker::set_key(std::size_t block, Real key) {
+template <bool kRebasing>
+Real ClosestPointTracker::node_key(std::size_t node) const {
+  return kRebasing && node < rebase_next_ ? tree_[node] - rebase_offset_m_ : tree_[node];
+}
+
+template <bool kRebasing>
+void ClosestPointTracker::set_node_key(std::size_t node, Real key) {
+  tree_[node] = kRebasing && node < rebase_next_ ? key + rebase_offset_m_ : key;
+}
+
+template <bool kRebasing>
+void ClosestPointTracker::set_key_in(std::size_t block, Real key) {
   std::size_t node = leaves_ + block;
-  tree_[node] = key;
+  set_node_key<kRebasing>(node, key);
+  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
   while (node > 1) {
     node /= 2;
-    const Real l = tree_[2 * node];
-    const Real r = tree_[2 * node + 1];
-    tree_[node] = l < r ? l : r;
+    const Real l = node_key<kRebasing>(2 * node);
+    const Real r = node_key<kRebasing>(2 * node + 1);
+    set_node_key<kRebasing>(node, l < r ? l : r);
   }
 }
 
-bool ClosestPointTracker::find_block_below(Real threshold, std::size_t* block) const {
+void ClosestPointTracker::set_key(std::size_t block, Real key) {
+  if (rebase_next_ == 0) {
+    set_key_in<false>(block, key);
+  } else {
+    set_key_in<true>(block, key);
+  }
+}
+
+template <bool kRebasing>
+bool ClosestPointTracker::find_block_below_in(Real threshold, std::size_t* block) const {
   // Every inner node is the minimum of its children: the leaf of the least
   // key, in log2(leaves_) steps, nearest first (ties to the left).
-  if (!(tree_[1] < threshold)) return false;
+  if (!(node_key<kRebasing>(1) < threshold)) return false;
   std::size_t node = 1;
-  while (node < leaves_) node = tree_[2 * node + 1] < tree_[2 * node] ? 2 * node + 1 : 2 * node;
+  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
+  while (node < leaves_) {
+    node = node_key<kRebasing>(2 * node + 1) < node_key<kRebasing>(2 * node) ? 2 * node + 1 : 2 * node;
+  }
   *block = node - leaves_;
   return true;
 }
 
-bool ClosestPointTracker::sweep(const Path& path, const Vec3& x) {
+bool ClosestPointTracker::find_block_below(Real threshold, std::size_t* block) const {
+  return rebase_next_ == 0 ? find_block_below_in<false>(threshold, block) : find_block_below_in<true>(threshold, block);
+}
+
+void ClosestPointTracker::rebase_step() {
+  if (rebase_next_ == 0 && travelled_m_ > kRebaseTravel_m && sweep_next_ == 2 * leaves_ - 1) {
+    // Rebase T to zero so that key - T keeps sub-micrometre resolution:
+    // every node's key falls by the old T, a share of the nodes per tick.
+    // Until a node's turn it reads as its stored key less the offset, so
+    // the tree stays whole meanwhile (rounding is monotonic, so every inner
+    // node stays the minimum of its children).
+    rebase_offset_m_ = travelled_m_;
+    rest_key_m_ -= travelled_m_;
+    home_key_m_ -= travelled_m_;
+    travelled_m_ = 0;
+    rebase_next_ = 2 * leaves_;
+    ++stats_.rebases;
+  }
+  if (rebase_next_ == 0) return;
+  // Highest index first: leaves, then inner nodes from the bottom up.
+  const std::size_t stop = rebase_next_ > kRebaseNodesPerTick + 1 ? rebase_next_ - kRebaseNodesPerTick : 1;
+  // bound: kRebaseNodesPerTick
+  for (std::size_t node = rebase_next_ - 1; node >= stop; --node) tree_[node] -= rebase_offset_m_;
+  rebase_next_ = stop == 1 ? 0 : stop;
+}
+
+bool ClosestPointTracker::sweep(const Path& path, const Vec3& x, std::size_t* work_done) {
   // Leaves first (a block's capsule bound, or no block), then the inner nodes
   // from the bottom up, so that each node's children are written before it.
   const std::size_t nodes = 2 * leaves_ - 1;
   std::size_t work = 0;
+  // bound: kSweepWorkPerTick / kSweepLeafWork leaves
   for (; sweep_next_ < leaves_ && work + kSweepLeafWork <= kSweepWorkPerTick; ++sweep_next_) {
     const std::size_t b = sweep_next_;
     tree_[leaves_ + b] = b < block_count_ ? travelled_m_ + block_bound(path, b, x) : kInfinity;
     work += b < block_count_ ? kSweepLeafWork : 1;
   }
+  // bound: kSweepWorkPerTick inner nodes
   for (; sweep_next_ >= leaves_ && sweep_next_ < nodes && work < kSweepWorkPerTick; ++sweep_next_, ++work) {
     const std::size_t node = nodes - sweep_next_;  // leaves_ - 1 down to 1
     const Real l = tree_[2 * node];
     const Real r = tree_[2 * node + 1];
     tree_[node] = l < r ? l : r;
   }
+  *work_done = work;
   return sweep_next_ == nodes;
 }
 
@@ -109,6 +163,16 @@ ClosestPoint ClosestPointTracker::acquiring() {
   ClosestPoint r;
   r.acquiring = true;
   return r;
+}
+
+void ClosestPointTracker::enter_home(std::size_t home) {
+  // The block left behind gets back a key: its distance at the last window
+  // (every one of its segments was measured or bounded there).
+  if (home_excluded_) set_key(home_block_, home_key_m_);
+  set_key(home, kInfinity);  // the window covers it; no search finds it
+  home_block_ = home;
+  home_excluded_ = true;
+  rest_known_ = false;
 }
 
 ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
@@ -127,11 +191,16 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     const std::size_t old_blocks = block_count_;
     block_count_ = path.block_count();
     path_revision_ = path.revision();
-    if (block_count_ > leaves_ || block_count_ < old_blocks) {
-      initialized_ = false;
+    if (block_count_ > leaves_ || block_count_ < old_blocks ||
+        block_count_ - old_blocks >= kMaxBlockChecksPerTick) {
+      initialized_ = false;  // shorter, or more new blocks than a tick's checks: rebuild
     } else if (initialized_ && old_blocks > 0) {
-      // Appended vertices: the last old block and all new ones have no bound yet.
-      for (std::size_t b = old_blocks - 1; b < block_count_; ++b) set_key(b, -kInfinity);
+      // Appended vertices: the last old block and all new ones have no bound
+      // yet (the home block has none in the tree: the window measures it).
+      // bound: kMaxBlockChecksPerTick blocks (more rebuild, above)
+      for (std::size_t b = old_blocks - 1; b < block_count_; ++b) {
+        if (!(home_excluded_ && b == home_block_)) set_key(b, -kInfinity);
+      }
     }
   }
   if (block_count_ > leaves_) {
@@ -141,6 +210,8 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     block_count_ = path.block_count() < leaves_ ? path.block_count() : leaves_;
     ++stats_.acquisitions;
     sweep_next_ = 0;
+    home_excluded_ = false;
+    rebase_next_ = 0;  // the rebuild rewrites every node
     travelled_m_ = 0;
     last_x_ = x;
     initialized_ = true;
@@ -152,28 +223,31 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     // new answer sooner than the stale ones would.
     ++stats_.acquisitions;
     sweep_next_ = 0;
+    home_excluded_ = false;
+    rebase_next_ = 0;
   }
   travelled_m_ += step_m;
   last_x_ = x;
-  if (travelled_m_ > Real(0.25)) {
-    // Rebase T so that key - T keeps sub-micrometre resolution. Rounding is
-    // monotonic, so every inner node stays the minimum of its children.
-    for (std::size_t node = 1; node < 2 * leaves_; ++node) tree_[node] -= travelled_m_;
-    rest_key_m_ -= travelled_m_;
-    travelled_m_ = 0;
-  }
+  rebase_step();
   if (sweep_next_ < 2 * leaves_ - 1) {
-    if (!sweep(path, x)) return acquiring();
-    // Whole: the window starts at the block that may be nearest, this tick
-    // (a tick's work is then the rest of the rebuild and one window).
+    const bool started_this_tick = sweep_next_ == 0;
+    std::size_t sweep_work = 0;
+    if (!sweep(path, x, &sweep_work)) return acquiring();
+    // Whole: the window starts at the block that may be nearest. It runs this
+    // tick when the rebuild left it at least half a tick's work, or took this
+    // one tick (a short path); otherwise next tick, so that no tick does a
+    // full share of both.
     last_.segment = first_segment(min_block());
     rest_known_ = false;
+    if (!started_this_tick && 2 * sweep_work > kSweepWorkPerTick) return acquiring();
   }
 
-  // The window: the block holding s_hat. While s_hat stays inside its
-  // segment, and that segment is nearer than a bound on the rest of the block,
-  // only that segment is measured; otherwise the whole block is.
+  // The window: the block holding s_hat, which has no key in the tree. While
+  // s_hat stays inside its segment, and that segment is nearer than a bound
+  // on the rest of the block, only that segment is measured; otherwise the
+  // whole block is.
   const std::size_t home = last_.segment / kSegmentsPerBlock;
+  if (!home_excluded_ || home != home_block_) enter_home(home);
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
   const bool within_segment = rest_known_ && best_hit.t > Real(0) &&
@@ -183,6 +257,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     best = first_segment(home);
     best_hit = SegmentHit{kInfinity, 0};
     Real rest2 = kInfinity;  // the nearest segment of the block but the best
+    // bound: kSegmentsPerBlock
     for (std::size_t i = first_segment(home); i < end_segment(path, home); ++i) {
       const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
       if (h.distance2 < best_hit.distance2) {
@@ -193,17 +268,18 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
         rest2 = h.distance2;
       }
     }
+    stats_.segments_measured += static_cast<std::uint32_t>(end_segment(path, home) - first_segment(home) - 1);
     rest_key_m_ = travelled_m_ + std::sqrt(rest2);
     rest_known_ = true;
   }
-  // The home block's key is the window's best, so that no search below finds it.
-  set_key(home, travelled_m_ + std::sqrt(best_hit.distance2));
+  Real best_distance = std::sqrt(best_hit.distance2);
+  home_key_m_ = travelled_m_ + best_distance;  // the block's distance, for when the window leaves it
 
   // Certify: every other block must be at least as far as the window's best.
-  Real best_distance = std::sqrt(best_hit.distance2);
   std::size_t checks = 0;
   std::size_t scans = 0;
   std::size_t candidate = 0;
+  // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {
     if (checks == kMaxBlockChecksPerTick) {
       last_.segment = best;  // the next tick's window, and its keys so far, carry on
@@ -223,6 +299,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     ++scans;
     ++stats_.block_scans;
     Real block_best2 = kInfinity;
+    // bound: kSegmentsPerBlock
     for (std::size_t i = first_segment(candidate); i < end_segment(path, candidate); ++i) {
       const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
       if (h.distance2 < block_best2) block_best2 = h.distance2;
@@ -238,7 +315,6 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       ++stats_.jumps;
     }
   }
-  if (best / kSegmentsPerBlock != home) rest_known_ = false;  // the answer left the home block
   if (best > 0 && !(best_hit.t > Real(0))) {
     // The answer is the segment's first vertex, which the previous segment
     // shares: in the wedge outside a corner both tie exactly. Ties go to the

@@ -6,7 +6,8 @@
 // docs/architecture.md, "Closest point"):
 // - each tick it measures the segment of the last s_hat and, unless that is
 //   certified nearer than the rest of its block (a bound kept like the
-//   blocks' below), the whole block: the window;
+//   blocks' below), the whole block: the window; that block (home) has no
+//   key in the tree while the window holds it;
 // - every other block carries a lower bound on its distance to the tool,
 //   kept valid as the tool moves by the 1-Lipschitz property of distance
 //   (bound - distance travelled since it was computed); a min-tree over the
@@ -15,7 +16,9 @@
 //   kMaxBlockChecksPerTick capsule bounds and kMaxBlockScansPerTick exact
 //   block scans per tick.
 // No tick searches globally. On start-up, after reset(), after a jump of more
-// than kRestartStep_m and when the path shrinks, the bounds are rebuilt from the blocks' capsules, at most
+// than kRestartStep_m, when the path shrinks and when more blocks than
+// kMaxBlockChecksPerTick are appended at once, the bounds are rebuilt from the
+// blocks' capsules, at most
 // kSweepWorkPerTick of work per tick; and when a tick's checks run out
 // before every block is cleared, the next tick carries on from the keys
 // refreshed so far. Until an answer is certified, update() returns an invalid
@@ -24,7 +27,8 @@
 // at c_tau. For a tool that holds still it takes at most
 // reacquire_tick_bound(capacity) ticks.
 // So every valid answer equals the global minimiser of eq. (9) whenever that
-// is unique.
+// is unique. T is rebased to zero every kRebaseTravel_m of travel, spread
+// over at most rebase_tick_bound(capacity) ticks of kRebaseNodesPerTick nodes.
 // Ties between neighbouring segments (the tool in the wedge outside a corner,
 // where both clamp to the shared vertex) go to the lower index, exactly as in
 // closest_point_global. A tie between distant parts of the path keeps the
@@ -53,6 +57,8 @@ struct TrackerStats {
   std::uint32_t block_checks = 0;     // capsule bounds evaluated
   std::uint32_t block_scans = 0;      // blocks searched segment by segment
   std::uint32_t jumps = 0;            // the answer left the window for a closer block
+  std::uint32_t segments_measured = 0;  // window segments measured beyond the one of s_hat
+  std::uint32_t rebases = 0;          // rebases of T (each spread over ticks)
 };
 
 class ClosestPointTracker {
@@ -66,6 +72,10 @@ class ClosestPointTracker {
   // leaf (a block's capsule bound) counts as kSweepLeafWork of them.
   static constexpr std::size_t kSweepWorkPerTick = 128;
   static constexpr std::size_t kSweepLeafWork = 8;
+  // T is rebased to zero after this much travel, kRebaseNodesPerTick tree
+  // nodes per tick.
+  static constexpr Real kRebaseTravel_m = 0.25F;
+  static constexpr std::size_t kRebaseNodesPerTick = 64;
 
   ClosestPointTracker(const ClosestPointTracker&) = delete;
   ClosestPointTracker& operator=(const ClosestPointTracker&) = delete;
@@ -73,6 +83,8 @@ class ClosestPointTracker {
   ClosestPoint update(const Path& path, const Vec3& x);
   void reset() { initialized_ = false; }
   const TrackerStats& stats() const { return stats_; }
+  // A rebase of T is in progress (docs/architecture.md, "Closest point").
+  bool rebasing() const { return rebase_next_ != 0; }
 
  protected:
   ClosestPointTracker(Real* tree, std::size_t leaves) : tree_(tree), leaves_(leaves) {}
@@ -80,11 +92,24 @@ class ClosestPointTracker {
 
  private:
   // One tick's share of rebuilding every key; true when the tree is whole.
-  bool sweep(const Path& path, const Vec3& x);
+  // *work: the work done this tick.
+  bool sweep(const Path& path, const Vec3& x, std::size_t* work);
   std::size_t min_block() const;
   ClosestPoint acquiring();
   void set_key(std::size_t block, Real key);
   bool find_block_below(Real threshold, std::size_t* block) const;
+  // The tree read and written through a rebase in progress (kRebasing), or not.
+  template <bool kRebasing>
+  Real node_key(std::size_t node) const;
+  template <bool kRebasing>
+  void set_node_key(std::size_t node, Real key);
+  template <bool kRebasing>
+  void set_key_in(std::size_t block, Real key);
+  template <bool kRebasing>
+  bool find_block_below_in(Real threshold, std::size_t* block) const;
+  void rebase_step();
+  // The window moves to block `home`: the block left gets its key back.
+  void enter_home(std::size_t home);
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
   std::size_t leaves_;  // a power of two >= block count
@@ -96,6 +121,15 @@ class ClosestPointTracker {
   Real rest_key_m_ = 0;
   bool rest_known_ = false;
   std::size_t sweep_next_ = 0;  // next tree node of the rebuild; 2 * leaves_ - 1 when whole
+  // A rebase in progress: nodes [1, rebase_next_) still hold key + rebase_offset_m_
+  // (0: none).
+  std::size_t rebase_next_ = 0;
+  Real rebase_offset_m_ = 0;
+  // The home block, whose leaf holds kInfinity while home_excluded_, and
+  // home_key_m_ - T, its distance at the last window.
+  std::size_t home_block_ = 0;
+  bool home_excluded_ = false;
+  Real home_key_m_ = 0;
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set
   ClosestPoint last_;
@@ -104,13 +138,15 @@ class ClosestPointTracker {
 
 constexpr std::size_t tracker_leaf_count(std::size_t vertex_capacity) {
   std::size_t n = 1;
+  // bound: log2(path_block_count(vertex_capacity)) + 1 doublings, at compile time
   while (n < path_block_count(vertex_capacity)) n *= 2;
   return n;
 }
 
 // Ticks from start-up (or a jump whose answer the window cannot certify) to a
 // certified answer, for a tool that holds still, on a path of
-// `vertex_capacity` vertices: the rebuild, then ticks that each clear at least
+// `vertex_capacity` vertices: the rebuild (whose last tick certifies nothing
+// when the rebuild filled over half of it), then ticks that each clear at least
 // kMaxBlockScansPerTick blocks for good (a cleared block's key is at least
 // the best distance, which only falls), then the certifying tick. Tested at
 // full capacity with every block equally near (the tool at a circle's centre).
@@ -122,9 +158,15 @@ constexpr std::size_t reacquire_tick_bound(std::size_t vertex_capacity) {
   const std::size_t sweep_ticks = (sweep_work + ClosestPointTracker::kSweepWorkPerTick - 1) /
                                       (ClosestPointTracker::kSweepWorkPerTick - ClosestPointTracker::kSweepLeafWork + 1) +
                                   1;
-  return sweep_ticks - 1 +
+  return sweep_ticks +
          (blocks + ClosestPointTracker::kMaxBlockScansPerTick - 1) / ClosestPointTracker::kMaxBlockScansPerTick +
          1;
+}
+
+// Ticks a rebase of T takes: every tree node, kRebaseNodesPerTick per tick.
+constexpr std::size_t rebase_tick_bound(std::size_t vertex_capacity) {
+  return (2 * tracker_leaf_count(vertex_capacity) - 1 + ClosestPointTracker::kRebaseNodesPerTick - 1) /
+         ClosestPointTracker::kRebaseNodesPerTick;
 }
 
 template <std::size_t Capacity = kDefaultPathCapacity>

@@ -67,6 +67,7 @@ void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32
   if ((force_status & hal::kForceTimeout) != 0) latch.detect(Fault::ForceTimeout, 0xFF, 0);
   const std::size_t channels = force_channels < hal::kMaxForceChannels ? force_channels : hal::kMaxForceChannels;
   bool same = have_codes_;
+  // bound: kMaxForceChannels (clamped above)
   for (std::size_t ch = 0; ch < channels; ++ch) {
     const std::int32_t code = codes[ch];
     if (code < fine_code_min_ || code > fine_code_max_) check_code(code, static_cast<std::uint8_t>(ch), latch);

@@ -63,6 +63,7 @@ void HostLink::poll(hal::SerialPort& port, std::uint64_t now_us) {
   const std::size_t n = read < sizeof bytes ? read : sizeof bytes;
   // Each pass consumes at least one byte: at most n passes.
   std::size_t i = 0;
+  // bound: kMaxBytesPerPoll passes (each consumes at least one byte of the read)
   while (i < n) {
     bool frame_done = false;
     i += decoder_.push(bytes + i, n - i, frame_done);
@@ -84,6 +85,7 @@ void HostLink::send(const M& m) {
     return;
   }
   // Behind whatever is queued, the telemetry frame being encoded included.
+  // bound: kMaxWireFrame (the encoded frame)
   for (std::size_t i = 0; i < n; ++i) queue_[(tail_ + i) & (kTxQueueBytes - 1)] = frame[i];
   tail_ += n;
 }

@@ -61,6 +61,7 @@ bool FrameStreamEncoder::encode_some(std::size_t budget) {
   }
   // COBS in place: raw byte i goes to wire byte i + 1; a zero becomes the
   // code byte of the block that follows it.
+  // bound: kMaxWireFrame (end is within the staged frame)
   for (std::size_t i = pos_; i < end; ++i) {
     const std::size_t at = (start_ + i + 1) & mask_;
     const std::uint8_t b = raw_[i];
@@ -103,6 +104,7 @@ bool FrameDecoder::push(std::uint8_t byte) {
 std::size_t FrameDecoder::push(const std::uint8_t* data, std::size_t size, bool& frame_done) {
   frame_done = false;
   State st = state_;  // in registers for the loop; stored back at the end
+  // bound: kMaxBytesPerPoll in a tick (HostLink::poll reads at most that)
   for (std::size_t i = 0; i < size; ++i) {
     const std::uint8_t b = data[i];
     if (b == kDelimiter) {
@@ -122,6 +124,7 @@ std::size_t FrameDecoder::push(const std::uint8_t* data, std::size_t size, bool&
       if (run > size - i) run = size - i;
       if (run > kMaxFrame - st.size) run = kMaxFrame - st.size;
       std::size_t j = 0;
+      // bound: kMaxFrame (run is at most what the buffer has left)
       for (; j < run; ++j) {
         const std::uint8_t d = data[i + j];
         if (d == kDelimiter) break;

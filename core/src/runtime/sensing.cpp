@@ -148,10 +148,12 @@ void Sensing::update(const std::uint32_t (&counts)[kAxisCount], std::uint8_t cou
   // Force: tare, calibration matrix, rotation, low-pass.
   const std::size_t channels = config_.force_channels;
   if (taring()) {
+    // bound: kMaxForceChannels (configure refuses more)
     for (std::size_t i = 0; i < channels; ++i) tare_sum_[i] += codes[i];
     ++tare_count_;
     if (!taring()) {
       const Real n = static_cast<Real>(tare_count_);
+      // bound: kMaxForceChannels (configure refuses more)
       for (std::size_t i = 0; i < channels; ++i) bias_[i] = static_cast<Real>(tare_sum_[i]) / n;
       force_filter_.reset(Vec3::Zero());
       torque_filter_.reset(Vec3::Zero());

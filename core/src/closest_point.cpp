@@ -69,15 +69,38 @@ void ClosestPointTracker::set_node_key(std::size_t node, Real key) {
 }
 
 template <bool kRebasing>
+void ClosestPointTracker::refresh_node(std::size_t node) {
+  const Real l = node_key<kRebasing>(2 * node);
+  const Real r = node_key<kRebasing>(2 * node + 1);
+  set_node_key<kRebasing>(node, l < r ? l : r);
+}
+
+template <bool kRebasing>
 void ClosestPointTracker::set_key_in(std::size_t block, Real key) {
   std::size_t node = leaves_ + block;
   set_node_key<kRebasing>(node, key);
   // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
   while (node > 1) {
     node /= 2;
-    const Real l = node_key<kRebasing>(2 * node);
-    const Real r = node_key<kRebasing>(2 * node + 1);
-    set_node_key<kRebasing>(node, l < r ? l : r);
+    refresh_node<kRebasing>(node);
+  }
+}
+
+template <bool kRebasing>
+void ClosestPointTracker::set_keys_in(std::size_t block_a, Real key_a, std::size_t block_b, Real key_b) {
+  // Every leaf is at the same depth (leaves_ is a power of two): the two
+  // paths climb level by level, children before parents, and are one path
+  // from where they meet.
+  std::size_t a = leaves_ + block_a;
+  std::size_t b = leaves_ + block_b;
+  set_node_key<kRebasing>(a, key_a);
+  set_node_key<kRebasing>(b, key_b);
+  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
+  while (a > 1) {
+    a /= 2;
+    b /= 2;
+    refresh_node<kRebasing>(a);
+    if (b != a) refresh_node<kRebasing>(b);
   }
 }
 
@@ -86,6 +109,14 @@ void ClosestPointTracker::set_key(std::size_t block, Real key) {
     set_key_in<false>(block, key);
   } else {
     set_key_in<true>(block, key);
+  }
+}
+
+void ClosestPointTracker::set_keys(std::size_t block_a, Real key_a, std::size_t block_b, Real key_b) {
+  if (rebase_next_ == 0) {
+    set_keys_in<false>(block_a, key_a, block_b, key_b);
+  } else {
+    set_keys_in<true>(block_a, key_a, block_b, key_b);
   }
 }
 
@@ -168,8 +199,12 @@ ClosestPoint ClosestPointTracker::acquiring() {
 void ClosestPointTracker::enter_home(std::size_t home) {
   // The block left behind gets back a key: its distance at the last window
   // (every one of its segments was measured or bounded there).
-  if (home_excluded_) set_key(home_block_, home_key_m_);
-  set_key(home, kInfinity);  // the window covers it; no search finds it
+  // The window covers the new home; no search finds it.
+  if (home_excluded_) {
+    set_keys(home_block_, home_key_m_, home, kInfinity);
+  } else {
+    set_key(home, kInfinity);
+  }
   home_block_ = home;
   home_excluded_ = true;
   rest_known_ = false;

@@ -97,6 +97,8 @@ class ClosestPointTracker {
   std::size_t min_block() const;
   ClosestPoint acquiring();
   void set_key(std::size_t block, Real key);
+  // Two leaves' keys, their ancestors refreshed once where the paths meet.
+  void set_keys(std::size_t block_a, Real key_a, std::size_t block_b, Real key_b);
   bool find_block_below(Real threshold, std::size_t* block) const;
   // The tree read and written through a rebase in progress (kRebasing), or not.
   template <bool kRebasing>
@@ -105,6 +107,10 @@ class ClosestPointTracker {
   void set_node_key(std::size_t node, Real key);
   template <bool kRebasing>
   void set_key_in(std::size_t block, Real key);
+  template <bool kRebasing>
+  void set_keys_in(std::size_t block_a, Real key_a, std::size_t block_b, Real key_b);
+  template <bool kRebasing>
+  void refresh_node(std::size_t node);
   template <bool kRebasing>
   bool find_block_below_in(Real threshold, std::size_t* block) const;
   void rebase_step();

@@ -168,9 +168,10 @@ TEST(Scenario3d, testThatThePlanarModelsAreRefusedOffThePlane) {
 
 TEST_GROUP(Stress3d){};
 
-TEST(Stress3d, testThatThePlanarDrawsAreThoseOfBeforeTheHelixFamily) {
-  // SHA-256 of the files of planar cases 0-299 of seed 1, as drawn before
-  // the helix family was added (the draws old failing seeds replay).
+TEST(Stress3d, testThatThePlanarDrawsArePinned) {
+  // SHA-256 of the files of planar cases 0-299 of seed 1: a failing case's
+  // seed and index name the same task in every run, whichever families
+  // are drawn beside it.
   Sha256 h;
   for (std::uint64_t i = 0; i < 300; ++i) {
     const std::string t = make_stress_case(1, i).toml;

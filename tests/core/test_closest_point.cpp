@@ -92,6 +92,21 @@ void dense_sine(vf::PathBuffer<N>& path, std::size_t vertices) {
 vf::PathBuffer<4096> g_path_4096;
 vf::ClosestPointTrackerBuffer<4096> g_tracker_4096;
 
+constexpr std::size_t kDenseCapacity = 4096;
+
+struct DensePath {
+  vf::PathBuffer<kDenseCapacity>& path;
+  vf::ClosestPointTrackerBuffer<kDenseCapacity>& tracker;
+};
+
+// The dense sine at full capacity (4,096 vertices over 0.1 m, 24 um apart)
+// and a tracker reset on it.
+DensePath dense_path_and_tracker() {
+  dense_sine(g_path_4096, kDenseCapacity);
+  g_tracker_4096.reset();
+  return {g_path_4096, g_tracker_4096};
+}
+
 }  // namespace
 
 TEST_GROUP(ClosestPoint){};
@@ -219,11 +234,8 @@ TEST(ClosestPoint, testThatTrackerCostPerTickIsBoundedAlongPath) {
 // at most rebase_tick_bound(4096) ticks of kRebaseNodesPerTick nodes, and the
 // answer during and after it equals the global search's.
 TEST(ClosestPoint, testThatARebaseIsSpreadOverTicksAndKeepsTheAnswerExact) {
-  constexpr std::size_t kCapacity = 4096;
-  vf::PathBuffer<kCapacity>& path = g_path_4096;
-  dense_sine(path, kCapacity);
-  vf::ClosestPointTrackerBuffer<kCapacity>& tracker = g_tracker_4096;
-  tracker.reset();
+  constexpr std::size_t kCapacity = kDenseCapacity;
+  auto [path, tracker] = dense_path_and_tracker();
   const vf::TrackerStats start = tracker.stats();
   std::size_t rebase_ticks = 0;
   std::size_t longest_rebase = 0;
@@ -340,11 +352,8 @@ TEST(ClosestPoint, testThatAcquisitionAtFullCapacityTakesAtMostTheStatedTicks) {
 // holds the global minimiser again. No tick does more than the per-tick
 // budget of block checks and block scans.
 TEST(ClosestPoint, testThatAJumpIsReacquiredWithinTheBoundAndBudget) {
-  constexpr std::size_t kCapacity = 4096;
-  vf::PathBuffer<kCapacity>& path = g_path_4096;
-  dense_sine(path, kCapacity);
-  vf::ClosestPointTrackerBuffer<kCapacity>& tracker = g_tracker_4096;
-  tracker.reset();
+  constexpr std::size_t kCapacity = kDenseCapacity;
+  auto [path, tracker] = dense_path_and_tracker();
   const Vec3 off(0, 0.0002F, 0);
   vf::ClosestPoint cp;
   (void)ticks_to_acquire(tracker, path, path.point_at(0.01F) + off, &cp);
@@ -371,11 +380,8 @@ TEST(ClosestPoint, testThatAJumpIsReacquiredWithinTheBoundAndBudget) {
 // While the tracker acquires, a hard tube commands no motion (D = 0, c_tau = 0)
 // and a soft curve is isotropic at c_tau: the documented safe reference.
 TEST(ClosestPoint, testThatFixturesHoldOrGoIsotropicSlowWhileAcquiring) {
-  constexpr std::size_t kCapacity = 4096;
-  vf::PathBuffer<kCapacity>& path = g_path_4096;
-  dense_sine(path, kCapacity);
-  vf::ClosestPointTrackerBuffer<kCapacity>& tracker = g_tracker_4096;
-  tracker.reset();
+  constexpr std::size_t kCapacity = kDenseCapacity;
+  auto [path, tracker] = dense_path_and_tracker();
   vf::FixtureConfig tube;
   tube.kind = vf::FixtureKind::Tube;
   tube.admittance = {0.005F, 0.0F};

@@ -267,6 +267,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   if (sweep_next_ < 2 * leaves_ - 1) {
     const bool started_this_tick = sweep_next_ == 0;
     std::size_t sweep_work = 0;
+    last_.valid = false;  // until an answer is certified: the smaller check budget
     if (!sweep(path, x, &sweep_work)) return acquiring();
     // Whole: the window starts at the block that may be nearest. It runs this
     // tick when the rebuild left it at least half a tick's work, or took this
@@ -314,9 +315,10 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   std::size_t checks = 0;
   std::size_t scans = 0;
   std::size_t candidate = 0;
+  const std::size_t max_checks = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
   // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {
-    if (checks == kMaxBlockChecksPerTick) {
+    if (checks == max_checks) {
       last_.segment = best;  // the next tick's window, and its keys so far, carry on
       return acquiring();
     }

@@ -354,15 +354,30 @@ TEST(ClosestPoint, testThatAcquisitionAtFullCapacityTakesAtMostTheStatedTicks) {
 TEST(ClosestPoint, testThatAJumpIsReacquiredWithinTheBoundAndBudget) {
   constexpr std::size_t kCapacity = kDenseCapacity;
   auto [path, tracker] = dense_path_and_tracker();
-  const Vec3 off(0, 0.0002F, 0);
+  const Vec3 off(0, -0.0017F, 0);  // as far off as the tool of vf-bench's dense tube: many blocks nearly as near
   vf::ClosestPoint cp;
   (void)ticks_to_acquire(tracker, path, path.point_at(0.01F) + off, &cp);
   const Vec3 jumped = path.point_at(0.01F) + off + Vec3(0.02F, 0, 0);
-  const std::size_t ticks = ticks_to_acquire(tracker, path, jumped, &cp);
-  std::printf("\n  a 20 mm jump on a dense 4,096-vertex path: re-acquired in %zu ticks\n", ticks);
+  // Until it certifies an answer, no tick checks more than the re-acquiring
+  // budget of capsules (the tracking budget is twice that). The tool creeps
+  // on at 2 um a tick, so that the keys fall below the answer and are checked.
+  std::size_t ticks = 0;
+  std::size_t most_checks = 0;
+  Vec3 x = jumped;
+  do {
+    const vf::TrackerStats tick_start = tracker.stats();
+    x = jumped + Vec3(2e-6F * static_cast<float>(ticks), 0, 0);
+    cp = tracker.update(path, x);
+    ++ticks;
+    const std::size_t checks = tracker.stats().block_checks - tick_start.block_checks;
+    if (checks > most_checks) most_checks = checks;
+  } while (!cp.valid && ticks <= vf::reacquire_tick_bound(kCapacity));
+  std::printf("\n  a 20 mm jump on a dense 4,096-vertex path: re-acquired in %zu ticks, at most %zu capsule checks a tick\n",
+              ticks, most_checks);
+  CHECK_TRUE(most_checks <= vf::ClosestPointTracker::kMaxBlockChecksPerAcquiringTick);
   CHECK_TRUE(ticks > 1);
   CHECK_TRUE(ticks <= vf::reacquire_tick_bound(kCapacity));
-  const vf::ClosestPoint global = vf::closest_point_global(path, jumped);
+  const vf::ClosestPoint global = vf::closest_point_global(path, x);
   CHECK_EQUAL(global.segment, cp.segment);
   CHECK_TRUE(global.distance_m == cp.distance_m);
   // Walk on from there, checking the per-tick work.

@@ -65,6 +65,12 @@ class ClosestPointTracker {
  public:
   static constexpr std::size_t kMaxBlockChecksPerTick = 8;
   static constexpr std::size_t kMaxBlockScansPerTick = 1;
+  // From a rebuild of every bound to the first certified answer (the fixture
+  // holds meanwhile), a tick checks at most this many capsules, so that a
+  // re-acquiring tick costs no more than a tracking one.
+  static constexpr std::size_t kMaxBlockChecksPerAcquiringTick = 4;
+  static_assert(kMaxBlockChecksPerAcquiringTick >= 1 && kMaxBlockChecksPerAcquiringTick <= kMaxBlockChecksPerTick,
+                "a re-acquiring tick checks at least one capsule and no more than a tracking tick");
   // A step of the tool longer than this between two updates (a jump) rebuilds
   // every bound, as at start-up.
   static constexpr Real kRestartStep_m = 0.002F;
@@ -138,7 +144,7 @@ class ClosestPointTracker {
   Real home_key_m_ = 0;
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set
-  ClosestPoint last_;
+  ClosestPoint last_;  // the last answer; not valid from a rebuild's start to a certified answer
   TrackerStats stats_;
 };
 
@@ -154,7 +160,9 @@ constexpr std::size_t tracker_leaf_count(std::size_t vertex_capacity) {
 // `vertex_capacity` vertices: the rebuild (whose last tick certifies nothing
 // when the rebuild filled over half of it), then ticks that each clear at least
 // kMaxBlockScansPerTick blocks for good (a cleared block's key is at least
-// the best distance, which only falls), then the certifying tick. Tested at
+// the best distance, which only falls; the smaller capsule budget of a
+// re-acquiring tick, at least 1, does not change that), then the certifying
+// tick. Tested at
 // full capacity with every block equally near (the tool at a circle's centre).
 constexpr std::size_t reacquire_tick_bound(std::size_t vertex_capacity) {
   const std::size_t leaves = tracker_leaf_count(vertex_capacity);

@@ -600,9 +600,10 @@ __attribute__((noinline)) bool run_jump_case(const vf::FixtureConfig& tube) {
     vf::semihost::write(" bound_ticks=");
     vf::semihost::write_unsigned(vf::reacquire_tick_bound(4096));
     vf::semihost::write("\n");
-    // Its ratio is reported (hold ticks are cheap, which lowers the mean); its
-    // worst must stay within kWorstTickBound, and every hold within the bound.
-    check_bounds(kName, tally, false);
+    // Hold ticks skip the tube's math, which lowers the mean; a re-acquiring
+    // tick checks fewer capsules than a tracking one, so that the worst tick
+    // stays within 1.5x the mean all the same.
+    check_bounds(kName, tally, true);
   }
   if (ok && tally.max_counts * kInsnsPerSysTick > kWorstTickBound) ok = fail(kName, "a tick took more than 8,000 instructions");
   if (ok && longest_hold > vf::reacquire_tick_bound(4096)) ok = fail(kName, "re-acquisition took longer than its bound");

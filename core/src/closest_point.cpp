@@ -315,9 +315,19 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   std::size_t checks = 0;
   std::size_t scans = 0;
   std::size_t candidate = 0;
+  std::size_t cleared = leaves_;  // the last block this tick checked or scanned (none yet)
   const std::size_t max_checks = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
   // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {
+    // The block just checked is found again only when its key, written
+    // while a rebase is under way, reads a rounding below the value written
+    // (stored as key + offset, read as stored - offset). It is no nearer
+    // than the answer, and every other key reads at least as much as it:
+    // none is nearer by more than the rebase's rounding. Without this, a
+    // block that ties the answer (it shares the answer's vertex) would be
+    // measured again and again, and a tool that stands still told
+    // `acquiring`.
+    if (candidate == cleared) break;
     if (checks == max_checks) {
       last_.segment = best;  // the next tick's window, and its keys so far, carry on
       return acquiring();
@@ -327,6 +337,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     const Real bound = block_bound(path, candidate, x);
     if (bound >= best_distance) {
       set_key(candidate, travelled_m_ + bound);
+      cleared = candidate;
       continue;
     }
     if (scans == kMaxBlockScansPerTick) {
@@ -347,6 +358,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     }
     const Real block_distance = std::sqrt(block_best2);
     set_key(candidate, travelled_m_ + block_distance);
+    cleared = candidate;
     if (block_distance < best_distance) {
       best_distance = block_distance;
       ++stats_.jumps;

@@ -362,21 +362,15 @@ FixtureSession::FixtureSession(const FixtureFile& file)
 }
 
 vf::FixtureOutput FixtureSession::step(const vf::FixtureInput& in) {
-  // Each point's answer is the certified one: the tracker certifies first,
-  // and the fixture steps again in the rare case that its own update was
-  // still certifying (a rebase of the tracker's bounds under way can cost a
-  // tick). Both bounded by the tracker's stated bound.
-  const std::size_t bound = vf::reacquire_tick_bound(vf::kDefaultPathCapacity);
-  vf::FixtureOutput out{};
-  for (std::size_t attempt = 0; attempt < bound; ++attempt) {
-    if (path_->size() >= 2)
-      for (std::size_t tick = 0; tick < bound; ++tick)
-        if (!tracker_->update(*path_, in.x_a).acquiring) break;
-    const std::uint32_t acquiring_ticks = tracker_->stats().acquiring_ticks;
-    out = fixture_.step(in);
-    if (tracker_->stats().acquiring_ticks == acquiring_ticks) break;
+  // Each point's answer is the certified one: the tracker certifies first
+  // (within its stated bound), and the fixture's own update at the same point
+  // then certifies the same answer at once.
+  if (path_->size() >= 2) {
+    const std::size_t bound = vf::reacquire_tick_bound(vf::kDefaultPathCapacity);
+    for (std::size_t tick = 0; tick < bound; ++tick)
+      if (!tracker_->update(*path_, in.x_a).acquiring) break;
   }
-  return out;
+  return fixture_.step(in);
 }
 
 }  // namespace vfsim

@@ -430,3 +430,40 @@ TEST(ClosestPoint, testThatFixturesHoldOrGoIsotropicSlowWhileAcquiring) {
   CHECK_TRUE(out.v.dot(in.f) > 0);
   CHECK_TRUE(out.v.norm() <= isotropic.norm() * 1.000001F);
 }
+
+// A tool that holds still is never told `acquiring` once its answer is
+// certified, across rebases of T. Jagged paths (1 cm steps) and points
+// anywhere in a 12 cm cube, as vfsim law and vfsim field visit them: the
+// answer is often a vertex that two blocks share, so that the block beside
+// the window ties the answer, and T passes kRebaseTravel_m every few points,
+// so that rebases start while the tool stands.
+TEST(ClosestPoint, testThatAStationaryToolIsNeverAcquiringAcrossRebases) {
+  vf_test::Rng rng(21);
+  // The capacity of vfsim's paths: a rebase takes rebase_tick_bound(1024) = 4 ticks.
+  vf::PathBuffer<1024> path;
+  vf::ClosestPointTrackerBuffer<1024> tracker;
+  int stationary_acquiring = 0;
+  int updates = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    random_polyline(path, rng, 20 + static_cast<std::size_t>(trial) * 3, 0.01F);
+    tracker.reset();
+    for (int p = 0; p < 200; ++p) {
+      const Vec3 x = rng.vec3(-0.06F, 0.06F);
+      vf::ClosestPoint cp;
+      (void)ticks_to_acquire(tracker, path, x, &cp);
+      for (int again = 0; again < 3; ++again, ++updates) {
+        const vf::ClosestPoint still = tracker.update(path, x);
+        if (!still.valid) {
+          ++stationary_acquiring;
+          continue;
+        }
+        CHECK_EQUAL(cp.segment, still.segment);
+        CHECK_TRUE(cp.distance_m == still.distance_m);
+      }
+    }
+  }
+  std::printf("\n  a standing tool after a certified answer: %d of %d updates acquiring, %u rebases\n",
+              stationary_acquiring, updates, static_cast<unsigned>(tracker.stats().rebases));
+  CHECK_TRUE(tracker.stats().rebases > 1000);
+  CHECK_EQUAL(0, stationary_acquiring);
+}

@@ -1,6 +1,10 @@
 // vfbench: host nanoseconds per control tick of the fixture math, and the
 // closest point of eq. (9) side by side with a k-d tree (nanoflann) and brute
 // force. A benchmark, not a test: it measures and prints; it asserts nothing.
+// The fixture cases report the median of --repeats runs; the tracker and
+// nanoflann run in alternating batches (10 x --repeats each) and report the
+// least ns per call of their batches, so that a loaded machine slows both
+// alike and the figures are the undisturbed ones.
 //   build/host/host_sim/vfbench [--ticks N] [--repeats R]
 #include "vf/fixture.hpp"
 
@@ -14,6 +18,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -59,6 +64,36 @@ double ns_per_query(Query&& query, const std::vector<Input>& in, long ticks, int
   std::sort(runs.begin(), runs.end());
   if (sink == 12345.0F) std::printf(" ");
   return runs[runs.size() / 2];
+}
+
+// The two queries in alternating batches of `ticks` calls, `rounds` batches
+// each, so that a load on the machine falls on both alike; the least ns per
+// call of each one's batches (the batch least disturbed). Each query goes on
+// through `in` where its last batch stopped, so a stateful one (the tracker)
+// sees a continuous input.
+template <typename QueryA, typename QueryB, typename Input>
+std::pair<double, double> interleaved_min_ns(QueryA&& a, QueryB&& b, const std::vector<Input>& in, long ticks,
+                                             int rounds) {
+  double best_a = 1e300;
+  double best_b = 1e300;
+  std::size_t next_a = 0;
+  std::size_t next_b = 0;
+  float sink = 0;
+  const auto batch = [&](auto&& query, std::size_t* next) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long t = 0; t < ticks; ++t) {
+      sink += query(in[*next]);
+      *next = *next + 1 == in.size() ? 0 : *next + 1;
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    return std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(ticks);
+  };
+  for (int r = 0; r < rounds; ++r) {
+    best_a = std::min(best_a, batch(a, &next_a));
+    best_b = std::min(best_b, batch(b, &next_b));
+  }
+  if (sink == 12345.0F) std::printf(" ");
+  return {best_a, best_b};
 }
 
 template <typename Step>
@@ -162,13 +197,14 @@ void compare_closest_point(const char* name, std::size_t vertices, long ticks, i
     tool[i] = path->point_at(static_cast<float>(1e-6 * static_cast<double>(k))) + vf::Vec3(0.0F, 0.0002F, 0.0F);
   }
   auto tracker = std::make_unique<vf::ClosestPointTrackerBuffer<N>>();
-  const double tracked = ns_per_query([&](const vf::Vec3& x) { return tracker->update(*path, x).distance_m; }, tool,
-                                      ticks, repeats);
   const PathVertices vertices_view{path.get()};
   VertexTree tree(3, vertices_view, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
-  const double kd = ns_per_query([&](const vf::Vec3& x) { return nanoflann_closest(tree, *path, x); }, tool, ticks,
-                                 repeats);
+  // Ten alternating batches each of ticks / 10 calls; the least of each.
+  const auto [tracked, kd] = interleaved_min_ns(
+      [&](const vf::Vec3& x) { return tracker->update(*path, x).distance_m; },
+      [&](const vf::Vec3& x) { return nanoflann_closest(tree, *path, x); }, tool, std::max(1L, ticks / 10),
+      10 * repeats);
   const long brute_ticks = std::max(1L, ticks / static_cast<long>(vertices));
   const double brute = ns_per_query([&](const vf::Vec3& x) { return vf::closest_point_global(*path, x).distance_m; },
                                     tool, brute_ticks * 64, repeats);

@@ -354,15 +354,30 @@ TEST(ClosestPoint, testThatAcquisitionAtFullCapacityTakesAtMostTheStatedTicks) {
 TEST(ClosestPoint, testThatAJumpIsReacquiredWithinTheBoundAndBudget) {
   constexpr std::size_t kCapacity = kDenseCapacity;
   auto [path, tracker] = dense_path_and_tracker();
-  const Vec3 off(0, 0.0002F, 0);
+  const Vec3 off(0, -0.0017F, 0);  // as far off as the tool of vf-bench's dense tube: many blocks nearly as near
   vf::ClosestPoint cp;
   (void)ticks_to_acquire(tracker, path, path.point_at(0.01F) + off, &cp);
   const Vec3 jumped = path.point_at(0.01F) + off + Vec3(0.02F, 0, 0);
-  const std::size_t ticks = ticks_to_acquire(tracker, path, jumped, &cp);
-  std::printf("\n  a 20 mm jump on a dense 4,096-vertex path: re-acquired in %zu ticks\n", ticks);
+  // Until it certifies an answer, no tick checks more than the re-acquiring
+  // budget of capsules (the tracking budget is twice that). The tool creeps
+  // on at 2 um a tick, so that the keys fall below the answer and are checked.
+  std::size_t ticks = 0;
+  std::size_t most_checks = 0;
+  Vec3 x = jumped;
+  do {
+    const vf::TrackerStats tick_start = tracker.stats();
+    x = jumped + Vec3(2e-6F * static_cast<float>(ticks), 0, 0);
+    cp = tracker.update(path, x);
+    ++ticks;
+    const std::size_t checks = tracker.stats().block_checks - tick_start.block_checks;
+    if (checks > most_checks) most_checks = checks;
+  } while (!cp.valid && ticks <= vf::reacquire_tick_bound(kCapacity));
+  std::printf("\n  a 20 mm jump on a dense 4,096-vertex path: re-acquired in %zu ticks, at most %zu capsule checks a tick\n",
+              ticks, most_checks);
+  CHECK_TRUE(most_checks <= vf::ClosestPointTracker::kMaxBlockChecksPerAcquiringTick);
   CHECK_TRUE(ticks > 1);
   CHECK_TRUE(ticks <= vf::reacquire_tick_bound(kCapacity));
-  const vf::ClosestPoint global = vf::closest_point_global(path, jumped);
+  const vf::ClosestPoint global = vf::closest_point_global(path, x);
   CHECK_EQUAL(global.segment, cp.segment);
   CHECK_TRUE(global.distance_m == cp.distance_m);
   // Walk on from there, checking the per-tick work.
@@ -414,4 +429,41 @@ TEST(ClosestPoint, testThatFixturesHoldOrGoIsotropicSlowWhileAcquiring) {
   CHECK_TRUE(out.v.cross(in.f).norm() < 1e-6F * out.v.norm() * in.f.norm());
   CHECK_TRUE(out.v.dot(in.f) > 0);
   CHECK_TRUE(out.v.norm() <= isotropic.norm() * 1.000001F);
+}
+
+// A tool that holds still is never told `acquiring` once its answer is
+// certified, across rebases of T. Jagged paths (1 cm steps) and points
+// anywhere in a 12 cm cube, as vfsim law and vfsim field visit them: the
+// answer is often a vertex that two blocks share, so that the block beside
+// the window ties the answer, and T passes kRebaseTravel_m every few points,
+// so that rebases start while the tool stands.
+TEST(ClosestPoint, testThatAStationaryToolIsNeverAcquiringAcrossRebases) {
+  vf_test::Rng rng(21);
+  // The capacity of vfsim's paths: a rebase takes rebase_tick_bound(1024) = 4 ticks.
+  vf::PathBuffer<1024> path;
+  vf::ClosestPointTrackerBuffer<1024> tracker;
+  int stationary_acquiring = 0;
+  int updates = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    random_polyline(path, rng, 20 + static_cast<std::size_t>(trial) * 3, 0.01F);
+    tracker.reset();
+    for (int p = 0; p < 200; ++p) {
+      const Vec3 x = rng.vec3(-0.06F, 0.06F);
+      vf::ClosestPoint cp;
+      (void)ticks_to_acquire(tracker, path, x, &cp);
+      for (int again = 0; again < 3; ++again, ++updates) {
+        const vf::ClosestPoint still = tracker.update(path, x);
+        if (!still.valid) {
+          ++stationary_acquiring;
+          continue;
+        }
+        CHECK_EQUAL(cp.segment, still.segment);
+        CHECK_TRUE(cp.distance_m == still.distance_m);
+      }
+    }
+  }
+  std::printf("\n  a standing tool after a certified answer: %d of %d updates acquiring, %u rebases\n",
+              stationary_acquiring, updates, static_cast<unsigned>(tracker.stats().rebases));
+  CHECK_TRUE(tracker.stats().rebases > 1000);
+  CHECK_EQUAL(0, stationary_acquiring);
 }

@@ -506,6 +506,149 @@ TEST(Protocol, testThatBulkPushAgreesWithBytePushOnAnyStream) {
   }
 }
 
+namespace {
+
+// The frame layer as docs/protocol.md states it, a byte at a time and
+// without regard to cost: the bytes since the last delimiter are
+// COBS-decoded whole, then checked in the order the decoder counts them
+// (cut, length, CRC, version, id, the id's payload size).
+struct ReferenceDecoder {
+  Bytes encoded;
+  DecoderCounters counters;
+  std::vector<vf_test::DecodedFrame> frames;
+
+  void push(std::uint8_t b) {
+    if (b != 0) {
+      encoded.push_back(b);
+      return;
+    }
+    const Bytes e = encoded;
+    encoded.clear();
+    if (e.empty()) return;
+    Bytes raw;
+    std::size_t i = 0;
+    bool cut = false;
+    while (i < e.size()) {
+      const std::size_t end = i + e[i];
+      if (end > e.size()) {
+        cut = true;
+        break;
+      }
+      raw.insert(raw.end(), e.begin() + static_cast<std::ptrdiff_t>(i) + 1, e.begin() + static_cast<std::ptrdiff_t>(end));
+      if (e[i] != 0xFF && end < e.size()) raw.push_back(0);
+      i = end;
+    }
+    if (cut) {
+      ++counters.cobs_errors;
+    } else if (raw.size() > kMaxFrame || raw.size() < kHeaderSize + kCrcSize) {
+      ++counters.length_errors;
+    } else if (crc16(raw.data(), raw.size()) != 0) {
+      ++counters.crc_errors;
+    } else if (raw[0] != kProtocolVersion) {
+      ++counters.version_errors;
+    } else if (!is_known_message(raw[1])) {
+      ++counters.unknown_id_errors;
+    } else if (!payload_size_allowed(raw[1], raw.size() - kHeaderSize - kCrcSize)) {
+      ++counters.length_errors;
+    } else {
+      ++counters.frames_ok;
+      frames.push_back({raw[1], static_cast<std::uint16_t>(raw[2] | (raw[3] << 8)),
+                        Bytes(raw.begin() + kHeaderSize, raw.end() - kCrcSize)});
+    }
+  }
+};
+
+}  // namespace
+
+// The decoder agrees with the reference on every frame and every counter,
+// fed in chunks of any size, on a stream of good frames of every size,
+// frames with flipped bits or cut short, 254-byte COBS blocks, frames over
+// kMaxFrame, empty frames, and noise with and without zeros.
+TEST(Protocol, testThatTheDecoderAgreesWithTheReferenceOnAnyStream) {
+  vf_test::Rng rng(53);
+  Bytes stream;
+  for (int i = 0; i < 3000; ++i) {
+    Bytes piece;
+    switch (rng.next() % 8) {
+      case 0:
+      case 1: {
+        Bytes payload(rng.next() % (kMaxPayload + 3));
+        for (auto& b : payload) b = rng.next() % 3 == 0 ? 0 : static_cast<std::uint8_t>(rng.next());
+        const std::uint8_t id = rng.next() % 4 == 0 ? static_cast<std::uint8_t>(rng.next()) : 0x11;  // ParamSet: sizes 1..81
+        piece = raw_wire(rng.next() % 16 == 0 ? 2 : kProtocolVersion, id, static_cast<std::uint16_t>(i), payload,
+                         rng.next() % 8 == 0);
+        break;
+      }
+      case 2:
+        vf_test::append_frame(piece, sample_telemetry(rng), static_cast<std::uint16_t>(i));
+        if (rng.next() % 2 == 0) piece[1 + rng.next() % (piece.size() - 2)] ^= static_cast<std::uint8_t>(1U << (rng.next() % 8));
+        if (rng.next() % 3 == 0) piece.resize(1 + rng.next() % (piece.size() - 1));
+        break;
+      case 3: {
+        // A full block (code 0xFF and 254 data bytes), cut or complete.
+        piece.push_back(0xFF);
+        const std::size_t data = rng.next() % 2 == 0 ? 254 : rng.next() % 254;
+        for (std::size_t k = 0; k < data; ++k) piece.push_back(static_cast<std::uint8_t>(1 + rng.next() % 255));
+        if (rng.next() % 2 == 0) piece.push_back(static_cast<std::uint8_t>(1 + rng.next() % 4));
+        piece.push_back(0);
+        break;
+      }
+      case 4: {
+        // Longer than any frame: a valid COBS run of 240 to 600 bytes.
+        const std::size_t n = 240 + rng.next() % 360;
+        for (std::size_t k = 0; k < n; ++k) {
+          piece.push_back(k % 200 == 0 ? static_cast<std::uint8_t>(1 + rng.next() % 8) : static_cast<std::uint8_t>(1 + rng.next() % 255));
+        }
+        piece.push_back(0);
+        break;
+      }
+      case 5: {
+        const std::size_t n = rng.next() % 40;
+        for (std::size_t k = 0; k < n; ++k) piece.push_back(static_cast<std::uint8_t>(rng.next() % 4 == 0 ? 0 : rng.next()));
+        break;
+      }
+      case 6:
+        piece = {0, 0};
+        break;
+      default:
+        vf_test::append_frame(piece, command(CommandCode::Stop), static_cast<std::uint16_t>(i));
+        break;
+    }
+    stream.insert(stream.end(), piece.begin(), piece.end());
+  }
+  stream.push_back(0);
+  ReferenceDecoder reference;
+  for (const std::uint8_t b : stream) reference.push(b);
+  const DecoderCounters& r = reference.counters;
+  CHECK_TRUE(r.frames_ok > 500 && r.cobs_errors > 50 && r.length_errors > 200 && r.crc_errors > 50);
+  CHECK_TRUE(r.version_errors > 10 && r.unknown_id_errors > 10);
+  for (int trial = 0; trial < 10; ++trial) {
+    FrameDecoder d;
+    std::vector<vf_test::DecodedFrame> got;
+    std::size_t at = 0;
+    while (at < stream.size()) {
+      std::size_t chunk = trial == 0 ? 1 : 1 + rng.next() % 600;
+      if (chunk > stream.size() - at) chunk = stream.size() - at;
+      bool done = false;
+      at += d.push(stream.data() + at, chunk, done);
+      if (done) got.push_back({d.frame().id, d.frame().sequence, Bytes(d.frame().payload, d.frame().payload + d.frame().payload_size)});
+    }
+    CHECK_EQUAL(reference.frames.size(), got.size());
+    for (std::size_t k = 0; k < got.size() && k < reference.frames.size(); ++k) {
+      CHECK_EQUAL(reference.frames[k].id, got[k].id);
+      CHECK_EQUAL(reference.frames[k].sequence, got[k].sequence);
+      CHECK_TRUE(reference.frames[k].payload == got[k].payload);
+    }
+    const DecoderCounters& c = d.counters();
+    CHECK_EQUAL(r.frames_ok, c.frames_ok);
+    CHECK_EQUAL(r.cobs_errors, c.cobs_errors);
+    CHECK_EQUAL(r.length_errors, c.length_errors);
+    CHECK_EQUAL(r.crc_errors, c.crc_errors);
+    CHECK_EQUAL(r.version_errors, c.version_errors);
+    CHECK_EQUAL(r.unknown_id_errors, c.unknown_id_errors);
+  }
+}
+
 // A frame encoded a slice at a time into a ring is byte for byte the frame
 // encode_frame builds, whatever the slice size, the payload (zeros, 0xFF,
 // random; empty to the largest) and where in the ring it starts and wraps.

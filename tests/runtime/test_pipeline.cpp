@@ -240,7 +240,7 @@ TEST(Pipeline, testThatThePaperVisionModeFeedsTheCurveFixtureOnly) {
   m.tangent[0] = 1;
   rig.send(m);
   set_force_x(rig, 1.0F);
-  rig.tick();
+  rig.tick(2);  // received, then handed to the controller at the next tick
   CHECK_EQUAL(0U, state(rig).faults);
   CHECK_FALSE(state(rig).reference.vision_stale);
   CHECK_EQUAL(1U, state(rig).reference.vision.sequence);

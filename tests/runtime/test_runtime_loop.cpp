@@ -309,7 +309,7 @@ TEST(RuntimeLoop, testThatPaperModeUsesTheMeasuredTangentAndOffset) {
   m.tangent[0] = 1;
   rig.send(m);
   set_force(rig, 1.0, 0.5, 0);
-  rig.tick();
+  rig.tick(2);  // received, then handed to the controller at the next tick
   const auto& s = rig.runtime.controller().state();
   CHECK_FALSE(s.reference.vision_stale);
   const Vec3 v = expected_curve_velocity(0.001, 1.0, 0.5, kC, kCTau);
@@ -320,6 +320,73 @@ TEST(RuntimeLoop, testThatPaperModeUsesTheMeasuredTangentAndOffset) {
   CHECK_TRUE(rig.runtime.controller().state().reference.vision_stale);
   CHECK_TRUE(rig.runtime.controller().state().fixture.v.isZero());
   CHECK_EQUAL(1U, rig.runtime.controller().state().reference.vision.sequence);
+}
+
+// A tracker measurement is decoded on the tick its frame arrives and handed
+// to the controller at the next (docs/protocol.md, TrackerMeasurement), with
+// the time it was received. A frame behind it in the same poll hands it over
+// first, so none is reordered or lost; a refused one is answered on the
+// tick it is handed over.
+TEST(RuntimeLoop, testThatATrackerMeasurementReachesTheControllerAtTheTickAfterItsFrame) {
+  RuntimeRig rig;
+  vf::runtime::ControllerConfig c = loop_config();
+  c.vision_mode = vf::runtime::VisionMode::Paper;
+  c.fixture.kind = vf::FixtureKind::Curve;
+  c.vision_timeout_s = 0.1F;
+  CHECK_TRUE(rig.runtime.configure(c).ok());
+  rig.set_position_counts(50000, 1000, 0);
+  set_bias_only(rig);
+  rig.send(command(CommandCode::Start));
+  rig.tick(5);
+  CHECK_TRUE(rig.runtime.controller().state().run_state == RunState::Running);
+  const auto& vision = rig.runtime.controller().reference().input();
+  auto measurement = [](std::uint32_t sequence) {
+    TrackerMeasurement m;
+    m.sequence = sequence;
+    m.point[0] = 0.005F;
+    m.tangent[0] = 1;
+    return m;
+  };
+  (void)rig.received();
+  rig.send(measurement(1));
+  rig.tick();
+  const std::uint64_t arrived_us = rig.clock.now_us();
+  CHECK_FALSE(vision.latest().valid);
+  rig.tick();
+  CHECK_TRUE(vision.latest().valid);
+  CHECK_EQUAL(1U, vision.latest().sequence);
+  CHECK_EQUAL(arrived_us, vision.latest().received_us);
+  // Two measurements and a request in one poll: the first is handed over
+  // when the second completes, the second when the request does, in order
+  // (the vision detector would refuse 2 after 3 as old).
+  const std::uint32_t changes = vision.changes();
+  rig.send(measurement(2));
+  rig.send(measurement(3));
+  rig.send(params({param(ParamId::CTau, 0.25F)}));
+  rig.tick();
+  CHECK_EQUAL(3U, vision.latest().sequence);
+  CHECK_EQUAL(changes + 2, vision.changes());
+  CHECK_EQUAL(0U, rig.runtime.controller().vision_detector().counters().measurements_refused);
+  CHECK_EQUAL(0U, rig.runtime.link().counters().nacks_sent);
+  std::size_t acks = 0;
+  for (const auto& f : rig.received()) acks += f.id == static_cast<std::uint8_t>(MessageId::Ack) ? 1U : 0U;
+  CHECK_EQUAL(1U, acks);
+  // A duplicate: received, then refused (OutOfSequence) at the next tick.
+  rig.send(measurement(3));
+  rig.tick();
+  CHECK_EQUAL(0U, rig.runtime.link().counters().nacks_sent);
+  rig.tick();
+  CHECK_EQUAL(1U, rig.runtime.link().counters().nacks_sent);
+  bool refused = false;
+  for (const auto& f : rig.received()) {
+    Nack n;
+    if (!vf_test::payload_as(f, n)) continue;
+    refused = n.acked_id == static_cast<std::uint8_t>(MessageId::TrackerMeasurement) &&
+              n.acked_sequence == rig.host_sequence - 1 &&
+              n.reason == static_cast<std::uint8_t>(NackReason::OutOfSequence);
+  }
+  CHECK_TRUE(refused);
+  CHECK_EQUAL(3U, vision.latest().sequence);
 }
 
 TEST(RuntimeLoop, testThatAccumulateModeBuildsThePathFromMeasurements) {
@@ -343,6 +410,7 @@ TEST(RuntimeLoop, testThatAccumulateModeBuildsThePathFromMeasurements) {
     rig.send(m);
     rig.tick();
   }
+  rig.tick();  // the last measurement reaches the controller at the tick after its frame
   const vf::Path& path = rig.runtime.controller().path();
   CHECK_EQUAL(6U, path.size());
   DOUBLES_EQUAL(0.005, static_cast<double>(path.vertex(5).x()), 1e-7);

@@ -144,7 +144,9 @@ TEST(SafetyLoop, testThatANonFiniteSweepOverRunningInputsLatchesAndZeroesThePwm)
     for (int k = 0; k < 7; ++k) {
       auto rig = running();
       rig->send(measurement_with(k, value, 2, rig->clock.now_us()));
-      rig->tick();
+      rig->tick();  // received (and the telemetry of that tick sent)
+      (void)rig->received();
+      rig->tick();  // handed to the controller
       check_disabled_by(*rig, Fault::NonFinite, "measurement");
       ++cases;
     }
@@ -427,7 +429,7 @@ TEST(SafetyLoop, testThatAMeasurementOutsideTheWorkspaceIsNeverUsed) {
   TrackerMeasurement m = on_x_axis(2, rig->clock.now_us());
   m.point[1] = 0.3F;
   rig->send(m);
-  rig->tick();
+  rig->tick(2);  // received, then handed to the controller at the next tick
   const auto& s = rig->runtime.controller().state();
   CHECK_TRUE((s.faults & fault_bit(Fault::PathInvalid)) != 0);
   CHECK_TRUE(s.v_command_mps.isZero());

@@ -57,6 +57,7 @@ protocol::Telemetry make_telemetry(const StateRecord& s, std::uint32_t frames_dr
 }
 
 void HostLink::poll(hal::SerialPort& port, std::uint64_t now_us) {
+  hand_over_measurement();
   if (port.take_overrun()) saturating_add(counters_.overruns);
   std::uint8_t bytes[kMaxBytesPerPoll];
   const std::size_t read = port.read(bytes, sizeof bytes);
@@ -68,10 +69,22 @@ void HostLink::poll(hal::SerialPort& port, std::uint64_t now_us) {
     bool frame_done = false;
     i += decoder_.push(bytes + i, n - i, frame_done);
     if (frame_done) {
+      // A measurement received earlier in this poll goes first: in order.
+      hand_over_measurement();
       dispatch(decoder_.frame(), now_us);
       handled_frame_ = true;
     }
   }
+}
+
+void HostLink::hand_over_measurement() {
+  PendingMeasurement& p = pending_measurement_;
+  if (!p.valid) return;
+  p.valid = false;
+  handled_frame_ = true;
+  // Measurements stream at the camera rate: only a refusal is answered.
+  const Reply r = controller_.measurement(p.sample, p.received_us);
+  if (!r.ok) reply(p.id, p.sequence, r);
 }
 
 template <class M>
@@ -123,17 +136,17 @@ void HostLink::build_telemetry(bool complete) {
   }
 }
 
-void HostLink::reply(const protocol::FrameView& frame, const Reply& r) {
+void HostLink::reply(std::uint8_t id, std::uint16_t sequence, const Reply& r) {
   if (r.ok) {
     protocol::Ack a;
-    a.acked_id = frame.id;
-    a.acked_sequence = frame.sequence;
+    a.acked_id = id;
+    a.acked_sequence = sequence;
     send(a);
     return;
   }
   protocol::Nack nack;
-  nack.acked_id = frame.id;
-  nack.acked_sequence = frame.sequence;
+  nack.acked_id = id;
+  nack.acked_sequence = sequence;
   nack.reason = static_cast<std::uint8_t>(nack_reason(r.reason));
   nack.detail = r.detail;
   saturating_add(counters_.nacks_sent);
@@ -221,19 +234,23 @@ void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) 
       if (last.valid && last.id == frame.id && last.sequence == frame.sequence &&
           last.payload_size == frame.payload_size && last.payload_crc == crc) {
         saturating_add(counters_.repeats_answered);
-        reply(frame, last.reply);
+        reply(frame.id, frame.sequence, last.reply);
         return;
       }
       const Reply r = apply_request(frame);
       last = AnsweredRequest{true, frame.id, frame.sequence, frame.payload_size, crc, r};
-      reply(frame, r);
+      reply(frame.id, frame.sequence, r);
       return;
     }
     case MessageId::TrackerMeasurement: {
-      // Measurements stream at the camera rate: only a refusal is answered.
+      // Decoded now, handed to the controller at the next tick
+      // (hand_over_measurement).
       protocol::TrackerMeasurement m;
-      const Reply r = protocol::decode_message(frame, m) ? handle(m, now_us) : Reply::nack(Refusal::Malformed);
-      if (!r.ok) reply(frame, r);
+      if (!protocol::decode_message(frame, m)) {
+        reply(frame.id, frame.sequence, Reply::nack(Refusal::Malformed));
+        return;
+      }
+      pending_measurement_ = PendingMeasurement{true, sample_from_wire(m), now_us, frame.id, frame.sequence};
       return;
     }
     case MessageId::Ack:
@@ -248,7 +265,7 @@ void HostLink::dispatch(const protocol::FrameView& frame, std::uint64_t now_us) 
     case MessageId::HilReady:
       break;
   }
-  reply(frame, Reply::nack(Refusal::NotAccepted, frame.id));
+  reply(frame.id, frame.sequence, Reply::nack(Refusal::NotAccepted, frame.id));
 }
 
 void HostLink::publish(hal::SerialPort& port) {

@@ -3,6 +3,8 @@
 namespace vf::runtime {
 
 ConfigError Runtime::configure(const ControllerConfig& config) {
+  // A measurement received before the reconfiguration is handled before it.
+  link_.hand_over_measurement();
   const ConfigError e = controller_.configure(config, devices_.watchdog.caused_last_reset());
   // The configuration's fixture has replaced the storage an upload writes
   // its segments to: an upload in progress starts again from Begin.

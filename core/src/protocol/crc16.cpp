@@ -31,13 +31,14 @@ constexpr Crc16Tables kCrc16Tables = make_tables();
 
 std::uint16_t crc16_update(std::uint16_t crc, const std::uint8_t* data, std::size_t size) {
   std::uint32_t c = crc;
-  std::size_t i = 0;
+  const std::uint8_t* p = data;
+  const std::uint8_t* const pairs_end = data + (size & ~std::size_t{1});
   // bound: kMaxFrame / 2 (every caller checks one frame)
-  for (; i + 2 <= size; i += 2) {
-    c ^= static_cast<std::uint32_t>(data[i]) | (static_cast<std::uint32_t>(data[i + 1]) << 8);
+  for (; p != pairs_end; p += 2) {
+    c ^= static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8);
     c = static_cast<std::uint32_t>(kCrc16Tables.byte[c >> 8]) ^ kCrc16Tables.pair[c & 0xFFU];
   }
-  if (i < size) c = (c >> 8) ^ kCrc16Tables.byte[(c ^ data[i]) & 0xFFU];
+  if ((size & 1U) != 0) c = (c >> 8) ^ kCrc16Tables.byte[(c ^ *p) & 0xFFU];
   return static_cast<std::uint16_t>(c);
 }
 

@@ -91,8 +91,35 @@ std::uint32_t DecoderCounters::dropped() const {
   return sum;
 }
 
+namespace {
+
+// True when one of the word's four bytes is zero (exact for "any": a borrow
+// reaches bit 7 of a byte only below a zero byte).
+inline bool has_zero_byte(std::uint32_t w) { return ((w - 0x01010101U) & ~w & 0x80808080U) != 0; }
+
+// How many bytes at the start of data[0, size) are not a delimiter.
+std::size_t run_length(const std::uint8_t* data, std::size_t size) {
+  std::size_t n = 0;
+  // bound: size / 4 words (size is at most HostLink::kMaxBytesPerPoll in a tick)
+  for (; size - n >= 4; n += 4) {
+    std::uint32_t word = 0;
+    std::memcpy(&word, data + n, sizeof word);
+    if (has_zero_byte(word)) break;
+  }
+  // bound: 4 bytes (the word with the delimiter, or the last 3 of size)
+  while (n < size && data[n] != kDelimiter) ++n;
+  return n;
+}
+
+}  // namespace
+
 void FrameDecoder::reset() {
-  state_ = State();
+  stored_ = 0;
+  crc_end_ = 1;
+  crc_ = kCrcInit;
+  code_in_ = 0;
+  started_ = false;
+  overflow_ = false;
 }
 
 bool FrameDecoder::push(std::uint8_t byte) {
@@ -103,100 +130,86 @@ bool FrameDecoder::push(std::uint8_t byte) {
 
 std::size_t FrameDecoder::push(const std::uint8_t* data, std::size_t size, bool& frame_done) {
   frame_done = false;
-  State st = state_;  // in registers for the loop; stored back at the end
-  // bound: kMaxBytesPerPoll in a tick (HostLink::poll reads at most that)
-  for (std::size_t i = 0; i < size; ++i) {
-    const std::uint8_t b = data[i];
-    if (b == kDelimiter) {
-      const State received = st;
-      st = State();
-      state_ = st;
-      if (finish(received)) {
-        frame_done = true;
-        return i + 1;
-      }
-      continue;
-    }
-    if (st.started && st.block_remaining > 0 && st.size < kMaxFrame) {
-      // Inside a block: its data bytes as they are, up to the block's end,
-      // the buffer's, the input's or a delimiter (the loop's next byte).
-      std::size_t run = st.block_remaining;
-      if (run > size - i) run = size - i;
-      if (run > kMaxFrame - st.size) run = kMaxFrame - st.size;
-      std::size_t j = 0;
-      // bound: kMaxFrame (run is at most what the buffer has left)
-      for (; j < run; ++j) {
-        const std::uint8_t d = data[i + j];
-        if (d == kDelimiter) break;
-        buffer_[st.size + j] = d;
-        st.crc = crc16_step(st.crc, d);
-      }
-      st.size += j;
-      st.block_remaining = static_cast<std::uint8_t>(st.block_remaining - j);
-      i += j - 1;  // j >= 1: data[i] is no delimiter
-      continue;
-    }
-    std::uint8_t data_byte = b;
-    if (!st.started || st.block_remaining == 0) {
-      // A code byte: it opens a block of (b - 1) data bytes. The block
-      // before it, unless it was a full 254-byte block, ended with an
-      // implied zero.
-      const bool zero = st.started && st.block_adds_zero;
-      st.started = true;
-      st.block_remaining = static_cast<std::uint8_t>(b - 1U);
-      st.block_adds_zero = b != 0xFF;
-      if (!zero) continue;
-      data_byte = 0;
-    } else {
-      --st.block_remaining;
-    }
-    if (st.size < kMaxFrame) {
-      buffer_[st.size++] = data_byte;
-      st.crc = crc16_step(st.crc, data_byte);
-    } else {
-      st.overflow = true;  // keep consuming until the delimiter; the frame is dropped there
+  std::size_t i = 0;
+  // bound: kMaxBytesPerPoll in a tick (each pass takes a run and the delimiter after it)
+  while (i < size) {
+    const std::size_t run = run_length(data + i, size - i);
+    append(data + i, run);
+    i += run;
+    if (i == size) break;
+    ++i;  // the delimiter
+    const bool ok = finish();
+    reset();
+    if (ok) {
+      frame_done = true;
+      return i;
     }
   }
-  state_ = st;
   return size;
 }
 
-bool FrameDecoder::finish(const State& s) {
-  if (!s.started) return false;  // back-to-back delimiters: an empty frame is no error
-  const bool cut = s.block_remaining != 0;
-  const bool overflow = s.overflow;
-  const std::size_t size = s.size;
-  const bool crc_ok = s.crc == 0;
-  if (cut) {
-    saturating_add(counters_.cobs_errors);
+void FrameDecoder::append(const std::uint8_t* run, std::size_t size) {
+  if (size == 0) return;
+  started_ = true;
+  const std::size_t start = stored_;
+  const std::size_t room = kCapacity - start;
+  const std::size_t kept = size < room ? size : room;
+  if (kept < size) overflow_ = true;  // consumed up to the delimiter, dropped there
+  if (kept > 0) std::memcpy(buffer_ + start, run, kept);
+  stored_ = start + kept;
+  // The run's code bytes: a code byte n opens a block of n - 1 data bytes,
+  // and stands for the zero that ends the block before it (the first one
+  // for nothing: it is not part of the decoded frame).
+  std::size_t at = code_in_;
+  // bound: size blocks (each code byte is at least 1)
+  while (at < size) {
+    const std::uint8_t code = run[at];
+    if (at < kept) buffer_[start + at] = 0;
+    // A block of 254 data bytes (no zero after it) is longer than any
+    // frame: the frame is dropped, as cut (COBS) or too long.
+    if (code == 0xFF) overflow_ = true;
+    at += code;
+  }
+  code_in_ = static_cast<std::uint8_t>(at - size);  // below 255: the last code byte was in the run
+  if (!overflow_) {
+    crc_ = crc16_update(crc_, buffer_ + crc_end_, stored_ - crc_end_);
+    crc_end_ = stored_;
+  }
+}
+
+bool FrameDecoder::finish() {
+  if (!started_) return false;  // back-to-back delimiters: an empty frame is no error
+  if (code_in_ != 0) {
+    saturating_add(counters_.cobs_errors);  // a delimiter inside a block
     return false;
   }
-  if (overflow || size < kHeaderSize + kCrcSize) {
+  const std::size_t size = stored_ - 1;  // the decoded frame: buffer_[1, stored_)
+  if (overflow_ || size < kHeaderSize + kCrcSize) {
     saturating_add(counters_.length_errors);
     return false;
   }
-  const std::size_t covered = size - kCrcSize;
-  if (!crc_ok) {
+  if (crc_ != 0) {
     saturating_add(counters_.crc_errors);
     return false;
   }
-  if (buffer_[0] != kProtocolVersion) {
+  const std::uint8_t* const raw = buffer_ + 1;
+  if (raw[0] != kProtocolVersion) {
     saturating_add(counters_.version_errors);
     return false;
   }
-  if (!is_known_message(buffer_[1])) {
+  if (!is_known_message(raw[1])) {
     saturating_add(counters_.unknown_id_errors);
     return false;
   }
-  const std::size_t payload_size = covered - kHeaderSize;
-  if (!payload_size_allowed(buffer_[1], payload_size)) {
+  const std::size_t payload_size = size - kHeaderSize - kCrcSize;
+  if (!payload_size_allowed(raw[1], payload_size)) {
     saturating_add(counters_.length_errors);
     return false;
   }
-  frame_.version = buffer_[0];
-  frame_.id = buffer_[1];
-  frame_.sequence = static_cast<std::uint16_t>(buffer_[2] | (buffer_[3] << 8));
-  frame_.payload = buffer_ + kHeaderSize;
+  frame_.version = raw[0];
+  frame_.id = raw[1];
+  frame_.sequence = static_cast<std::uint16_t>(raw[2] | (raw[3] << 8));
+  frame_.payload = raw + kHeaderSize;
   frame_.payload_size = payload_size;
   saturating_add(counters_.frames_ok);
   return true;

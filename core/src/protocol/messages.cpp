@@ -14,19 +14,19 @@ using Reader = WireReader;
 
 // One field list per message, used by Writer (M const) and Reader.
 template <class Io, class M>
-void fields_ack(Io& io, M& m) {
+constexpr void fields_ack(Io& io, M& m) {
   io.u8(m.acked_id);
   io.u16(m.acked_sequence);
 }
 template <class Io, class M>
-void fields_nack(Io& io, M& m) {
+constexpr void fields_nack(Io& io, M& m) {
   io.u8(m.acked_id);
   io.u16(m.acked_sequence);
   io.u8(m.reason);
   io.u16(m.detail);
 }
 template <class Io, class M>
-void fields_command(Io& io, M& m) {
+constexpr void fields_command(Io& io, M& m) {
   io.u8(m.command);
 }
 template <class Io, class M>
@@ -100,7 +100,7 @@ void fields_task_upload(Io& io, M& m) {
   io.fail();  // unknown part
 }
 template <class Io, class M>
-void fields_tracker_measurement(Io& io, M& m) {
+constexpr void fields_tracker_measurement(Io& io, M& m) {
   io.u32(m.sequence);
   io.u64(m.capture_time_us);
   io.u8(m.frame);
@@ -110,13 +110,13 @@ void fields_tracker_measurement(Io& io, M& m) {
   io.f32(m.half_width);
 }
 template <class Io, class M>
-void fields_camera_calibration(Io& io, M& m) {
+constexpr void fields_camera_calibration(Io& io, M& m) {
   io.f32(m.metres_per_pixel);
   io.f32s(m.rotation);
   io.f32s(m.offset_m);
 }
 template <class Io, class M>
-void fields_telemetry(Io& io, M& m) {
+constexpr void fields_telemetry(Io& io, M& m) {
   io.u32(m.tick);
   io.u64(m.time_us);
   io.u8(m.run_state);
@@ -140,7 +140,7 @@ void fields_telemetry(Io& io, M& m) {
   io.u32(m.path_vertices);
 }
 template <class Io, class M>
-void fields_fault_report(Io& io, M& m) {
+constexpr void fields_fault_report(Io& io, M& m) {
   io.u32(m.tick);
   io.u16(m.code);
   io.u8(m.axis);
@@ -149,7 +149,7 @@ void fields_fault_report(Io& io, M& m) {
   io.u32(m.latched);
 }
 template <class Io, class M>
-void fields_hil_actuation(Io& io, M& m) {
+constexpr void fields_hil_actuation(Io& io, M& m) {
   io.u32(m.tick);
   io.u64(m.time_us);
   io.u8(m.flags);
@@ -163,7 +163,7 @@ void fields_hil_actuation(Io& io, M& m) {
   io.f32s(m.duty);
 }
 template <class Io, class M>
-void fields_hil_sensing(Io& io, M& m) {
+constexpr void fields_hil_sensing(Io& io, M& m) {
   io.u32(m.tick);
   io.u64(m.time_us);
   io.u32(m.host_rx_bytes);
@@ -189,7 +189,7 @@ void fields_hil_path(Io& io, M& m) {
   for (std::size_t i = 0; i < n; ++i) io.f32s(m.vertices[i]);
 }
 template <class Io, class M>
-void fields_hil_start(Io& io, M& m) {
+constexpr void fields_hil_start(Io& io, M& m) {
   io.u8(m.mode);
   io.u16(m.image_size);
   io.u16(m.image_crc);
@@ -198,13 +198,13 @@ void fields_hil_start(Io& io, M& m) {
   io.u32(m.timeout_us);
 }
 template <class Io, class M>
-void fields_hil_ready(Io& io, M& m) {
+constexpr void fields_hil_ready(Io& io, M& m) {
   io.u8(m.result);
   io.u16(m.detail);
   io.bytes(m.text, kHilReadyTextSize);
 }
 
-// Fixed payload sizes (a test checks each against the field list above).
+// Fixed payload sizes (each checked against its field list below, at compile time).
 constexpr std::size_t kAckSize = 3;
 constexpr std::size_t kNackSize = 6;
 constexpr std::size_t kCommandSize = 1;
@@ -223,6 +223,15 @@ constexpr std::size_t kHilStartSize = 13;
 constexpr std::size_t kHilReadySize = 3 + kHilReadyTextSize;
 static_assert(kHilConfigHeader + kMaxConfigChunk <= kMaxPayload, "a full configuration chunk must fit a frame");
 static_assert(kTaskMaxSize <= kMaxPayload, "a full vertex chunk must fit a frame");
+
+// The bytes of a field list, at compile time.
+template <class M>
+constexpr std::size_t wire_size(void (*fields)(WireSize&, M&)) {
+  WireSize size;
+  M m{};
+  fields(size, m);
+  return size.size();
+}
 
 }  // namespace
 
@@ -269,6 +278,7 @@ TaskUpload task_part(const TaskPlan& plan, std::size_t k) {
   return m;
 }
 
+// A message of variable size: each field checked against the buffer.
 #define VF_PROTOCOL_CODEC(M, fields)                                         \
   std::size_t encode_payload(const M& m, std::uint8_t (&out)[kMaxPayload]) { \
     Writer w(out, kMaxPayload);                                              \
@@ -281,21 +291,40 @@ TaskUpload task_part(const TaskPlan& plan, std::size_t k) {
     fields(r, m);                                                            \
     return r.ok() && r.at_end();                                             \
   }
-VF_PROTOCOL_CODEC(Ack, fields_ack)
-VF_PROTOCOL_CODEC(Nack, fields_nack)
-VF_PROTOCOL_CODEC(Command, fields_command)
+// A message of fixed size: its field list is checked against the size at
+// compile time, and the payload's size once, so each field is a plain load
+// or store.
+#define VF_PROTOCOL_FIXED_CODEC(M, fields, kSize)                                                 \
+  static_assert(wire_size<M>(fields<WireSize, M>) == (kSize), #M ": the field list is not " #kSize); \
+  static_assert((kSize) <= kMaxPayload, #M ": longer than a payload");                            \
+  std::size_t encode_payload(const M& m, std::uint8_t (&out)[kMaxPayload]) {                       \
+    FixedWireWriter w(out);                                                                        \
+    fields(w, m);                                                                                  \
+    return w.size();                                                                               \
+  }                                                                                                \
+  bool decode_payload(const std::uint8_t* data, std::size_t size, M& m) {                          \
+    m = M{};                                                                                       \
+    if (size != (kSize)) return false;                                                             \
+    FixedWireReader r(data);                                                                       \
+    fields(r, m);                                                                                  \
+    return true;                                                                                   \
+  }
+VF_PROTOCOL_FIXED_CODEC(Ack, fields_ack, kAckSize)
+VF_PROTOCOL_FIXED_CODEC(Nack, fields_nack, kNackSize)
+VF_PROTOCOL_FIXED_CODEC(Command, fields_command, kCommandSize)
 VF_PROTOCOL_CODEC(ParamSet, fields_param_set)
 VF_PROTOCOL_CODEC(TaskUpload, fields_task_upload)
-VF_PROTOCOL_CODEC(TrackerMeasurement, fields_tracker_measurement)
-VF_PROTOCOL_CODEC(CameraCalibration, fields_camera_calibration)
-VF_PROTOCOL_CODEC(Telemetry, fields_telemetry)
-VF_PROTOCOL_CODEC(FaultReport, fields_fault_report)
-VF_PROTOCOL_CODEC(HilActuation, fields_hil_actuation)
-VF_PROTOCOL_CODEC(HilSensing, fields_hil_sensing)
+VF_PROTOCOL_FIXED_CODEC(TrackerMeasurement, fields_tracker_measurement, kTrackerMeasurementSize)
+VF_PROTOCOL_FIXED_CODEC(CameraCalibration, fields_camera_calibration, kCameraCalibrationSize)
+VF_PROTOCOL_FIXED_CODEC(Telemetry, fields_telemetry, kTelemetryPayloadSize)
+VF_PROTOCOL_FIXED_CODEC(FaultReport, fields_fault_report, kFaultReportSize)
+VF_PROTOCOL_FIXED_CODEC(HilActuation, fields_hil_actuation, kHilActuationSize)
+VF_PROTOCOL_FIXED_CODEC(HilSensing, fields_hil_sensing, kHilSensingSize)
 VF_PROTOCOL_CODEC(HilConfigImage, fields_hil_config_image)
 VF_PROTOCOL_CODEC(HilPath, fields_hil_path)
-VF_PROTOCOL_CODEC(HilStart, fields_hil_start)
-VF_PROTOCOL_CODEC(HilReady, fields_hil_ready)
+VF_PROTOCOL_FIXED_CODEC(HilStart, fields_hil_start, kHilStartSize)
+VF_PROTOCOL_FIXED_CODEC(HilReady, fields_hil_ready, kHilReadySize)
+#undef VF_PROTOCOL_FIXED_CODEC
 #undef VF_PROTOCOL_CODEC
 
 bool is_known_message(std::uint8_t id) { return message_name(id)[0] != '?'; }

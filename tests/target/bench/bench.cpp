@@ -811,6 +811,8 @@ int main() {
   vision.vision_prediction = vf::runtime::VisionPrediction();
   TrackerFeed compensated_feed;
   ok = run_runtime_case("runtime_vision_compensated", g_path_1024, g_tracker_1024, vision, &compensated_feed) && ok;
+  TrackerFeed split_compensated_feed;
+  ok = run_runtime_case("vision_compensated", g_path_1024, g_tracker_1024, vision, &split_compensated_feed, true) && ok;
   vf::semihost::write("bench runtime_vision_compensated_minus_paper insns_per_tick=");
   write_signed(static_cast<std::int64_t>(g_last_tally.mean_insns()) - static_cast<std::int64_t>(paper.mean_insns()));
   vf::semihost::write(" max_insns=");

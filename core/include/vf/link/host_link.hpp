@@ -8,6 +8,14 @@
 // Bounded work per tick: at most kMaxBytesPerPoll bytes are read and
 // decoded (the CRC as they arrive), and frames go out through a fixed ring
 // queue (a frame that does not fit is dropped whole, never sent in part).
+// A tracker measurement is decoded on the tick its frame completes and
+// handed to the controller (Controller::measurement, with the time it was
+// received) at the start of the next tick's poll(), so that the two costs
+// fall on different ticks; the law uses it from that tick on. A frame that
+// completes behind it in the same poll() hands it over first, so frames are
+// still handled in the order they arrived and none waits more than a tick.
+// A refused measurement is answered with a Nack on the tick it is handed
+// over.
 // Telemetry is the one large frame, and no tick pays for all of it: its tick
 // takes the snapshot (and the frame's sequence number and queue room), the
 // next serialises it, and each tick after CRCs and COBS-encodes at most
@@ -60,8 +68,12 @@ class HostLink {
   HostLink(const HostLink&) = delete;
   HostLink& operator=(const HostLink&) = delete;
 
-  // Before the tick: reads and handles what arrived.
+  // Before the tick: hands over the tracker measurement received at the last
+  // tick, then reads and handles what arrived.
   void poll(hal::SerialPort& port, std::uint64_t now_us);
+  // Hands a tracker measurement that poll() received to the controller now
+  // (poll() does at its start; a reconfiguration does before it applies).
+  void hand_over_measurement();
   // After the tick: queues telemetry and fault reports, and writes what the
   // port takes.
   void publish(hal::SerialPort& port);
@@ -76,7 +88,8 @@ class HostLink {
 
   // One decoded request, handled as if its frame had arrived (what poll()
   // does for each request frame; for the simulator and tests that speak the
-  // wire's types without its framing).
+  // wire's types without its framing). A TrackerMeasurement given here goes
+  // to the controller at once.
   Reply handle(const protocol::Command& m);
   Reply handle(const protocol::ParamSet& m);
   Reply handle(const protocol::TaskUpload& m);
@@ -85,7 +98,7 @@ class HostLink {
 
  private:
   void dispatch(const protocol::FrameView& frame, std::uint64_t now_us);
-  void reply(const protocol::FrameView& frame, const Reply& r);
+  void reply(std::uint8_t id, std::uint16_t sequence, const Reply& r);
   // The Controller's answer to a request frame (decoded and applied).
   Reply apply_request(const protocol::FrameView& frame);
 
@@ -128,7 +141,18 @@ class HostLink {
   std::uint16_t telemetry_sequence_ = 0;
   std::size_t telemetry_start_ = 0;  // its queue position
   protocol::FrameStreamEncoder telemetry_;
-  bool handled_frame_ = false;  // poll() handled a received frame this tick
+  // The tracker measurement poll() received, until it is handed over, with
+  // its frame's id and sequence for a refusal's Nack.
+  struct PendingMeasurement {
+    bool valid = false;
+    VisionSample sample;
+    std::uint64_t received_us = 0;
+    std::uint8_t id = 0;
+    std::uint16_t sequence = 0;
+  };
+  PendingMeasurement pending_measurement_;
+  // poll() handled a received frame, or handed over a measurement, this tick.
+  bool handled_frame_ = false;
   std::uint32_t decimation_count_ = 0;
   AnsweredRequest last_request_;
   LinkCounters counters_;

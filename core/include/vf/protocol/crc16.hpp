@@ -18,11 +18,6 @@ struct Crc16Tables {
 };
 extern const Crc16Tables kCrc16Tables;
 
-// One byte more, for a loop that touches each byte anyway (the frame decoder).
-inline std::uint32_t crc16_step(std::uint32_t crc, std::uint8_t byte) {
-  return (crc >> 8) ^ kCrc16Tables.byte[(crc ^ byte) & 0xFFU];
-}
-
 // Continues a CRC over more bytes: crc16_update(kCrcInit, data, n) is the CRC
 // of data; crc16_update(crc16_update(kCrcInit, a, n), b, m) that of a then b.
 std::uint16_t crc16_update(std::uint16_t crc, const std::uint8_t* data, std::size_t size);

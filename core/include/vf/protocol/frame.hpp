@@ -6,10 +6,13 @@
 // The CRC-16/MCRF4XX covers version, id, sequence and payload. The decoder is
 // incremental, with a static buffer: a frame with a bad CRC, length, version
 // or an unknown id is dropped and counted, and the decoder resynchronises at
-// the next 0x00. It never allocates, never reads or writes out of bounds, and
-// consumes every byte in constant time: the CRC runs over the bytes as they
-// arrive, so a frame's delimiter costs no more than any other byte. The encoder builds a frame whole (encode_frame) or a bounded
-// number of bytes at a time (FrameStreamEncoder).
+// the next 0x00. It never allocates and never reads or writes out of bounds.
+// It takes what arrived a run at a time (the bytes up to the next delimiter):
+// it copies the run, zeroes its code bytes (one step per COBS block) and runs
+// the CRC over it, so a frame costs about the same whether it arrives whole
+// or a byte at a time, and its delimiter no more than a few of its bytes.
+// The encoder builds a frame whole (encode_frame) or a bounded number of
+// bytes at a time (FrameStreamEncoder).
 #include "vf/protocol/cobs.hpp"
 #include "vf/protocol/crc16.hpp"
 
@@ -112,21 +115,25 @@ class FrameDecoder {
   void reset();
 
  private:
-  // The frame being received (push() works on a copy in locals).
-  struct State {
-    std::size_t size = 0;
-    // The CRC over buffer_[0, size): run over the received CRC too, a frame
-    // that arrived intact leaves 0 (the CRC's residue; no final XOR).
-    std::uint32_t crc = kCrcInit;
-    std::uint8_t block_remaining = 0;  // data bytes left in the current COBS block
-    bool block_adds_zero = false;      // the current block ends with an implied 0x00
-    bool started = false;              // at least one byte since the last delimiter
-    bool overflow = false;
-  };
-  bool finish(const State& s);
+  // A frame shorter than a COBS block takes one code byte more than its
+  // size on the wire, delimiter aside.
+  static constexpr std::size_t kCapacity = kMaxFrame + 1;
+  // Takes the run of `size` bytes (no delimiter among them) that continues
+  // the frame being received.
+  void append(const std::uint8_t* run, std::size_t size);
+  bool finish();
 
-  std::uint8_t buffer_[kMaxFrame] = {};
-  State state_;
+  // The frame's COBS bytes as they arrived, each code byte replaced by the
+  // zero it stands for: the decoded frame is buffer_[1, stored_).
+  std::uint8_t buffer_[kCapacity] = {};
+  std::size_t stored_ = 0;
+  std::size_t crc_end_ = 1;          // buffer_[1, crc_end_) is in crc_
+  // The CRC over the decoded bytes: run over the received CRC too, a frame
+  // that arrived intact leaves 0 (the CRC's residue; no final XOR).
+  std::uint16_t crc_ = kCrcInit;
+  std::uint8_t code_in_ = 0;         // bytes until the next code byte (0: the next byte is one)
+  bool started_ = false;             // at least one byte since the last delimiter
+  bool overflow_ = false;            // longer than kMaxFrame (or a 254-byte block): dropped at the delimiter
   FrameView frame_;
   DecoderCounters counters_;
 };

@@ -60,24 +60,31 @@ bool FrameStreamEncoder::encode_some(std::size_t budget) {
     raw_[covered_ + 1] = static_cast<std::uint8_t>(crc_ >> 8);
   }
   // COBS in place: raw byte i goes to wire byte i + 1; a zero becomes the
-  // code byte of the block that follows it.
+  // code byte of the block that follows it. (Locals: a store to the ring
+  // may alias the members.)
+  std::uint8_t* const ring = ring_;
+  const std::size_t mask = mask_;
+  std::size_t code_at = code_at_;
+  std::uint8_t code = code_;
+  std::size_t at = start_ + pos_ + 1;
   // bound: kMaxWireFrame (end is within the staged frame)
-  for (std::size_t i = pos_; i < end; ++i) {
-    const std::size_t at = (start_ + i + 1) & mask_;
+  for (std::size_t i = pos_; i < end; ++i, ++at) {
     const std::uint8_t b = raw_[i];
     if (b == 0) {
-      ring_[code_at_] = code_;
-      code_at_ = at;
-      code_ = 1;
+      ring[code_at] = code;
+      code_at = at & mask;
+      code = 1;
     } else {
-      ring_[at] = b;
-      ++code_;
+      ring[at & mask] = b;
+      ++code;
     }
   }
+  code_at_ = code_at;
+  code_ = code;
   pos_ = end;
   if (pos_ < raw_size_) return false;
-  ring_[code_at_] = code_;
-  ring_[(start_ + raw_size_ + 1) & mask_] = kDelimiter;
+  ring[code_at] = code;
+  ring[(start_ + raw_size_ + 1) & mask] = kDelimiter;
   busy_ = false;
   return true;
 }

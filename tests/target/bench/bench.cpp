@@ -86,7 +86,8 @@ void print_case(const char* name, const Tally& t, std::size_t stack_bytes) {
 
 // The bounded worst case: the worst tick at most 1.5x the mean and at most
 // kWorstTickBound instructions. Cases whose cost is the closest-point
-// tracker's fail the benchmark when out of bounds; the others are reported.
+// tracker's, and the runtime ticks fed with tracker frames, fail the
+// benchmark when out of bounds; the others are reported.
 constexpr std::uint32_t kWorstTickBound = 8000;
 std::uint32_t g_bounded_cases = 0;
 std::uint32_t g_unbounded_cases = 0;
@@ -423,12 +424,13 @@ void print_link_parts(const char* name, const LinkParts& parts) {
 }
 
 // The whole runtime tick: host link in, controller, telemetry out, watchdog.
-// With a tracker feed, its frames arrive on the host link. With `split`, the
-// link's parts are timed apart instead (print_link_parts) and the case's
-// own lines are not printed.
+// With a tracker feed, its frames arrive on the host link: the tick a frame
+// completes on decodes it, the next hands the measurement to the controller
+// (both reported apart). With `split`, the link's parts are timed apart
+// instead (print_link_parts) and the case's own lines are not printed.
 __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
                       const vf::runtime::ControllerConfig& config, TrackerFeed* tracker_feed = nullptr,
-                      bool split = false) {
+                      bool split = false, bool bounds_enforced = false) {
   vf::board::sim::SimStage plant;
   vf::hal::SerialPort& serial = tracker_feed != nullptr ? static_cast<vf::hal::SerialPort&>(*tracker_feed) : g_null_serial;
   vf::board::sim::SimClock clock;
@@ -440,7 +442,9 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
   if (!e.ok()) ok = fail(name, e.field, 0, e.problem);
   if (ok) (void)runtime->controller().command(vf::runtime::RunCommand::Start);
   Tally tally;
-  Tally frame_ticks;  // the ticks at which a tracker frame arrives
+  Tally frame_ticks;     // the ticks at which a tracker frame arrives
+  Tally handover_ticks;  // the ticks after those: the measurement reaches the controller
+  bool frame_before = false;
   LinkParts parts;
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
@@ -461,6 +465,8 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
     const std::uint32_t end = meter_now();
     if (t >= kWarmupTicks) tally.add(meter_elapsed(start, end));
     if (t >= kWarmupTicks && frame) frame_ticks.add(meter_elapsed(start, end));
+    if (t >= kWarmupTicks && frame_before) handover_ticks.add(meter_elapsed(start, end));
+    frame_before = frame;
     plant.advance(kPeriod_s);
     clock.advance_us(1000);
   }
@@ -482,7 +488,7 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
     return ok;
   }
   if (ok) print_case(name, tally, stack);
-  if (ok) check_bounds(name, tally, false);
+  if (ok) check_bounds(name, tally, bounds_enforced);
   if (ok && tracker_feed != nullptr) {
     vf::semihost::write("bench ");
     vf::semihost::write(name);
@@ -492,6 +498,10 @@ __attribute__((noinline)) bool run_runtime_case(const char* name, vf::Path& path
     vf::semihost::write_unsigned(frame_ticks.mean_insns());
     vf::semihost::write(" frame_tick_max_insns=");
     vf::semihost::write_unsigned(frame_ticks.max_counts * kInsnsPerSysTick);
+    vf::semihost::write(" insns_per_handover_tick=");
+    vf::semihost::write_unsigned(handover_ticks.mean_insns());
+    vf::semihost::write(" handover_tick_max_insns=");
+    vf::semihost::write_unsigned(handover_ticks.max_counts * kInsnsPerSysTick);
     vf::semihost::write("\n");
   }
   g_last_tally = tally;
@@ -803,14 +813,15 @@ int main() {
   vision.vision_prediction.latency_compensation = false;
   vision.vision_prediction.curvature_feed_forward = false;
   TrackerFeed paper_feed;
-  ok = run_runtime_case("runtime_vision_paper", g_path_1024, g_tracker_1024, vision, &paper_feed) && ok;
+  ok = run_runtime_case("runtime_vision_paper", g_path_1024, g_tracker_1024, vision, &paper_feed, false, true) && ok;
   const Tally paper = g_last_tally;
   const Tally paper_frame_ticks = g_last_frame_ticks;
   TrackerFeed split_feed;
   ok = run_runtime_case("vision_paper", g_path_1024, g_tracker_1024, vision, &split_feed, true) && ok;
   vision.vision_prediction = vf::runtime::VisionPrediction();
   TrackerFeed compensated_feed;
-  ok = run_runtime_case("runtime_vision_compensated", g_path_1024, g_tracker_1024, vision, &compensated_feed) && ok;
+  ok = run_runtime_case("runtime_vision_compensated", g_path_1024, g_tracker_1024, vision, &compensated_feed, false,
+                        true) && ok;
   TrackerFeed split_compensated_feed;
   ok = run_runtime_case("vision_compensated", g_path_1024, g_tracker_1024, vision, &split_compensated_feed, true) && ok;
   vf::semihost::write("bench runtime_vision_compensated_minus_paper insns_per_tick=");

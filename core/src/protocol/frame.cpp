@@ -51,39 +51,48 @@ bool FrameStreamEncoder::stage(std::uint8_t id, std::uint16_t sequence, const st
 bool FrameStreamEncoder::encode_some(std::size_t budget) {
   if (!busy_) return false;
   const std::size_t end = raw_size_ - pos_ > budget ? pos_ + budget : raw_size_;
-  // The CRC over the covered bytes of this slice; once it is complete, its
-  // two bytes join the frame.
-  const std::size_t crc_end = end < covered_ ? end : covered_;
-  if (pos_ < crc_end) crc_ = crc16_update(crc_, raw_ + pos_, crc_end - pos_);
-  if (end > covered_ && pos_ <= covered_) {
-    raw_[covered_] = static_cast<std::uint8_t>(crc_ & 0xFFU);
-    raw_[covered_ + 1] = static_cast<std::uint8_t>(crc_ >> 8);
-  }
   // COBS in place: raw byte i goes to wire byte i + 1; a zero becomes the
   // code byte of the block that follows it. (Locals: a store to the ring
   // may alias the members.)
   std::uint8_t* const ring = ring_;
   const std::size_t mask = mask_;
   std::size_t code_at = code_at_;
-  std::uint8_t code = code_;
+  unsigned code = code_;  // at most 1 + kMaxFrame: a frame fits one block
   std::size_t at = start_ + pos_ + 1;
-  // bound: kMaxWireFrame (end is within the staged frame)
-  for (std::size_t i = pos_; i < end; ++i, ++at) {
-    const std::uint8_t b = raw_[i];
+  const auto put = [&](std::uint8_t b) {
     if (b == 0) {
-      ring[code_at] = code;
+      ring[code_at] = static_cast<std::uint8_t>(code);
       code_at = at & mask;
       code = 1;
     } else {
       ring[at & mask] = b;
       ++code;
     }
+    ++at;
+  };
+  // The covered bytes of this slice, CRC'd in the same pass; once they are
+  // complete, the CRC's two bytes join the frame.
+  const std::size_t crc_end = end < covered_ ? end : covered_;
+  std::uint32_t crc = crc_;
+  std::size_t i = pos_;
+  // bound: kMaxFrame (crc_end is within the staged frame)
+  for (; i < crc_end; ++i) {
+    const std::uint8_t b = raw_[i];
+    crc = (crc >> 8) ^ kCrc16Tables.byte[(crc ^ b) & 0xFFU];
+    put(b);
   }
+  crc_ = static_cast<std::uint16_t>(crc);
+  if (end > covered_ && pos_ <= covered_) {
+    raw_[covered_] = static_cast<std::uint8_t>(crc & 0xFFU);
+    raw_[covered_ + 1] = static_cast<std::uint8_t>(crc >> 8);
+  }
+  // bound: kCrcSize (the CRC's bytes after the covered ones)
+  for (; i < end; ++i) put(raw_[i]);
   code_at_ = code_at;
-  code_ = code;
+  code_ = static_cast<std::uint8_t>(code);
   pos_ = end;
   if (pos_ < raw_size_) return false;
-  ring[code_at] = code;
+  ring[code_at] = static_cast<std::uint8_t>(code);
   ring[(start_ + raw_size_ + 1) & mask] = kDelimiter;
   busy_ = false;
   return true;

@@ -6,7 +6,7 @@
 // Ack/Nack, and sends the decimated Telemetry and a FaultReport for every
 // newly latched fault. No wire type goes below it.
 // Bounded work per tick: at most kMaxBytesPerPoll bytes are read and
-// decoded (the CRC as they arrive), and frames go out through a fixed ring
+// decoded (a run of bytes at a time), and frames go out through a fixed ring
 // queue (a frame that does not fit is dropped whole, never sent in part).
 // A tracker measurement is decoded on the tick its frame completes and
 // handed to the controller (Controller::measurement, with the time it was
@@ -20,10 +20,10 @@
 // takes the snapshot (and the frame's sequence number and queue room), the
 // next serialises it, and each tick after CRCs and COBS-encodes at most
 // kTelemetryBytesPerTick of its bytes (kTelemetryLatencyTicks); a tick that
-// handled a received frame skips its share. The port is
-// offered only complete frames; one queued behind the telemetry frame being
-// built waits for it, so frames go out in the order of their sequence
-// numbers.
+// handled a received frame, or handed a measurement over, skips its share.
+// The port is offered only complete frames; one queued behind the telemetry
+// frame being built waits for it, so frames go out in the order of their
+// sequence numbers.
 // A request (Command, ParamSet, TaskUpload, CameraCalibration) that arrives
 // again with the id, sequence and payload of the last one answered is a
 // resend of it: it gets that answer again and is not applied a second time.
@@ -54,8 +54,8 @@ class HostLink {
   static constexpr std::size_t kTelemetryBytesPerTick = 48;
   // A telemetry frame is complete on the wire at the end of the tick this
   // many after its snapshot's (one to serialise, three slices), one more for
-  // each tick between that handled a received frame, and at the latest at
-  // the next snapshot. With
+  // each tick between that handled a received frame or handed a tracker
+  // measurement over, and at the latest at the next snapshot. With
   // telemetry_decimation 1 all of it happens on its own tick; with a
   // decimation below kTelemetryLatencyTicks + 1, the frame before is
   // completed at the next snapshot.

@@ -283,15 +283,20 @@ TEST(RuntimeLoop, testThatServoGainChangeMidRunIsBumpless) {
   CHECK_TRUE(std::fabs(after - before) < 0.1 * jump_without_transfer);
 }
 
-TEST(RuntimeLoop, testThatPaperModeUsesTheMeasuredTangentAndOffset) {
-  RuntimeRig rig;
+// The curve fixture on the tracker's measurements (VisionMode::Paper).
+vf::runtime::ControllerConfig paper_config() {
   vf::runtime::ControllerConfig c = loop_config();
   c.vision_mode = vf::runtime::VisionMode::Paper;
   c.fixture.kind = vf::FixtureKind::Curve;
   c.vision_timeout_s = 0.1F;
   c.fixture.admittance = {static_cast<Real>(kC), static_cast<Real>(kCTau)};
   c.fixture.k_d = static_cast<Real>(kKd);
-  CHECK_TRUE(rig.runtime.configure(c).ok());
+  return c;
+}
+
+TEST(RuntimeLoop, testThatPaperModeUsesTheMeasuredTangentAndOffset) {
+  RuntimeRig rig;
+  CHECK_TRUE(rig.runtime.configure(paper_config()).ok());
   rig.set_position_counts(50000, 1000, 0);
   set_bias_only(rig);
   // Camera: 0.1 mm per pixel, image axes = base axes, origin at 0.
@@ -329,11 +334,7 @@ TEST(RuntimeLoop, testThatPaperModeUsesTheMeasuredTangentAndOffset) {
 // tick it is handed over.
 TEST(RuntimeLoop, testThatATrackerMeasurementReachesTheControllerAtTheTickAfterItsFrame) {
   RuntimeRig rig;
-  vf::runtime::ControllerConfig c = loop_config();
-  c.vision_mode = vf::runtime::VisionMode::Paper;
-  c.fixture.kind = vf::FixtureKind::Curve;
-  c.vision_timeout_s = 0.1F;
-  CHECK_TRUE(rig.runtime.configure(c).ok());
+  CHECK_TRUE(rig.runtime.configure(paper_config()).ok());
   rig.set_position_counts(50000, 1000, 0);
   set_bias_only(rig);
   rig.send(command(CommandCode::Start));

@@ -153,13 +153,14 @@ class FixedWireReader {
     pos_ += 8;
   }
   void i32(std::int32_t& v) {
-    v = static_cast<std::int32_t>(load_le32(data_ + pos_));  // two's complement
-    pos_ += 4;
+    std::uint32_t bits = 0;
+    u32(bits);
+    v = static_cast<std::int32_t>(bits);  // two's complement
   }
   void f32(float& v) {
-    const std::uint32_t bits = load_le32(data_ + pos_);
+    std::uint32_t bits = 0;
+    u32(bits);
     std::memcpy(&v, &bits, sizeof v);
-    pos_ += 4;
   }
   template <std::size_t N>
   void f32s(float (&v)[N]) {

@@ -35,22 +35,6 @@ Real block_bound(const Path& path, std::size_t b, const Vec3& x) {
   const SegmentHit chord = nearest_on_segment(path.vertex(Path::first_vertex(b)), path.vertex(path.last_vertex(b)), x);
   return std::sqrt(chord.distance2) - path.block(b).radius_m;
 }
-
-// The same bound, and a plane under it: the distance to a capsule is convex
-// in x, so with g its gradient at x (the unit vector from the chord's nearest
-// point to x), bound + g . (y - x) bounds it from below at every y. The plane
-// is stored as g . y + offset, less a margin for the rounding of evaluating it.
-Real block_bound_and_plane(const Path& path, std::size_t b, const Vec3& x, Vec3* normal, Real* offset) {
-  const Vec3& a = path.vertex(Path::first_vertex(b));
-  const SegmentHit chord = nearest_on_segment(a, path.vertex(path.last_vertex(b)), x);
-  const Real chord_distance = std::sqrt(chord.distance2);
-  const Real bound = chord_distance - path.block(b).radius_m;
-  const Vec3 q = a + chord.t * (path.vertex(path.last_vertex(b)) - a);
-  *normal = chord_distance > Real(0) ? Vec3((x - q) / chord_distance) : Vec3::Zero();
-  const Real scale = std::fabs(x.x()) + std::fabs(x.y()) + std::fabs(x.z()) + std::fabs(bound);
-  *offset = bound - normal->dot(x) - ClosestPointTracker::kPlaneMargin * (Real(1) + scale);
-  return bound;
-}
 std::size_t end_segment(const Path& path, std::size_t block) {
   const std::size_t end = first_segment(block) + kSegmentsPerBlock;
   return end < path.segment_count() ? end : path.segment_count();
@@ -163,8 +147,7 @@ void ClosestPointTracker::rebase_step() {
     // node stays the minimum of its children).
     rebase_offset_m_ = travelled_m_;
     rest_key_m_ -= travelled_m_;
-    // bound: kWindowBlocks
-    for (Real& key : window_key_m_) key -= travelled_m_;
+    home_key_m_ -= travelled_m_;
     travelled_m_ = 0;
     rebase_next_ = 2 * leaves_;
     ++stats_.rebases;
@@ -213,134 +196,18 @@ ClosestPoint ClosestPointTracker::acquiring() {
   return r;
 }
 
-Real ClosestPointTracker::leaf_key_or_root(std::size_t b, bool root) const {
-  const std::size_t node = root ? 1 : leaves_ + b;
-  return rebase_next_ == 0 ? node_key<false>(node) : node_key<true>(node);
-}
-
-template <bool kRebasing>
-void ClosestPointTracker::refresh_range_in(std::size_t first_block, std::size_t last_block) {
-  std::size_t lo = leaves_ + first_block;
-  std::size_t hi = leaves_ + last_block;
-  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
-  while (lo > 1) {
-    lo /= 2;
-    hi /= 2;
-    // bound: 2 * kWindowBlocks leaves in the range, fewer nodes each level up
-    for (std::size_t node = lo; node <= hi; ++node) refresh_node<kRebasing>(node);
-  }
-}
-
-void ClosestPointTracker::write_leaf(std::size_t block, Real key) {
-  if (rebase_next_ == 0) {
-    set_node_key<false>(leaves_ + block, key);
-  } else {
-    set_node_key<true>(leaves_ + block, key);
-  }
-}
-
-void ClosestPointTracker::refresh_range(std::size_t first_block, std::size_t last_block) {
-  if (rebase_next_ == 0) {
-    refresh_range_in<false>(first_block, last_block);
-  } else {
-    refresh_range_in<true>(first_block, last_block);
-  }
-}
-
 void ClosestPointTracker::enter_home(std::size_t home) {
-  // The window's blocks, those that exist. A block of the last window keeps
-  // its key if it stays in the new one, and gets it back in the tree if not
-  // (the home block: its distance at the last window, every one of its
-  // segments measured or bounded there). A block that joins the window takes
-  // its key out of the tree; no search finds it there. The leaves change
-  // first, then their ancestors, once per window (or once for both where
-  // they overlap).
-  Real keys[kWindowBlocks];
-  Vec3 normals[kWindowBlocks];
-  Real offsets[kWindowBlocks];
-  // bound: kWindowBlocks
-  for (std::size_t k = 0; k < kWindowBlocks; ++k) {
-    keys[k] = kInfinity;
-    normals[k] = Vec3::Zero();
-    offsets[k] = -kInfinity;  // no plane yet
-  }
-  // Block b is slot b + kWindowReach - home of the new window (wrapping,
-  // and so out of range, below it).
-  const auto slot_in_new = [&](std::size_t b) { return b + kWindowReach - home; };
-  const std::size_t last_block = block_count_ - 1;
-  const std::size_t new_lo = home > kWindowReach ? home - kWindowReach : 0;
-  const std::size_t new_hi = home + kWindowReach < last_block ? home + kWindowReach : last_block;
-  std::size_t old_lo = new_lo;
-  std::size_t old_hi = new_hi;
+  // The block left behind gets back a key: its distance at the last window
+  // (every one of its segments was measured or bounded there).
+  // The window covers the new home; no search finds it.
   if (home_excluded_) {
-    old_lo = home_block_ > kWindowReach ? home_block_ - kWindowReach : 0;
-    old_hi = home_block_ + kWindowReach < last_block ? home_block_ + kWindowReach : last_block;
-    for (std::size_t k = 0; k < kWindowBlocks; ++k) {
-      const std::size_t b = home_block_ + k - kWindowReach;  // wraps past the path's start: no block
-      if (b >= block_count_) continue;
-      if (slot_in_new(b) < kWindowBlocks) {
-        keys[slot_in_new(b)] = window_key_m_[k];
-        normals[slot_in_new(b)] = plane_normal_[k];
-        offsets[slot_in_new(b)] = plane_offset_m_[k];
-      } else {
-        write_leaf(b, window_key_m_[k]);
-      }
-    }
-  }
-  for (std::size_t k = 0; k < kWindowBlocks; ++k) {
-    const std::size_t b = home + k - kWindowReach;
-    if (b >= block_count_ || (home_excluded_ && b + kWindowReach - home_block_ < kWindowBlocks)) continue;
-    keys[k] = leaf_key_or_root(b, false);
-    write_leaf(b, kInfinity);
-  }
-  if (old_hi + 1 >= new_lo && new_hi + 1 >= old_lo) {
-    refresh_range(old_lo < new_lo ? old_lo : new_lo, old_hi > new_hi ? old_hi : new_hi);
+    set_keys(home_block_, home_key_m_, home, kInfinity);
   } else {
-    refresh_range(old_lo, old_hi);
-    refresh_range(new_lo, new_hi);
-  }
-  // bound: kWindowBlocks
-  for (std::size_t k = 0; k < kWindowBlocks; ++k) {
-    window_key_m_[k] = keys[k];
-    plane_normal_[k] = normals[k];
-    plane_offset_m_[k] = offsets[k];
+    set_key(home, kInfinity);
   }
   home_block_ = home;
   home_excluded_ = true;
   rest_known_ = false;
-}
-
-bool ClosestPointTracker::examine(const Path& path, std::size_t b, const Vec3& x, std::size_t max_checks,
-                                  std::size_t* checks, std::size_t* scans, Best* answer, Real* key, std::size_t slot) {
-  if (*checks == max_checks) return false;
-  ++*checks;
-  ++stats_.block_checks;
-  const Real bound = slot < kWindowBlocks ? block_bound_and_plane(path, b, x, &plane_normal_[slot], &plane_offset_m_[slot])
-                                          : block_bound(path, b, x);
-  if (bound >= answer->distance_m) {
-    *key = travelled_m_ + bound;
-    return true;
-  }
-  if (*scans == kMaxBlockScansPerTick) return false;
-  ++*scans;
-  ++stats_.block_scans;
-  Real block_best2 = kInfinity;
-  // bound: kSegmentsPerBlock
-  for (std::size_t i = first_segment(b); i < end_segment(path, b); ++i) {
-    const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
-    if (h.distance2 < block_best2) block_best2 = h.distance2;
-    if (h.distance2 < answer->hit.distance2) {
-      answer->segment = i;
-      answer->hit = h;
-    }
-  }
-  const Real block_distance = std::sqrt(block_best2);
-  *key = travelled_m_ + block_distance;
-  if (block_distance < answer->distance_m) {
-    answer->distance_m = block_distance;
-    ++stats_.jumps;
-  }
-  return true;
 }
 
 ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
@@ -367,13 +234,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       // yet (the home block has none in the tree: the window measures it).
       // bound: kMaxBlockChecksPerTick blocks (more rebuild, above)
       for (std::size_t b = old_blocks - 1; b < block_count_; ++b) {
-        const std::size_t slot = b + kWindowReach - home_block_;  // wraps below the window
-        if (!home_excluded_ || slot >= kWindowBlocks) {
-          set_key(b, -kInfinity);
-        } else if (slot != kWindowReach) {
-          window_key_m_[slot] = -kInfinity;
-          plane_offset_m_[slot] = -kInfinity;  // its capsule has changed
-        }
+        if (!(home_excluded_ && b == home_block_)) set_key(b, -kInfinity);
       }
     }
   }
@@ -448,67 +309,61 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     rest_known_ = true;
   }
   Real best_distance = std::sqrt(best_hit.distance2);
-  window_key_m_[kWindowReach] = travelled_m_ + best_distance;  // the block's distance, for when the window leaves it
+  home_key_m_ = travelled_m_ + best_distance;  // the block's distance, for when the window leaves it
 
   // Certify: every other block must be at least as far as the window's best.
-  // First the blocks beside the home, from their own keys; then every other
-  // block, through the tree.
   std::size_t checks = 0;
   std::size_t scans = 0;
+  std::size_t candidate = 0;
+  std::size_t cleared = leaves_;  // the last block this tick checked or scanned (none yet)
   const std::size_t max_checks = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
-  Best answer{best, best_hit, best_distance};
-  // A side block's key rises to its plane where that is higher.
-  // bound: kWindowBlocks
-  for (std::size_t k = 0; k < kWindowBlocks; ++k) {
-    const Real from_plane = travelled_m_ + (plane_normal_[k].dot(x) + plane_offset_m_[k]);
-    if (k != kWindowReach && from_plane > window_key_m_[k]) window_key_m_[k] = from_plane;
-  }
-  std::size_t cleared = leaves_;  // the last block of the tree this tick examined (none yet)
-  bool tree_done = false;
-  // Least key first, of those beside the home and the tree's least.
-  // bound: kMaxBlockChecksPerTick + 2 rounds (each examines a block, which the
-  // budget bounds, or ends the tree's part once, or the loop)
-  while (true) {
-    const Real threshold = travelled_m_ + answer.distance_m;
-    std::size_t side = 0;
-    for (std::size_t k = 1; k < kWindowBlocks; ++k) {
-      if (k != kWindowReach && window_key_m_[k] < window_key_m_[side]) side = k;
-    }
-    const Real least_in_tree = leaf_key_or_root(0, true);
-    const bool tree_below = !tree_done && least_in_tree < threshold;
-    const bool side_below = window_key_m_[side] < threshold;
-    if (!tree_below && !side_below) break;
-    if (side_below && !(tree_below && least_in_tree < window_key_m_[side])) {
-      if (!examine(path, home + side - kWindowReach, x, max_checks, &checks, &scans, &answer, &window_key_m_[side], side)) {
-        last_.segment = answer.segment;  // the next tick's window, and its keys so far, carry on
-        return acquiring();
-      }
-      continue;
-    }
-    std::size_t candidate = 0;
-    (void)find_block_below(threshold, &candidate);
-    // The block just examined is found again only when its key, written
+  // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
+  while (find_block_below(travelled_m_ + best_distance, &candidate)) {
+    // The block just checked is found again only when its key, written
     // while a rebase is under way, reads a rounding below the value written
     // (stored as key + offset, read as stored - offset). It is no nearer
-    // than the answer, and every other key of the tree reads at least as
-    // much as it: none is nearer by more than the rebase's rounding. Without
-    // this, a block that ties the answer (it shares the answer's vertex)
-    // would be measured again and again, and a tool that stands still told
+    // than the answer, and every other key reads at least as much as it:
+    // none is nearer by more than the rebase's rounding. Without this, a
+    // block that ties the answer (it shares the answer's vertex) would be
+    // measured again and again, and a tool that stands still told
     // `acquiring`.
-    if (candidate == cleared) {
-      tree_done = true;
-      continue;
-    }
-    Real key = 0;
-    if (!examine(path, candidate, x, max_checks, &checks, &scans, &answer, &key, kWindowBlocks)) {
-      last_.segment = answer.segment;
+    if (candidate == cleared) break;
+    if (checks == max_checks) {
+      last_.segment = best;  // the next tick's window, and its keys so far, carry on
       return acquiring();
     }
-    set_key(candidate, key);
+    ++checks;
+    ++stats_.block_checks;
+    const Real bound = block_bound(path, candidate, x);
+    if (bound >= best_distance) {
+      set_key(candidate, travelled_m_ + bound);
+      cleared = candidate;
+      continue;
+    }
+    if (scans == kMaxBlockScansPerTick) {
+      last_.segment = best;
+      return acquiring();
+    }
+    ++scans;
+    ++stats_.block_scans;
+    Real block_best2 = kInfinity;
+    // bound: kSegmentsPerBlock
+    for (std::size_t i = first_segment(candidate); i < end_segment(path, candidate); ++i) {
+      const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
+      if (h.distance2 < block_best2) block_best2 = h.distance2;
+      if (h.distance2 < best_hit.distance2) {
+        best = i;
+        best_hit = h;
+      }
+    }
+    const Real block_distance = std::sqrt(block_best2);
+    set_key(candidate, travelled_m_ + block_distance);
     cleared = candidate;
+    if (block_distance < best_distance) {
+      best_distance = block_distance;
+      ++stats_.jumps;
+    }
   }
-  best = answer.segment;
-  best_hit = answer.hit;
   if (best > 0 && !(best_hit.t > Real(0))) {
     // The answer is the segment's first vertex, which the previous segment
     // shares: in the wedge outside a corner both tie exactly. Ties go to the

@@ -82,9 +82,6 @@ class ClosestPointTracker {
   // nodes per tick.
   static constexpr Real kRebaseTravel_m = 0.25F;
   static constexpr std::size_t kRebaseNodesPerTick = 64;
-  // A plane bound is lowered by this much per metre of |x|_1 + |bound| (and
-  // of 1 m), more than the rounding of evaluating it.
-  static constexpr Real kPlaneMargin = 1e-6F;
 
   ClosestPointTracker(const ClosestPointTracker&) = delete;
   ClosestPointTracker& operator=(const ClosestPointTracker&) = delete;
@@ -123,33 +120,8 @@ class ClosestPointTracker {
   template <bool kRebasing>
   bool find_block_below_in(Real threshold, std::size_t* block) const;
   void rebase_step();
-  // The answer so far: its segment, that segment's hit, and its distance.
-  struct Best {
-    std::size_t segment;
-    SegmentHit hit;
-    Real distance_m;
-  };
-  // Examines block b: its capsule bound and, if that does not clear it, its
-  // segments, one capsule check and maybe one block scan of the tick's
-  // budget; a nearer segment becomes *answer. *key: the block's new key.
-  // False, with nothing examined, when the budget has run out.
-  // slot: the block's place beside the home (its plane is refreshed with
-  // the capsule bound), or kWindowBlocks for a block of the tree.
-  bool examine(const Path& path, std::size_t b, const Vec3& x, std::size_t max_checks, std::size_t* checks,
-               std::size_t* scans, Best* answer, Real* key, std::size_t slot);
-  // The window moves to block `home`: blocks home - kWindowReach to home +
-  // kWindowReach leave the tree, and the blocks of the last window that are
-  // not among them get their keys back.
+  // The window moves to block `home`: the block left gets its key back.
   void enter_home(std::size_t home);
-  // Writes block's leaf alone; refresh_range then refreshes the ancestors of
-  // blocks first_block to last_block (at most 2 kWindowBlocks), each once.
-  void write_leaf(std::size_t block, Real key);
-  void refresh_range(std::size_t first_block, std::size_t last_block);
-  template <bool kRebasing>
-  void refresh_range_in(std::size_t first_block, std::size_t last_block);
-  // Block b's key in the tree, or the least key in it (root), read through
-  // a rebase in progress.
-  Real leaf_key_or_root(std::size_t b, bool root) const;
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
   std::size_t leaves_;  // a power of two >= block count
@@ -165,23 +137,11 @@ class ClosestPointTracker {
   // (0: none).
   std::size_t rebase_next_ = 0;
   Real rebase_offset_m_ = 0;
-  // The window's blocks: home_block_ - kWindowReach to home_block_ +
-  // kWindowReach, whose leaves hold kInfinity while home_excluded_.
-  // window_key_m_[k] is the key of block home_block_ + k - kWindowReach
-  // (kInfinity where there is none); the home block's own, at kWindowReach,
-  // is its distance at the last window. The blocks beside the home are
-  // checked from these keys, without a search of the tree or a climb to its
-  // root: on a dense path they are the ones checked most often.
-  static constexpr std::size_t kWindowReach = 2;
-  static constexpr std::size_t kWindowBlocks = 2 * kWindowReach + 1;
+  // The home block, whose leaf holds kInfinity while home_excluded_, and
+  // home_key_m_ - T, its distance at the last window.
   std::size_t home_block_ = 0;
   bool home_excluded_ = false;
-  Real window_key_m_[kWindowBlocks] = {};
-  // Each side block's plane under its capsule's distance: plane_normal_ . x +
-  // plane_offset_m_ bounds its distance from below at every x (-infinity:
-  // none). It falls far slower than key - T as the tool moves along the path.
-  Vec3 plane_normal_[kWindowBlocks] = {};
-  Real plane_offset_m_[kWindowBlocks] = {};
+  Real home_key_m_ = 0;
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set
   ClosestPoint last_;  // the last answer; not valid from a rebuild's start to a certified answer

@@ -227,12 +227,12 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     block_count_ = path.block_count();
     path_revision_ = path.revision();
     if (block_count_ > leaves_ || block_count_ < old_blocks ||
-        block_count_ - old_blocks >= kMaxBlockChecksPerTick) {
+        block_count_ - old_blocks >= kMaxAppendedBlocksPerTick) {
       initialized_ = false;  // shorter, or more new blocks than a tick's checks: rebuild
     } else if (initialized_ && old_blocks > 0) {
       // Appended vertices: the last old block and all new ones have no bound
       // yet (the home block has none in the tree: the window measures it).
-      // bound: kMaxBlockChecksPerTick blocks (more rebuild, above)
+      // bound: kMaxAppendedBlocksPerTick blocks (more rebuild, above)
       for (std::size_t b = old_blocks - 1; b < block_count_; ++b) {
         if (!(home_excluded_ && b == home_block_)) set_key(b, -kInfinity);
       }
@@ -317,6 +317,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   std::size_t candidate = 0;
   std::size_t cleared = leaves_;  // the last block this tick checked or scanned (none yet)
   const std::size_t max_checks = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
+  const std::size_t max_scans = last_.valid ? kMaxBlockScansPerTick : kMaxBlockScansPerAcquiringTick;
   // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {
     // The block just checked is found again only when its key, written
@@ -340,7 +341,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       cleared = candidate;
       continue;
     }
-    if (scans == kMaxBlockScansPerTick) {
+    if (scans == max_scans) {
       last_.segment = best;
       return acquiring();
     }

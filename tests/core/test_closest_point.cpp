@@ -263,6 +263,46 @@ TEST(ClosestPoint, testThatARebaseIsSpreadOverTicksAndKeepsTheAnswerExact) {
   CHECK_EQUAL(1U, tracker.stats().acquisitions - start.acquisitions);
 }
 
+// The tool beside the dense 4,096-vertex path, 0.2 to 3 mm off it in a
+// random direction, moving 1 to 20 um a tick along it, back and forth: once
+// certified, no tick is `acquiring`, and every 10th answer equals the global
+// search's (segment and distance).
+TEST(ClosestPoint, testThatTheTrackerIsExactBesideADensePath) {
+  auto [path, tracker] = dense_path_and_tracker();
+  const vf::TrackerStats start = tracker.stats();
+  vf_test::Rng rng(41);
+  float along = 0.01F;
+  float direction = 1;
+  float offset_m = 0.0017F;
+  float angle = 0;
+  bool certified = false;
+  int acquiring_after_certified = 0;
+  int errors = 0;
+  int compared = 0;
+  for (int t = 0; t < 20000; ++t) {
+    along += direction * rng.uniform(1e-6F, 20e-6F);
+    if (along > 0.09F || along < 0.01F) direction = -direction;
+    offset_m += rng.uniform(-2e-6F, 2e-6F);
+    offset_m = offset_m < 0.0002F ? 0.0002F : (offset_m > 0.003F ? 0.003F : offset_m);
+    angle += rng.uniform(-0.002F, 0.002F);
+    const Vec3 on_path(along, 0.01F * std::sin(6.2831853F * along / 0.05F), 0);
+    const Vec3 x = on_path + offset_m * Vec3(0, std::cos(angle), std::sin(angle));
+    const vf::ClosestPoint cp = tracker.update(path, x);
+    if (cp.valid) certified = true;
+    if (certified && !cp.valid) ++acquiring_after_certified;
+    if (!cp.valid || t % 10 != 0) continue;
+    const vf::ClosestPoint global = vf::closest_point_global(path, x);
+    if (global.segment != cp.segment || !(global.distance_m == cp.distance_m)) ++errors;
+    ++compared;
+  }
+  std::printf("\n  beside a dense path: %d answers compared, %d errors, %d acquiring ticks after the first answer\n",
+              compared, errors, acquiring_after_certified);
+  CHECK_TRUE(compared > 1900);
+  CHECK_EQUAL(0, errors);
+  CHECK_EQUAL(0, acquiring_after_certified);
+  CHECK_EQUAL(1U, tracker.stats().acquisitions - start.acquisitions);
+}
+
 TEST(ClosestPoint, testThatTrackerFollowsAppendedVertices) {
   vf::PathBuffer<128> path;
   vf::ClosestPointTrackerBuffer<128> tracker;

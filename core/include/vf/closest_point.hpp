@@ -17,7 +17,7 @@
 //   block scans per tick.
 // No tick searches globally. On start-up, after reset(), after a jump of more
 // than kRestartStep_m, when the path shrinks and when more blocks than
-// kMaxBlockChecksPerTick are appended at once, the bounds are rebuilt from the
+// kMaxAppendedBlocksPerTick are appended at once, the bounds are rebuilt from the
 // blocks' capsules, at most
 // kSweepWorkPerTick of work per tick; and when a tick's checks run out
 // before every block is cleared, the next tick carries on from the keys
@@ -63,14 +63,23 @@ struct TrackerStats {
 
 class ClosestPointTracker {
  public:
-  static constexpr std::size_t kMaxBlockChecksPerTick = 8;
-  static constexpr std::size_t kMaxBlockScansPerTick = 1;
+  // A tracking tick's budget: enough for a tool 0.2 to 3 mm off a path
+  // sampled every 24 um and moving up to 20 um a tick, where many blocks are
+  // nearly as near as the answer and their keys run out together.
+  static constexpr std::size_t kMaxBlockChecksPerTick = 12;
+  static constexpr std::size_t kMaxBlockScansPerTick = 2;
   // From a rebuild of every bound to the first certified answer (the fixture
-  // holds meanwhile), a tick checks at most this many capsules, so that a
-  // re-acquiring tick costs no more than a tracking one.
+  // holds meanwhile), a tick checks at most this many capsules and scans at
+  // most this many blocks, so that a re-acquiring tick costs no more than a
+  // tracking one.
   static constexpr std::size_t kMaxBlockChecksPerAcquiringTick = 4;
+  static constexpr std::size_t kMaxBlockScansPerAcquiringTick = 1;
   static_assert(kMaxBlockChecksPerAcquiringTick >= 1 && kMaxBlockChecksPerAcquiringTick <= kMaxBlockChecksPerTick,
                 "a re-acquiring tick checks at least one capsule and no more than a tracking tick");
+  static_assert(kMaxBlockScansPerAcquiringTick >= 1 && kMaxBlockScansPerAcquiringTick <= kMaxBlockScansPerTick,
+                "a re-acquiring tick scans at least one block and no more than a tracking tick");
+  // More blocks than this appended at once rebuild every bound.
+  static constexpr std::size_t kMaxAppendedBlocksPerTick = 8;
   // A step of the tool longer than this between two updates (a jump) rebuilds
   // every bound, as at start-up.
   static constexpr Real kRestartStep_m = 0.002F;
@@ -159,7 +168,7 @@ constexpr std::size_t tracker_leaf_count(std::size_t vertex_capacity) {
 // certified answer, for a tool that holds still, on a path of
 // `vertex_capacity` vertices: the rebuild (whose last tick certifies nothing
 // when the rebuild filled over half of it), then ticks that each clear at least
-// kMaxBlockScansPerTick blocks for good (a cleared block's key is at least
+// kMaxBlockScansPerAcquiringTick blocks for good (a cleared block's key is at least
 // the best distance, which only falls; the smaller capsule budget of a
 // re-acquiring tick, at least 1, does not change that), then the certifying
 // tick. Tested at
@@ -173,7 +182,8 @@ constexpr std::size_t reacquire_tick_bound(std::size_t vertex_capacity) {
                                       (ClosestPointTracker::kSweepWorkPerTick - ClosestPointTracker::kSweepLeafWork + 1) +
                                   1;
   return sweep_ticks +
-         (blocks + ClosestPointTracker::kMaxBlockScansPerTick - 1) / ClosestPointTracker::kMaxBlockScansPerTick +
+         (blocks + ClosestPointTracker::kMaxBlockScansPerAcquiringTick - 1) /
+             ClosestPointTracker::kMaxBlockScansPerAcquiringTick +
          1;
 }
 

@@ -16,8 +16,8 @@
 //   kMaxBlockChecksPerTick capsule bounds and kMaxBlockScansPerTick exact
 //   block scans per tick.
 // No tick searches globally. On start-up, after reset(), after a jump of more
-// than kRestartStep_m, when the path shrinks and when more blocks than
-// kMaxAppendedBlocksPerTick are appended at once, the bounds are rebuilt from the
+// than kRestartStep_m, when the path shrinks and when
+// kMaxAppendedBlocksPerTick blocks or more are appended at once, the bounds are rebuilt from the
 // blocks' capsules, at most
 // kSweepWorkPerTick of work per tick; and when a tick's checks run out
 // before every block is cleared, the next tick carries on from the keys
@@ -78,7 +78,7 @@ class ClosestPointTracker {
                 "a re-acquiring tick checks at least one capsule and no more than a tracking tick");
   static_assert(kMaxBlockScansPerAcquiringTick >= 1 && kMaxBlockScansPerAcquiringTick <= kMaxBlockScansPerTick,
                 "a re-acquiring tick scans at least one block and no more than a tracking tick");
-  // More blocks than this appended at once rebuild every bound.
+  // This many blocks or more appended at once rebuild every bound.
   static constexpr std::size_t kMaxAppendedBlocksPerTick = 8;
   // A step of the tool longer than this between two updates (a jump) rebuilds
   // every bound, as at start-up.

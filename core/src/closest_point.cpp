@@ -147,6 +147,7 @@ void ClosestPointTracker::rebase_step() {
     // node stays the minimum of its children).
     rebase_offset_m_ = travelled_m_;
     rest_key_m_ -= travelled_m_;
+    left_rest_key_m_ -= travelled_m_;
     home_key_m_ -= travelled_m_;
     travelled_m_ = 0;
     rebase_next_ = 2 * leaves_;
@@ -191,23 +192,35 @@ std::size_t ClosestPointTracker::min_block() const {
 ClosestPoint ClosestPointTracker::acquiring() {
   ++stats_.acquiring_ticks;
   rest_known_ = false;
+  left_known_ = false;
   ClosestPoint r;
   r.acquiring = true;
   return r;
 }
 
-void ClosestPointTracker::enter_home(std::size_t home) {
+void ClosestPointTracker::enter_home(const Path& path, const Vec3& x, std::size_t home) {
   // The block left behind gets back a key: its distance at the last window
-  // (every one of its segments was measured or bounded there).
+  // (every one of its segments was measured or bounded there). When the
+  // answer has just moved out of it, its nearest segment then is measured
+  // again and the rest keep their bound: the segment beside the new answer
+  // is then known as it is now, and the block does not undercut the new
+  // answer as its old distance, less the travel since, would.
   // The window covers the new home; no search finds it.
   if (home_excluded_) {
-    set_keys(home_block_, home_key_m_, home, kInfinity);
+    Real key = home_key_m_;
+    if (left_known_ && left_segment_ / kSegmentsPerBlock == home_block_) {
+      const SegmentHit h = nearest_on_segment(path.vertex(left_segment_), path.vertex(left_segment_ + 1), x);
+      const Real measured = travelled_m_ + std::sqrt(h.distance2);
+      const Real bound = measured < left_rest_key_m_ ? measured : left_rest_key_m_;
+      if (bound > key) key = bound;
+    }
+    set_keys(home_block_, key, home, kInfinity);
   } else {
     set_key(home, kInfinity);
   }
+  left_known_ = false;
   home_block_ = home;
   home_excluded_ = true;
-  rest_known_ = false;
 }
 
 ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
@@ -223,6 +236,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   const bool path_changed = path.revision() != path_revision_;
   if (path_changed) {
     rest_known_ = false;  // the home block may have gained segments
+    left_known_ = false;
     const std::size_t old_blocks = block_count_;
     block_count_ = path.block_count();
     path_revision_ = path.revision();
@@ -283,7 +297,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // on the rest of the block, only that segment is measured; otherwise the
   // whole block is.
   const std::size_t home = last_.segment / kSegmentsPerBlock;
-  if (!home_excluded_ || home != home_block_) enter_home(home);
+  if (!home_excluded_ || home != home_block_) enter_home(path, x, home);
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
   const bool within_segment = rest_known_ && best_hit.t > Real(0) &&
@@ -348,10 +362,17 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     ++scans;
     ++stats_.block_scans;
     Real block_best2 = kInfinity;
+    Real block_rest2 = kInfinity;  // the block's nearest segment but its best
+    const std::size_t best_before = best;
     // bound: kSegmentsPerBlock
     for (std::size_t i = first_segment(candidate); i < end_segment(path, candidate); ++i) {
       const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
-      if (h.distance2 < block_best2) block_best2 = h.distance2;
+      if (h.distance2 < block_best2) {
+        block_rest2 = block_best2;
+        block_best2 = h.distance2;
+      } else if (h.distance2 < block_rest2) {
+        block_rest2 = h.distance2;
+      }
       if (h.distance2 < best_hit.distance2) {
         best = i;
         best_hit = h;
@@ -363,6 +384,16 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     if (block_distance < best_distance) {
       best_distance = block_distance;
       ++stats_.jumps;
+      // The answer moves to this block: the block it leaves is remembered
+      // (its key is refreshed when the window follows), and this block's
+      // other segments are bounded by the scan, as a window scan would.
+      if (best_before / kSegmentsPerBlock == home) {
+        left_segment_ = best_before;
+        left_rest_key_m_ = rest_key_m_;
+        left_known_ = rest_known_;
+      }
+      rest_key_m_ = travelled_m_ + std::sqrt(block_rest2);
+      rest_known_ = true;
     }
   }
   if (best > 0 && !(best_hit.t > Real(0))) {
@@ -375,6 +406,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       best -= 1;
       best_hit = previous;
       rest_known_ = false;  // best may now lie in the previous block
+      left_known_ = false;
     }
   }
   last_ = make_result(path, best, best_hit.t, best_hit.distance2);

@@ -130,17 +130,23 @@ class ClosestPointTracker {
   bool find_block_below_in(Real threshold, std::size_t* block) const;
   void rebase_step();
   // The window moves to block `home`: the block left gets its key back.
-  void enter_home(std::size_t home);
+  void enter_home(const Path& path, const Vec3& x, std::size_t home);
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
   std::size_t leaves_;  // a power of two >= block count
   std::size_t block_count_ = 0;
   std::uint32_t path_revision_ = 0;
   bool initialized_ = false;
-  // rest_key_m_ - T bounds the distance to the home block's segments other
-  // than last_.segment, when rest_known_.
+  // rest_key_m_ - T bounds the distance to the segments of last_.segment's
+  // block other than last_.segment, when rest_known_.
   Real rest_key_m_ = 0;
   bool rest_known_ = false;
+  // The block the answer left on its last move to another block: its nearest
+  // segment then, and left_rest_key_m_ - T a bound on its other segments,
+  // when left_known_. Its key is refreshed from them when the window moves.
+  std::size_t left_segment_ = 0;
+  Real left_rest_key_m_ = 0;
+  bool left_known_ = false;
   std::size_t sweep_next_ = 0;  // next tree node of the rebuild; 2 * leaves_ - 1 when whole
   // A rebase in progress: nodes [1, rebase_next_) still hold key + rebase_offset_m_
   // (0: none).

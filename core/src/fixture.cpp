@@ -86,11 +86,18 @@ Vec3 hard_wall(const Vec3& v, const Vec3& u, const Vec3& f, const Vec3& outward)
 FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Scaling& s,
                                const Vec3& f) {
   FixtureOutput out;
+  apply_admittance(g, a, s, f, out);
+  return out;
+}
+
+void apply_admittance(const Guidance& g, const Admittance& a, const Scaling& s, const Vec3& f,
+                      FixtureOutput& out) {
   out.mode = g.mode;
   out.error = g.error;
   out.c_tau_eff = g.c_tau;
   const Admittance effective{a.c, g.c_tau};
   if (g.n == 2) {
+    out.direction = Vec3::Zero();
     out.v_admittance = admittance_velocity(effective, projector(g.plane), f);
   } else {
     out.direction = unit_or_zero(g.delta);
@@ -103,7 +110,6 @@ FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Sca
   out.v = sv.v;
   out.k_f = sv.k_f;
   out.clamped = sv.clamped;
-  return out;
 }
 
 TaskSegment single_segment(const FixtureConfig& c) {
@@ -148,44 +154,36 @@ ClosestPoint VirtualFixture::closest_point(const FixtureInput& in) {
 }
 
 FixtureOutput VirtualFixture::step(const FixtureInput& in) {
-  const Admittance& a = config_.admittance;
   FixtureOutput out;
+  step(in, out);
+  return out;
+}
+
+void VirtualFixture::step(const FixtureInput& in, FixtureOutput& out) {
+  const Admittance& a = config_.admittance;
   if (!problem_.ok()) {
+    out = FixtureOutput();
     out.mode = Mode::Invalid;
     out.c_tau_eff = 0;
-    return out;
+    return;
   }
-  Guidance g;
-  ClosestPoint cp;
-  switch (config_.kind) {
-    case FixtureKind::None:
+  const FixtureKind kind = config_.kind;
+  // Built in place: the closest point only for the kinds that follow the path.
+  const ClosestPoint cp = uses_path(kind) ? closest_point(in) : ClosestPoint();
+  switch (kind) {
+    case FixtureKind::None: {
+      Guidance g;
       g.c_tau = 1;
       g.mode = Mode::Isotropic;
+      apply_admittance(g, a, config_.scaling, in.f, out);
       break;
-    case FixtureKind::Target:
-      if (positioning_enabled(config_.positioning)) break;
-      g = target_guidance(config_.target, in.x_a, a.c_tau);
-      break;
+    }
     case FixtureKind::Curve:
-      cp = closest_point(in);
-      g = curve_guidance(cp, in.x_a, in.f, config_.k_d, a.c_tau);
-      break;
-    case FixtureKind::Tube:
-      cp = closest_point(in);
-      break;
-    case FixtureKind::Plane:
-    case FixtureKind::Cone:
-    case FixtureKind::Task:
-      break;
-  }
-  switch (config_.kind) {
-    case FixtureKind::None:
-    case FixtureKind::Curve:
-      out = apply_admittance(g, a, config_.scaling, in.f);
+      apply_admittance(curve_guidance(cp, in.x_a, in.f, config_.k_d, a.c_tau), a, config_.scaling, in.f, out);
       break;
     case FixtureKind::Target:
       if (!positioning_enabled(config_.positioning)) {
-        out = apply_admittance(g, a, config_.scaling, in.f);
+        apply_admittance(target_guidance(config_.target, in.x_a, a.c_tau), a, config_.scaling, in.f, out);
         break;
       }
       [[fallthrough]];
@@ -196,15 +194,22 @@ FixtureOutput VirtualFixture::step(const FixtureInput& in) {
       single_.c_tau = a.c_tau;
       const SegmentTick tick{a, config_.scaling, config_.control_period_s, &cp, v_previous_,
                              nullptr, 0};
-      out = runner_.step(single_, tick, in);
+      runner_.step(single_, tick, in, out);
       break;
     }
     case FixtureKind::Task:
-      out = task_.step(config_.task, a, config_.scaling, config_.control_period_s, path_, tracker_,
-                       in, v_previous_);
+      task_.step(config_.task, a, config_.scaling, config_.control_period_s, path_, tracker_,
+                 in, v_previous_, out);
       break;
   }
-  if (config_.kind != FixtureKind::Task) {
+  if (kind == FixtureKind::None || kind == FixtureKind::Curve ||
+      (kind == FixtureKind::Target && !positioning_enabled(config_.positioning))) {
+    // The fields apply_admittance does not give.
+    out.reached = false;
+    out.task_segment = 0;
+    out.blend_weight = 0;
+  }
+  if (kind != FixtureKind::Task) {
     out.s_hat_m = cp.s_m;
     out.segment = static_cast<std::uint32_t>(cp.segment);
   }
@@ -216,7 +221,6 @@ FixtureOutput VirtualFixture::step(const FixtureInput& in) {
     out.v = cap_speed(out.v, curvature_speed_limit(k, cs.lateral_accel_mps2), &out.clamped);
   }
   v_previous_ = out.v;
-  return out;
 }
 
 }  // namespace vf

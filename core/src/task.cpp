@@ -96,26 +96,28 @@ Guidance blend_guidance(const Guidance& from, const Guidance& to, Real w) {
 
 FixtureOutput SegmentRunner::step(const TaskSegment& seg, const SegmentTick& tick,
                                   const FixtureInput& in) {
-  ConeState cs;
-  Guidance g;
-  if (seg.kind == FixtureKind::Cone) {
-    cs = cone_state(cone_, in.x_a);
-    g = cone_guidance(cone_, cs, in.f, seg.k_d, seg.c_tau);
-  } else {
-    g = guidance(seg, tick.cp, in);
-  }
+  FixtureOutput out;
+  step(seg, tick, in, out);
+  return out;
+}
+
+void SegmentRunner::step(const TaskSegment& seg, const SegmentTick& tick, const FixtureInput& in,
+                         FixtureOutput& out) {
+  const bool cone = seg.kind == FixtureKind::Cone;
+  const ConeState cs = cone ? cone_state(cone_, in.x_a) : ConeState();
+  // Built in place (no Guidance temporary to copy).
+  Guidance g = cone ? cone_guidance(cone_, cs, in.f, seg.k_d, seg.c_tau) : guidance(seg, tick.cp, in);
   if (tick.blend_from != nullptr && tick.blend_weight > Real(0))
     g = blend_guidance(*tick.blend_from, g, tick.blend_weight);
 
-  FixtureOutput out;
   const bool positioning = (seg.kind == FixtureKind::Target && positioning_enabled(seg.positioning)) ||
-                           (seg.kind == FixtureKind::Cone && cone_.valid);
+                           (cone && cone_.valid);
   if (positioning) {
     const PositioningConfig& p = seg.positioning;
     const Real distance = std::sqrt((seg.target - in.x_a).squaredNorm());
     bool enter = p.sphere_radius_m > Real(0) && distance <= p.sphere_radius_m;
     Real switch_radius = p.sphere_radius_m;
-    if (seg.kind == FixtureKind::Cone) {
+    if (cone) {
       // II-C2: at the boundary of the tip region switch to final positioning.
       enter = enter || cs.in_tip_region;
       if (cone_.tip_radius_m > switch_radius) switch_radius = cone_.tip_radius_m;
@@ -124,10 +126,14 @@ FixtureOutput SegmentRunner::step(const TaskSegment& seg, const SegmentTick& tic
                        tick.v_previous, enter, FinePositioner::kExitFactor * switch_radius};
     out = positioner_.step(pt, g, in);
   } else {
-    out = apply_admittance(g, tick.admittance, tick.scaling, in.f);
+    apply_admittance(g, tick.admittance, tick.scaling, in.f, out);
+    // The fields apply_admittance does not give.
+    out.s_hat_m = 0;
+    out.segment = 0;
+    out.reached = false;
+    out.task_segment = 0;
   }
   out.blend_weight = tick.blend_from != nullptr ? tick.blend_weight : Real(0);
-  return out;
 }
 
 void TaskRunner::configure(const TaskConfig& task) {
@@ -198,9 +204,9 @@ void TaskRunner::switch_to_next(const TaskConfig& task, const ClosestPoint& cp) 
   blend_left_ = task.blend_samples;
 }
 
-FixtureOutput TaskRunner::step(const TaskConfig& task, const Admittance& a, const Scaling& s,
-                               Real period_s, const Path* path, ClosestPointTracker* tracker,
-                               const FixtureInput& in, const Vec3& v_previous) {
+void TaskRunner::step(const TaskConfig& task, const Admittance& a, const Scaling& s, Real period_s,
+                      const Path* path, ClosestPointTracker* tracker, const FixtureInput& in,
+                      const Vec3& v_previous, FixtureOutput& out) {
   ClosestPoint cp;
   bool have_cp = false;
   const bool can_track = path != nullptr && tracker != nullptr;
@@ -225,7 +231,7 @@ FixtureOutput TaskRunner::step(const TaskConfig& task, const Admittance& a, cons
     tick.blend_weight = Real(blend_left_) / Real(task.blend_samples + 1);
     --blend_left_;
   }
-  FixtureOutput out = current_.step(seg, tick, in);
+  current_.step(seg, tick, in, out);
   if (have_cp && cp.valid && uses_path(seg.kind)) {
     last_path_point_ = cp.point;
     have_path_point_ = true;
@@ -233,7 +239,6 @@ FixtureOutput TaskRunner::step(const TaskConfig& task, const Admittance& a, cons
     out.segment = static_cast<std::uint32_t>(cp.segment);
   }
   out.task_segment = static_cast<std::uint8_t>(active_);
-  return out;
 }
 
 }  // namespace vf

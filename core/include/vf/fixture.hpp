@@ -62,6 +62,9 @@ class VirtualFixture {
   VirtualFixture(const FixtureConfig& config, const Path* path, ClosestPointTracker* tracker);
 
   FixtureOutput step(const FixtureInput& in);
+  // The same, written into `out` in place (every field): the tick's copy of
+  // the output is then the only one.
+  void step(const FixtureInput& in, FixtureOutput& out);
 
   const FixtureConfig& config() const { return config_; }
   const ConfigProblem& problem() const { return problem_; }

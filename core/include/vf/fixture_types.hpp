@@ -57,5 +57,10 @@ struct FixtureOutput {
 // docs/fixture-format.md is applied to the eq. (6) velocity before scaling.
 FixtureOutput apply_admittance(const Guidance& g, const Admittance& a, const Scaling& s,
                                const Vec3& f);
+// The same, written into `out` in place (no FixtureOutput temporary to copy
+// on the tick): the fields it gives (mode, error, c_tau_eff, direction,
+// v_admittance, v, k_f, clamped); the others are left as they are.
+void apply_admittance(const Guidance& g, const Admittance& a, const Scaling& s, const Vec3& f,
+                      FixtureOutput& out);
 
 }  // namespace vf

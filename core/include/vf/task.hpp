@@ -94,6 +94,8 @@ class SegmentRunner {
   // The segment's guidance at the tool (no positioning), for blending.
   Guidance guidance(const TaskSegment& seg, const ClosestPoint* cp, const FixtureInput& in) const;
   FixtureOutput step(const TaskSegment& seg, const SegmentTick& tick, const FixtureInput& in);
+  // The same, written into `out` in place (every field).
+  void step(const TaskSegment& seg, const SegmentTick& tick, const FixtureInput& in, FixtureOutput& out);
   bool reached() const { return positioner_.reached(); }
   bool fine_positioning() const { return positioner_.engaged(); }
   const ConeGeometry& cone() const { return cone_; }
@@ -112,9 +114,10 @@ class TaskRunner {
   // Precomputes what is fixed (tan(alpha) of every fixed cone) and activates
   // segment 0.
   void configure(const TaskConfig& task);
-  FixtureOutput step(const TaskConfig& task, const Admittance& a, const Scaling& s, Real period_s,
-                     const Path* path, ClosestPointTracker* tracker, const FixtureInput& in,
-                     const Vec3& v_previous);
+  // One tick of the task, written into `out` in place (every field).
+  void step(const TaskConfig& task, const Admittance& a, const Scaling& s, Real period_s,
+            const Path* path, ClosestPointTracker* tracker, const FixtureInput& in,
+            const Vec3& v_previous, FixtureOutput& out);
   std::size_t active() const { return active_; }
   std::uint32_t switches() const { return switches_; }
   const SegmentRunner& current() const { return current_; }

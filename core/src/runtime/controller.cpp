@@ -169,7 +169,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // through the gates; between fixture ticks it is the last one, held.
   Vec3 v = running ? s.v_command_mps : Vec3::Zero();
   if (s.fixture_ran) {
-    s.fixture = fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps));
+    fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps), s.fixture);
   } else if (fixture_tick) {
     s.fixture = FixtureOutput();
   }
@@ -206,7 +206,7 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   bool drive = act.drive;
   // 5. Servo (eq. (16)); a severe fault it reveals has the gate's last word.
   if (drive) {
-    s.servo = servo_.step(v, sensed.x_m, sensed.v_mps);
+    servo_.step(v, sensed.x_m, sensed.v_mps, s.servo);
     motion_detector_.check_servo(s.servo.duty, s.servo.x_d_m, sensed.x_m, faults_);
     on_faults();
     drive = faults_.reaction() != safety::Reaction::Disable;

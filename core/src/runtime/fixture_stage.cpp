@@ -26,18 +26,20 @@ void FixtureStage::install(const FixtureConfig& config, Real period_s) {
   ramp_ticks_ = ramp_done_ = 0;
 }
 
-FixtureOutput FixtureStage::run(const FixtureInput& in, const Reference& reference) {
+void FixtureStage::run(const FixtureInput& in, const Reference& reference, FixtureOutput& out) {
   if (reference.stale) {
-    FixtureOutput out;
+    out = FixtureOutput();
     out.mode = Mode::Degenerate;  // no current reference: the command gate holds or goes slow
-    return out;
+    return;
+  }
+  if (!reference.from_vision) {
+    fixture_.step(in, out);
+    return;
   }
   FixtureInput with_reference = in;
-  if (reference.from_vision) {
-    with_reference.reference = &reference.measured;
-    with_reference.reference_curvature_per_m = reference.curvature_per_m;
-  }
-  return fixture_.step(with_reference);
+  with_reference.reference = &reference.measured;
+  with_reference.reference_curvature_per_m = reference.curvature_per_m;
+  fixture_.step(with_reference, out);
 }
 
 void FixtureStage::advance_ramp() {

@@ -40,12 +40,18 @@ void JointServo::reset(const Vec3& x_m) {
   lead_.setZero();
   last_x_ = x_m;
   last_v_.setZero();
+  last_v_d_.setZero();
   last_ = ServoOutput();
   last_.x_d_m = x_m;
 }
 
 const ServoOutput& JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps) {
-  ServoOutput& out = last_;
+  step(v_d_mps, x_m, v_mps, last_);
+  return last_;
+}
+
+void JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps, ServoOutput& out) {
+  last_v_d_ = v_d_mps;
   out.v_d_mps = v_d_mps;
   out.saturated = 0;
   out.held = 0;
@@ -84,7 +90,6 @@ const ServoOutput& JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const 
   out.x_d_m = x_m + lead_;
   last_x_ = x_m;
   last_v_ = v_mps;
-  return out;
 }
 
 ConfigError JointServo::set_gains(const ServoGains& gains) {
@@ -94,7 +99,7 @@ ConfigError JointServo::set_gains(const ServoGains& gains) {
   if (!e.ok()) return e;
   for (int i = 0; i < 3; ++i) {
     const Real held_u = config_.gains.k_p(i) * lead_(i) +
-                        (config_.gains.k_v(i) - gains.k_v(i)) * (last_.v_d_mps(i) - last_v_(i));
+                        (config_.gains.k_v(i) - gains.k_v(i)) * (last_v_d_(i) - last_v_(i));
     lead_(i) = held_u / gains.k_p(i);
   }
   config_ = next;

@@ -10,6 +10,7 @@ void DeviceDetector::configure(const SafetyConfig& config, Real period_s) {
   config_ = config;
   period_s_ = period_s;
   stuck_limit_ticks_ = config.force_stuck_s > 0 ? ticks_in(config.force_stuck_s, period_s, 2) : 0;
+  overrun_limit_us_ = microseconds_within(config.overrun_factor * period_s);
   // check_devices' rails, strictly inside: rail_low < code < rail_high.
   const std::int64_t low = static_cast<std::int64_t>(config.force_code_min) + config.force_rail_margin_codes + 1;
   const std::int64_t high = static_cast<std::int64_t>(config.force_code_max) - config.force_rail_margin_codes - 1;
@@ -24,7 +25,7 @@ void DeviceDetector::configure(const SafetyConfig& config, Real period_s) {
 void DeviceDetector::reset_history() {
   have_tick_time_ = false;
   late_ticks_ = 0;
-  worst_interval_s_ = 0;
+  worst_interval_us_ = 0;
   have_codes_ = false;
   stuck_ticks_ = 0;
 }
@@ -34,11 +35,13 @@ void DeviceDetector::check_timing(std::uint64_t now_us, bool driving, FaultLatch
     if (now_us < last_tick_us_) {
       latch.detect(Fault::ClockBackwards, 0xFF, static_cast<float>(last_tick_us_ - now_us));
     } else {
-      const Real dt_s = seconds_between(last_tick_us_, now_us);
-      if (dt_s > worst_interval_s_) worst_interval_s_ = dt_s;
-      if (dt_s > config_.overrun_factor * period_s_) {
+      // In whole microseconds: the same answers as in seconds
+      // (microseconds_within), without a conversion per tick.
+      const std::uint64_t dt_us = now_us - last_tick_us_;
+      if (dt_us > worst_interval_us_) worst_interval_us_ = dt_us;
+      if (dt_us > overrun_limit_us_) {
         saturating_add(late_ticks_);
-        if (driving) latch.detect(Fault::LoopOverrun, 0xFF, dt_s);
+        if (driving) latch.detect(Fault::LoopOverrun, 0xFF, seconds_between(last_tick_us_, now_us));
       }
     }
   }
@@ -66,14 +69,19 @@ void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32
   if ((force_status & hal::kForceSaturated) != 0) latch.detect(Fault::ForceSaturated, 0xFF, 0);
   if ((force_status & hal::kForceTimeout) != 0) latch.detect(Fault::ForceTimeout, 0xFF, 0);
   const std::size_t channels = force_channels < hal::kMaxForceChannels ? force_channels : hal::kMaxForceChannels;
-  bool same = have_codes_;
+  // The range in locals (the stores to last_codes_ would reload members),
+  // and "changed" as the OR of each code's bits against the last.
+  const std::int32_t fine_min = fine_code_min_;
+  const std::int32_t fine_max = fine_code_max_;
+  std::uint32_t changed = have_codes_ ? 0U : 1U;
   // bound: kMaxForceChannels (clamped above)
   for (std::size_t ch = 0; ch < channels; ++ch) {
     const std::int32_t code = codes[ch];
-    if (code < fine_code_min_ || code > fine_code_max_) check_code(code, static_cast<std::uint8_t>(ch), latch);
-    if (code != last_codes_[ch]) same = false;
+    if (code < fine_min || code > fine_max) check_code(code, static_cast<std::uint8_t>(ch), latch);
+    changed |= static_cast<std::uint32_t>(code ^ last_codes_[ch]);
     last_codes_[ch] = code;
   }
+  const bool same = changed == 0;
   have_codes_ = true;
   if (stuck_limit_ticks_ == 0 || !driving) return;
   stuck_ticks_ = same ? stuck_ticks_ + (stuck_ticks_ < stuck_limit_ticks_ ? 1U : 0U) : 0U;

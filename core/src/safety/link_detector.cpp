@@ -6,6 +6,7 @@ namespace vf::safety {
 
 void LinkDetector::configure(const SafetyConfig& config) {
   config_ = config;
+  silence_limit_us_ = microseconds_within(config.host_silence_s);
   reset_history();
 }
 
@@ -24,8 +25,12 @@ void LinkDetector::check(std::uint32_t bad, std::uint32_t frames_ok, std::uint64
     last_link_check_us_ = now_us;
     return;
   }
-  frame_bucket_ -= config_.bucket_leak_per_s * seconds_between(last_link_check_us_, now_us);
-  if (frame_bucket_ < 0) frame_bucket_ = 0;
+  // An empty bucket stays empty (0 less a leak >= 0, clamped at 0): no leak
+  // to compute on the common tick.
+  if (frame_bucket_ > 0) {
+    frame_bucket_ -= config_.bucket_leak_per_s * seconds_between(last_link_check_us_, now_us);
+    if (frame_bucket_ < 0) frame_bucket_ = 0;
+  }
   last_link_check_us_ = now_us;
   if (bad > last_bad_frames_) {
     const std::uint32_t fresh = bad - last_bad_frames_;
@@ -40,9 +45,9 @@ void LinkDetector::check(std::uint32_t bad, std::uint32_t frames_ok, std::uint64
   last_bad_frames_ = bad;
   if (frames_ok != last_frames_ok_) last_rx_us_ = now_us;
   last_frames_ok_ = frames_ok;
-  if (driving && config_.host_silence_s > 0) {
-    const Real silent_s = seconds_between(last_rx_us_, now_us);
-    if (silent_s > config_.host_silence_s) latch.detect(Fault::HostSilence, 0xFF, silent_s);
+  // In whole microseconds: the same answer as in seconds (microseconds_within).
+  if (driving && config_.host_silence_s > 0 && now_us > last_rx_us_ && now_us - last_rx_us_ > silence_limit_us_) {
+    latch.detect(Fault::HostSilence, 0xFF, seconds_between(last_rx_us_, now_us));
   }
 }
 

@@ -26,8 +26,9 @@ class FixtureStage {
   void prime(const Vec3& x_m) { (void)tracker_.update(path_, x_m); }
   // One fixture tick (after advance_ramp): the fixture. A reference
   // from vision replaces the path tracker's p(s_hat) and delta_p; a stale
-  // one gives v = 0 (Mode::Degenerate) and the command gate decides.
-  FixtureOutput run(const FixtureInput& in, const Reference& reference);
+  // one gives v = 0 (Mode::Degenerate) and the command gate decides. Written
+  // into `out` in place (every field).
+  void run(const FixtureInput& in, const Reference& reference, FixtureOutput& out);
   // The ramp's next step, once per fixture tick, running or not.
   void advance_ramp();
 

@@ -43,16 +43,21 @@ struct ServoOutput {
 class JointServo {
  public:
   ConfigError configure(const ServoConfig& config, Real period_s);
-  // x_d = x and no memory: the next step starts without a bump.
+  // x_d = x and no memory: the next step starts without a bump. last() is
+  // then the output at rest (x_d = x, the rest 0).
   void reset(const Vec3& x_m);
   // The output is last(), written in place.
   const ServoOutput& step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps);
+  // The same, written into `out` (every field) instead of last(): the
+  // controller's record of the tick holds the only copy.
+  void step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps, ServoOutput& out);
   // Changes k_p and k_v without a bump in u: x_d is re-seeded so that the
   // last step's u is unchanged under the new gains,
   //   x_d' - x = (k_p (x_d - x) + (k_v - k_v') (v_d - v)) / k_p'.
   ConfigError set_gains(const ServoGains& gains);
   ConfigError set_max_following_error(Real max_following_error_m);
   const ServoConfig& config() const { return config_; }
+  // The output of the last reset() or three-argument step().
   const ServoOutput& last() const { return last_; }
 
  private:
@@ -62,6 +67,7 @@ class JointServo {
   Vec3 lead_ = Vec3::Zero();   // x_d - x at last_x_
   Vec3 last_x_ = Vec3::Zero();
   Vec3 last_v_ = Vec3::Zero();
+  Vec3 last_v_d_ = Vec3::Zero();  // the last step's v_d (set_gains keeps its u)
   ServoOutput last_;
 };
 

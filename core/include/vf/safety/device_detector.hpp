@@ -22,7 +22,7 @@ class DeviceDetector {
   // driving or not (only while driving do they latch LoopOverrun), and the
   // longest interval between two ticks since the configuration.
   std::uint32_t late_ticks() const { return late_ticks_; }
-  Real worst_interval_s() const { return worst_interval_s_; }
+  Real worst_interval_s() const { return seconds_between(0, worst_interval_us_); }
 
  private:
   // A code outside [fine_code_min_, fine_code_max_]: out of range, or at a
@@ -34,7 +34,10 @@ class DeviceDetector {
   bool have_tick_time_ = false;
   std::uint64_t last_tick_us_ = 0;
   std::uint32_t late_ticks_ = 0;
-  Real worst_interval_s_ = 0;
+  std::uint64_t worst_interval_us_ = 0;
+  // A longer interval between ticks is late: more than overrun_factor
+  // periods (microseconds_within).
+  std::uint64_t overrun_limit_us_ = 0;
   bool have_codes_ = false;
   std::int32_t last_codes_[hal::kMaxForceChannels] = {};
   std::uint32_t stuck_ticks_ = 0;

@@ -19,6 +19,8 @@ class LinkDetector {
 
  private:
   SafetyConfig config_;
+  // Silence longer than this is host silence (microseconds_within).
+  std::uint64_t silence_limit_us_ = 0;
   bool link_seen_ = false;
   std::uint32_t last_bad_frames_ = 0;
   std::uint32_t last_frames_ok_ = 0;

@@ -89,6 +89,13 @@ ConfigError check(const SafetyConfig& c);
 std::uint32_t ticks_in(Real duration_s, Real period_s, std::uint32_t floor);
 // Seconds between two microsecond stamps (b after a); 0 when b is not after a.
 Real seconds_between(std::uint64_t a_us, std::uint64_t b_us);
+// The longest interval in whole microseconds that seconds_between does not
+// make longer than limit_s (limit_s >= 0): for b after a,
+//   seconds_between(a, b) > limit_s  exactly when  b - a > microseconds_within(limit_s),
+// since seconds_between grows with b - a. A detector compares integers per
+// tick, with the same answers (no int64 -> float conversion per tick).
+// UINT64_MAX when no interval is longer (limit_s inf or NaN).
+std::uint64_t microseconds_within(Real limit_s);
 // Inside the box [lo, hi], its faces included (every tick: inline).
 inline bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return p.x() >= lo.x() && p.y() >= lo.y() && p.z() >= lo.z() && p.x() <= hi.x() && p.y() <= hi.y() &&

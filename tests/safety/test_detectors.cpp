@@ -12,9 +12,11 @@
 #include "vf/safety/motion_detector.hpp"
 #include "vf/safety/vision_detector.hpp"
 
-#include <CppUTest/TestHarness.h>
-
+#include <cstdio>
 #include <cstring>
+#include <limits>
+
+#include <CppUTest/TestHarness.h>
 
 using namespace vf::safety;
 using vf::Real;
@@ -569,4 +571,54 @@ TEST(SafetyDetectors, testThatNamesCoverTheTable) {
   }
   STRCMP_EQUAL("unknown", fault_name(kFaultCount));
   STRCMP_EQUAL("disable", reaction_name(Reaction::Disable));
+}
+
+// The timing checks compare whole microseconds against a limit found at
+// configuration (microseconds_within); the answers are those in seconds.
+TEST(SafetyDetectors, testThatTheMicrosecondLimitsGiveTheAnswersOfTheSecondsTheyStandFor) {
+  const Real limits_s[] = {1.5F * 0.001F, 1.5F * 0.0001F, 1.5F * 0.01F, 1000.0F * 0.01F, 2 * 0.001F,
+                           0.25F,         60.0F,          1e-6F,        0.0F,            1.0F};
+  for (const Real limit_s : limits_s) {
+    const std::uint64_t within_us = microseconds_within(limit_s);
+    const std::uint64_t low = within_us > 1000 ? within_us - 1000 : 0;
+    for (std::uint64_t d = low; d <= within_us + 1000; ++d) {
+      const bool longer_in_seconds = seconds_between(0, d) > limit_s;
+      if (longer_in_seconds != (d > within_us)) {
+        char what[96];
+        std::snprintf(what, sizeof what, "limit %g s, %llu us: %d in seconds", static_cast<double>(limit_s),
+                      static_cast<unsigned long long>(d), longer_in_seconds ? 1 : 0);
+        FAIL(what);
+      }
+    }
+  }
+  CHECK_TRUE(microseconds_within(std::numeric_limits<Real>::infinity()) == ~std::uint64_t{0});
+
+  // A tick 1.5 periods late is not an overrun; one microsecond more is.
+  SafetyConfig c;
+  const std::uint64_t late_us = microseconds_within(c.overrun_factor * kPeriod);
+  CHECK_EQUAL(1500U, late_us);
+  for (const std::uint64_t gap_us : {late_us, late_us + 1}) {
+    Detectors d;
+    CHECK_TRUE(d.configure(c, kPeriod).ok());
+    d.begin_tick(1, 1000, true);
+    d.end_tick();
+    d.begin_tick(2, 1000 + gap_us, true);
+    d.end_tick();
+    CHECK_EQUAL(gap_us > late_us ? fault_bit(Fault::LoopOverrun) : 0U, d.latched());
+    DOUBLES_EQUAL(static_cast<double>(seconds_between(0, gap_us)), static_cast<double>(d.devices.worst_interval_s()),
+                  0.0);
+  }
+  // Host silence: 0.25 s of it is within, a microsecond more latches.
+  c.host_silence_s = 0.25F;
+  const std::uint64_t silent_us = microseconds_within(c.host_silence_s);
+  for (const std::uint64_t gap_us : {silent_us, silent_us + 1}) {
+    Detectors d;
+    CHECK_TRUE(d.configure(c, kPeriod).ok());
+    d.driving = true;
+    vf::protocol::DecoderCounters frames;
+    frames.frames_ok = 1;
+    d.check_link(frames, 1000);
+    d.check_link(frames, 1000 + gap_us);
+    CHECK_EQUAL(gap_us > silent_us ? fault_bit(Fault::HostSilence) : 0U, d.latched());
+  }
 }

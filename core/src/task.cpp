@@ -207,13 +207,10 @@ void TaskRunner::switch_to_next(const TaskConfig& task, const ClosestPoint& cp) 
 void TaskRunner::step(const TaskConfig& task, const Admittance& a, const Scaling& s, Real period_s,
                       const Path* path, ClosestPointTracker* tracker, const FixtureInput& in,
                       const Vec3& v_previous, FixtureOutput& out) {
-  ClosestPoint cp;
-  bool have_cp = false;
   const bool can_track = path != nullptr && tracker != nullptr;
-  if (can_track && uses_path(task.segments[active_].kind)) {
-    cp = tracker->update(*path, in.x_a);
-    have_cp = true;
-  }
+  // Built in place: no ClosestPoint temporary to copy.
+  bool have_cp = can_track && uses_path(task.segments[active_].kind);
+  ClosestPoint cp = have_cp ? tracker->update(*path, in.x_a) : ClosestPoint();
   if (active_ + 1 < task.count && advance_due(task, path, cp, in)) switch_to_next(task, cp);
   const TaskSegment& seg = task.segments[active_];
   const TaskSegment& prev = task.segments[active_ > 0 ? active_ - 1 : 0];
@@ -224,14 +221,17 @@ void TaskRunner::step(const TaskConfig& task, const Admittance& a, const Scaling
   }
 
   SegmentTick tick{a, s, period_s, have_cp ? &cp : nullptr, v_previous, nullptr, 0};
-  Guidance from;
   if (blending) {
-    from = previous_.guidance(prev, tick.cp, in);
+    // The previous segment's guidance only while blending (no Guidance to
+    // build on the other ticks).
+    const Guidance from = previous_.guidance(prev, tick.cp, in);
     tick.blend_from = &from;
     tick.blend_weight = Real(blend_left_) / Real(task.blend_samples + 1);
     --blend_left_;
+    current_.step(seg, tick, in, out);
+  } else {
+    current_.step(seg, tick, in, out);
   }
-  current_.step(seg, tick, in, out);
   if (have_cp && cp.valid && uses_path(seg.kind)) {
     last_path_point_ = cp.point;
     have_path_point_ = true;

@@ -12,6 +12,7 @@
 #include "vf/safety/motion_detector.hpp"
 #include "vf/safety/vision_detector.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -620,5 +621,43 @@ TEST(SafetyDetectors, testThatTheMicrosecondLimitsGiveTheAnswersOfTheSecondsThey
     d.check_link(frames, 1000);
     d.check_link(frames, 1000 + gap_us);
     CHECK_EQUAL(gap_us > silent_us ? fault_bit(Fault::HostSilence) : 0U, d.latched());
+  }
+}
+
+// is_computable decides on the bits: the answers of |x| < kMaxComputable for
+// every kind of float, and for a million bit patterns.
+TEST(SafetyDetectors, testThatComputableOnTheBitsIsTheComparisonOfTheMagnitude) {
+  const Real inf = std::numeric_limits<Real>::infinity();
+  const Real special[] = {0.0F,
+                          -0.0F,
+                          std::numeric_limits<Real>::denorm_min(),
+                          std::numeric_limits<Real>::min(),
+                          1.0F,
+                          kMaxComputable,
+                          std::nextafter(kMaxComputable, 0.0F),
+                          std::nextafter(kMaxComputable, inf),
+                          std::numeric_limits<Real>::max(),
+                          inf,
+                          std::numeric_limits<Real>::quiet_NaN(),
+                          std::numeric_limits<Real>::signaling_NaN()};
+  for (const Real x : special) {
+    for (const Real s : {x, -x}) {
+      if (is_computable(s) != (std::fabs(s) < kMaxComputable)) {
+        char what[64];
+        std::snprintf(what, sizeof what, "is_computable(%g) disagrees", static_cast<double>(s));
+        FAIL(what);
+      }
+    }
+  }
+  std::uint32_t bits = 12345U;
+  for (int k = 0; k < 1000000; ++k) {
+    bits = bits * 1664525U + 1013904223U;  // every bit pattern class: NaNs, infs, denormals
+    Real x = 0;
+    std::memcpy(&x, &bits, sizeof x);
+    if (is_computable(x) != (std::fabs(x) < kMaxComputable)) {
+      char what[64];
+      std::snprintf(what, sizeof what, "is_computable disagrees for bits 0x%08x", static_cast<unsigned>(bits));
+      FAIL(what);
+    }
   }
 }

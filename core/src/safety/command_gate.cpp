@@ -45,17 +45,15 @@ Vec3 CommandGate::filter(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n, bo
   return wall(v_mps, x_m, f_n, outside);
 }
 
-Vec3 CommandGate::wall(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n, bool outside) const {
+Vec3 CommandGate::wall_outside(const Vec3& v_mps, const Vec3& x_m, const Vec3& f_n) const {
   Vec3 v = v_mps;
-  if (outside) {
-    for (int i = 0; i < 3; ++i) {
-      if (x_m(i) > config_.workspace_max_m(i) && v(i) > 0) v(i) = 0;
-      if (x_m(i) < config_.workspace_min_m(i) && v(i) < 0) v(i) = 0;
-    }
-    // What is left of an anisotropic command can run against the push
-    // (the part removed was the one along it): hold still instead.
-    if (v.dot(f_n) < 0) return Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    if (x_m(i) > config_.workspace_max_m(i) && v(i) > 0) v(i) = 0;
+    if (x_m(i) < config_.workspace_min_m(i) && v(i) < 0) v(i) = 0;
   }
+  // What is left of an anisotropic command can run against the push (the
+  // part removed was the one along it): hold still instead.
+  if (v.dot(f_n) < 0) return Vec3::Zero();
   return v;
 }
 

@@ -1,5 +1,7 @@
 #include "vf/safety/motion_detector.hpp"
 
+#include <cmath>
+
 namespace vf::safety {
 
 void MotionDetector::configure(const SafetyConfig& config, Real period_s) {
@@ -36,7 +38,9 @@ void MotionDetector::check_sensed(const Vec3& x_m, const Vec3& v_mps, const Vec3
   if (have_x_) {
     const Real limit_m = jump_limit_m_;
     for (int i = 0; i < 3; ++i) {
-      const Real step_m = x_m(i) > last_x_(i) ? x_m(i) - last_x_(i) : last_x_(i) - x_m(i);
+      // |x - last| is x - last or last - x to the bit (round to nearest is
+      // symmetric), both computable here.
+      const Real step_m = std::fabs(x_m(i) - last_x_(i));
       if (step_m > limit_m) latch.detect(Fault::EncoderJump, static_cast<std::uint8_t>(i), step_m);
     }
   }

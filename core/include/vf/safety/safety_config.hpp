@@ -5,6 +5,7 @@
 #include "vf/types.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace vf::safety {
 
@@ -13,8 +14,16 @@ namespace vf::safety {
 // The detectors treat it like inf (Fault::NonFinite).
 constexpr Real kMaxComputable = 1.0e18F;
 // |x| < kMaxComputable is false for NaN (every comparison with NaN is) and
-// for +-inf: one comparison decides finite and in range.
-inline bool is_computable(Real x) { return std::fabs(x) < kMaxComputable; }
+// for +-inf: one comparison decides finite and in range. It is made on the
+// bits, without the sign (IEEE-754 binary32 of the same sign order as their
+// bit patterns; NaN's and inf's patterns lie above kMaxComputable's): one
+// integer compare, no FPU compare and flag transfer.
+constexpr std::uint32_t kMaxComputableBitsWithoutSign = 0x5D5E0B6BU << 1;  // 1.0e18F = 0x5D5E0B6B
+inline bool is_computable(Real x) {
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits << 1) < kMaxComputableBitsWithoutSign;
+}
 inline bool is_computable(const Vec3& v) {
   return is_computable(v.x()) && is_computable(v.y()) && is_computable(v.z());
 }

@@ -51,12 +51,15 @@ const ServoOutput& JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const 
 }
 
 void JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps, ServoOutput& out) {
-  last_v_d_ = v_d_mps;
-  out.v_d_mps = v_d_mps;
-  out.saturated = 0;
-  out.held = 0;
+  // Computed in locals and written to `out` at the end: `out` may be any
+  // record, so a store to it would make the compiler reload the gains.
   const Real limit = config_.duty_limit;
   const Real e_max = config_.max_following_error_m;
+  const Real period_s = period_s_;
+  Vec3 u_n;
+  Vec3 duties;
+  std::uint8_t held_axes = 0;
+  std::uint8_t saturated_axes = 0;
   for (int i = 0; i < 3; ++i) {
     const Real k_p = config_.gains.k_p(i);
     const Real k_v = config_.gains.k_v(i);
@@ -64,7 +67,7 @@ void JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps, S
     // The set-point stays where it was while the axis moved by dx...
     const Real held = clamp(lead_(i) - (x_m(i) - last_x_(i)), -e_max, e_max);
     // ...and advances by v_d T (eq. (16): x_d is the integral of v_d).
-    Real lead = clamp(held + v_d * period_s_, -e_max, e_max);
+    Real lead = clamp(held + v_d * period_s, -e_max, e_max);
     Real u = k_p * lead + k_v * (v_d - v_mps(i));  // eq. (16)
     Real duty = u * duty_per_newton_(i);
     if (duty > limit || duty < -limit) {
@@ -75,19 +78,25 @@ void JointServo::step(const Vec3& v_d_mps, const Vec3& x_m, const Vec3& v_mps, S
         lead = held;
         u = k_p * lead + k_v * (v_d - v_mps(i));
         duty = u * duty_per_newton_(i);
-        out.held = static_cast<std::uint8_t>(out.held | (1U << i));
-        out.saturated = static_cast<std::uint8_t>(out.saturated | (1U << i));
+        held_axes = static_cast<std::uint8_t>(held_axes | (1U << i));
+        saturated_axes = static_cast<std::uint8_t>(saturated_axes | (1U << i));
       }
     }
     if (duty > limit || duty < -limit) {
       duty = duty > 0 ? limit : -limit;
-      out.saturated = static_cast<std::uint8_t>(out.saturated | (1U << i));
+      saturated_axes = static_cast<std::uint8_t>(saturated_axes | (1U << i));
     }
     lead_(i) = lead;
-    out.u_n(i) = u;
-    out.duty(i) = duty;
+    u_n(i) = u;
+    duties(i) = duty;
   }
+  last_v_d_ = v_d_mps;
+  out.v_d_mps = v_d_mps;
   out.x_d_m = x_m + lead_;
+  out.u_n = u_n;
+  out.duty = duties;
+  out.saturated = saturated_axes;
+  out.held = held_axes;
   last_x_ = x_m;
   last_v_ = v_mps;
 }

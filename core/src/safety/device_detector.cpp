@@ -69,19 +69,27 @@ void DeviceDetector::check_devices(std::uint8_t encoder_status, const std::int32
   if ((force_status & hal::kForceSaturated) != 0) latch.detect(Fault::ForceSaturated, 0xFF, 0);
   if ((force_status & hal::kForceTimeout) != 0) latch.detect(Fault::ForceTimeout, 0xFF, 0);
   const std::size_t channels = force_channels < hal::kMaxForceChannels ? force_channels : hal::kMaxForceChannels;
-  // The range in locals (the stores to last_codes_ would reload members),
-  // and "changed" as the OR of each code's bits against the last.
+  // The range in locals (the stores to last_codes_ would reload members).
+  // One pass compares and keeps the codes; a code outside the fine range
+  // (rare) is classified in a second pass, in channel order.
   const std::int32_t fine_min = fine_code_min_;
   const std::int32_t fine_max = fine_code_max_;
-  std::uint32_t changed = have_codes_ ? 0U : 1U;
+  bool same = have_codes_;
+  bool coarse = false;
   // bound: kMaxForceChannels (clamped above)
   for (std::size_t ch = 0; ch < channels; ++ch) {
     const std::int32_t code = codes[ch];
-    if (code < fine_min || code > fine_max) check_code(code, static_cast<std::uint8_t>(ch), latch);
-    changed |= static_cast<std::uint32_t>(code ^ last_codes_[ch]);
+    if (code < fine_min || code > fine_max) coarse = true;
+    if (code != last_codes_[ch]) same = false;
     last_codes_[ch] = code;
   }
-  const bool same = changed == 0;
+  if (coarse) {
+    // bound: kMaxForceChannels (clamped above)
+    for (std::size_t ch = 0; ch < channels; ++ch) {
+      const std::int32_t code = codes[ch];
+      if (code < fine_min || code > fine_max) check_code(code, static_cast<std::uint8_t>(ch), latch);
+    }
+  }
   have_codes_ = true;
   if (stuck_limit_ticks_ == 0 || !driving) return;
   stuck_ticks_ = same ? stuck_ticks_ + (stuck_ticks_ < stuck_limit_ticks_ ? 1U : 0U) : 0U;

@@ -108,6 +108,28 @@ void check_bounds(const char* name, const Tally& t, bool enforced, const char* p
   vf::semihost::write("\n");
 }
 
+// The mean goals of a tick (issue 15, part 3): a tick that runs the fixture
+// at most kFixtureTickGoal instructions, the two-rate pipeline's servo-only
+// tick at most kServoOnlyTickGoal. A case given a goal fails the benchmark
+// when its mean is over it.
+constexpr std::uint32_t kFixtureTickGoal = 3000;
+constexpr std::uint32_t kServoOnlyTickGoal = 1200;
+std::uint32_t g_goals_met = 0;
+bool g_goals_ok = true;
+
+void check_mean_goal(const char* name, const Tally& t, std::uint32_t goal, const char* part = "") {
+  const std::uint32_t mean = t.mean_insns();
+  const bool within = mean > 0 && mean <= goal;
+  if (within) ++g_goals_met;
+  if (!within) g_goals_ok = false;
+  vf::semihost::write("bench ");
+  vf::semihost::write(name);
+  vf::semihost::write(part);
+  vf::semihost::write(" mean_goal_insns=");
+  vf::semihost::write_unsigned(goal);
+  vf::semihost::write(within ? " within_goal\n" : " OVER_GOAL\n");
+}
+
 void write_signed(std::int64_t n) {
   vf::semihost::write(n < 0 ? "-" : "+");
   vf::semihost::write_unsigned(static_cast<unsigned long>(n < 0 ? -n : n));
@@ -307,7 +329,7 @@ bool fail(const char* name, const char* what, std::uint32_t faults = 0, const ch
 // run the reference and fixture stages are reported apart as well.
 __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
                          const vf::FixtureConfig& fixture, std::uint16_t fixture_rate_divisor = 1,
-                         bool bounds_enforced = false) {
+                         bool bounds_enforced = false, bool goals_enforced = false) {
   vf::board::sim::SimStage plant;
   auto* controller = new (g_controller_storage) vf::runtime::Controller(path, tracker);
   bool ok = true;
@@ -345,7 +367,9 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     ok = fail(name, "the task never switched to its second segment");
   }
   if (ok) print_case(name, tally, stack);
-  if (ok) check_bounds(name, tally, bounds_enforced);
+  // With two rates the all-ticks ratio mixes the two populations (reported;
+  // each is bounded on its own below).
+  if (ok) check_bounds(name, tally, bounds_enforced && fixture_rate_divisor == 1);
   if (ok && switch_ticks.ticks > 0) {
     vf::semihost::write("bench ");
     vf::semihost::write(name);
@@ -353,7 +377,12 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     vf::semihost::write_unsigned(switch_ticks.ticks);
     vf::semihost::write(" switch_tick_max_insns=");
     vf::semihost::write_unsigned(switch_ticks.max_counts * kInsnsPerSysTick);
-    vf::semihost::write("\n");
+    // The switch tick against the case's mean: within 1.5x it and 8,000.
+    const std::uint32_t worst = switch_ticks.max_counts * kInsnsPerSysTick;
+    const bool within = 2 * worst <= 3 * tally.mean_insns() && worst <= kWorstTickBound;
+    if (!within && bounds_enforced) g_bounds_ok = false;
+    vf::semihost::write(within ? " switch_within_bounds\n"
+                               : (bounds_enforced ? " switch_OUT_OF_BOUNDS\n" : " switch_out_of_bounds (reported)\n"));
   }
   if (ok && fixture_rate_divisor > 1) {
     vf::semihost::write("bench ");
@@ -368,10 +397,14 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     vf::semihost::write_unsigned(fixture_ticks.max_counts * kInsnsPerSysTick);
     vf::semihost::write("\n");
     // Two populations by design: a servo-only tick and a tick that also runs
-    // the fixture stage. The all-ticks ratio above mixes them; each is
-    // bounded on its own (reported, like the all-ticks line).
-    check_bounds(name, servo_only, false, "_servo_only");
-    check_bounds(name, fixture_ticks, false, "_fixture_ticks");
+    // the fixture stage. The all-ticks ratio above mixes them (reported);
+    // each is bounded on its own.
+    check_bounds(name, servo_only, bounds_enforced, "_servo_only");
+    check_bounds(name, fixture_ticks, bounds_enforced, "_fixture_ticks");
+  }
+  if (ok && goals_enforced) {
+    check_mean_goal(name, fixture_ticks, kFixtureTickGoal, fixture_rate_divisor > 1 ? "_fixture_ticks" : "");
+    if (fixture_rate_divisor > 1) check_mean_goal(name, servo_only, kServoOnlyTickGoal, "_servo_only");
   }
   g_last_tally = tally;
   controller->~Controller();
@@ -720,16 +753,16 @@ int main() {
   calibrate();
   bool ok = run_eq6_case();
 
-  ok = run_controller_case("none", g_path_1024, g_tracker_1024, base_fixture(vf::FixtureKind::None)) && ok;
+  ok = run_controller_case("none", g_path_1024, g_tracker_1024, base_fixture(vf::FixtureKind::None), 1, true, true) && ok;
 
   vf::FixtureConfig target = base_fixture(vf::FixtureKind::Target);
   target.target = Vec3(0.05F, 0.01F, 0.005F);
-  ok = run_controller_case("target", g_path_1024, g_tracker_1024, target) && ok;
+  ok = run_controller_case("target", g_path_1024, g_tracker_1024, target, 1, true, true) && ok;
 
   vf::FixtureConfig plane = base_fixture(vf::FixtureKind::Plane);
   plane.plane.point = Vec3::Zero();
   plane.plane.normal = Vec3(0, 0, 1);
-  ok = run_controller_case("plane", g_path_1024, g_tracker_1024, plane) && ok;
+  ok = run_controller_case("plane", g_path_1024, g_tracker_1024, plane, 1, true, true) && ok;
 
   fill_sine_path(g_path_1024, 1024);
   ok = run_controller_case("curve_1024", g_path_1024, g_tracker_1024,
@@ -747,7 +780,7 @@ int main() {
   ok = run_controller_case("tube_1024", g_path_1024, g_tracker_1024, tube, 1, true) && ok;
   // Two rates: the servo at 1 kHz, the reference and fixture stages at the
   // paper's 100 Hz.
-  ok = run_controller_case("tube_1024_fixture_100hz", g_path_1024, g_tracker_1024, tube, 10) && ok;
+  ok = run_controller_case("tube_1024_fixture_100hz", g_path_1024, g_tracker_1024, tube, 10, true, true) && ok;
   fill_sine_path(g_path_4096, 4096, spacing_m);
   ok = run_controller_case("tube_4096", g_path_4096, g_tracker_4096, tube, 1, true) && ok;
   // The tracker's cost must not grow with the path (goal: <= 1.1).
@@ -769,7 +802,7 @@ int main() {
   vf::FixtureConfig cone = base_fixture(vf::FixtureKind::Cone);
   cone.cone.start = Vec3::Zero();
   cone.target = Vec3(0.1F, 0.0F, 0.0F);
-  ok = run_controller_case("cone", g_path_1024, g_tracker_1024, cone) && ok;
+  ok = run_controller_case("cone", g_path_1024, g_tracker_1024, cone, 1, true, true) && ok;
 
   // A task (II-C3): a hard tube that advances on the sphere S(mu) about the
   // target, then a cone built from the tube toward the target.
@@ -788,7 +821,7 @@ int main() {
   into.k_d = 300;
   into.target = g_path_1024.vertex(200);
   into.cone.from_tube = true;
-  ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task) && ok;
+  ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task, 1, true, true) && ok;
 
   ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, controller_config(tube)) && ok;
   ok = run_runtime_case("tube_1024", g_path_1024, g_tracker_1024, controller_config(tube), nullptr, true) && ok;
@@ -834,7 +867,10 @@ int main() {
   vf::semihost::write(" out=");
   vf::semihost::write_unsigned(g_unbounded_cases);
   vf::semihost::write(g_bounds_ok ? " (every enforced case within)\n" : " (an enforced case is OUT_OF_BOUNDS)\n");
-  ok = ok && g_bounds_ok;
+  vf::semihost::write("bench mean_goals within=");
+  vf::semihost::write_unsigned(g_goals_met);
+  vf::semihost::write(g_goals_ok ? " (every case given a goal within)\n" : " (a case is OVER_GOAL)\n");
+  ok = ok && g_bounds_ok && g_goals_ok;
   vf::semihost::write(ok ? "bench PASS\n" : "bench FAIL\n");
   vf::semihost::exit(ok ? 0 : 1);
 }

@@ -4,6 +4,7 @@
 
 #include "support/allocation_counter.hpp"
 #include "support/random.hpp"
+#include "support/tube_then_cone.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -207,21 +208,8 @@ TEST(Fixture, testThatTheStepWrittenInPlaceGivesEveryFieldOfTheReturnedOne) {
   check_in_place_step_matches(cfg, on_path, push, "cone");
   cfg.positioning = vf::PositioningConfig();
   cfg.kind = vf::FixtureKind::Task;
-  cfg.task.count = 2;
   cfg.task.blend_samples = 10;
-  vf::TaskSegment& along = cfg.task.segments[0];
-  along.kind = vf::FixtureKind::Tube;
-  along.c_tau = 0;
-  along.k_d = 300;
-  along.advance.kind = vf::AdvanceKind::Sphere;
-  along.advance.center = Vec3(0.0175F, 0.035F, 0);
-  along.advance.radius_m = 0.005F;
-  vf::TaskSegment& into = cfg.task.segments[1];
-  into.kind = vf::FixtureKind::Cone;
-  into.c_tau = 0;
-  into.k_d = 300;
-  into.target = along.advance.center;
-  into.cone.from_tube = true;
+  vf_test::tube_then_cone(cfg.task, Vec3(0.0175F, 0.035F, 0), 0.005F);
   check_in_place_step_matches(cfg, on_path, push, "task: tube, then cone");
   cfg.kind = vf::FixtureKind::Tube;
   cfg.tube.radius_m = -1;  // rejected: Mode::Invalid on every tick

@@ -22,6 +22,8 @@
 #include "vf/runtime/controller.hpp"
 #include "vf/link/runtime.hpp"
 
+#include "support/tube_then_cone.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -807,20 +809,7 @@ int main() {
   // A task (II-C3): a hard tube that advances on the sphere S(mu) about the
   // target, then a cone built from the tube toward the target.
   vf::FixtureConfig task = base_fixture(vf::FixtureKind::Task);
-  task.task.count = 2;
-  vf::TaskSegment& along = task.task.segments[0];
-  along.kind = vf::FixtureKind::Tube;
-  along.c_tau = 0.0F;
-  along.k_d = 300;
-  along.advance.kind = vf::AdvanceKind::Sphere;
-  along.advance.center = g_path_1024.vertex(200);  // reached after about 1.2 s
-  along.advance.radius_m = 0.005F;
-  vf::TaskSegment& into = task.task.segments[1];
-  into.kind = vf::FixtureKind::Cone;
-  into.c_tau = 0.0F;
-  into.k_d = 300;
-  into.target = g_path_1024.vertex(200);
-  into.cone.from_tube = true;
+  vf_test::tube_then_cone(task.task, g_path_1024.vertex(200), 0.005F);  // reached after about 1.2 s
   ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task, 1, true, true) && ok;
 
   ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, controller_config(tube)) && ok;

@@ -12,14 +12,21 @@ Real seconds_between(std::uint64_t a_us, std::uint64_t b_us) {
   return b_us > a_us ? static_cast<Real>(b_us - a_us) * 1e-6F : Real(0);
 }
 
+namespace {
+
+// Halvings of the 64-bit range of microseconds: the bisection's bound.
+constexpr int kMicrosecondBisections = 64;
+
+}  // namespace
+
 std::uint64_t microseconds_within(Real limit_s) {
   const auto within = [limit_s](std::uint64_t d_us) { return seconds_between(0, d_us) <= limit_s; };
   std::uint64_t lo = 0;  // within, for limit_s >= 0
   std::uint64_t hi = ~std::uint64_t{0};
   if (within(hi) || !within(lo)) return hi;
   // Bisection: lo within, hi not.
-  // bound: 64 halvings of the 64-bit range
-  for (int i = 0; i < 64 && hi - lo > 1; ++i) {
+  // bound: kMicrosecondBisections
+  for (int i = 0; i < kMicrosecondBisections && hi - lo > 1; ++i) {
     const std::uint64_t mid = lo + (hi - lo) / 2;
     (within(mid) ? lo : hi) = mid;
   }

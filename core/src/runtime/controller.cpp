@@ -169,7 +169,12 @@ void Controller::tick(hal::Encoders& encoders, hal::ForceAdc& force, hal::MotorP
   // through the gates; between fixture ticks it is the last one, held.
   Vec3 v = running ? s.v_command_mps : Vec3::Zero();
   if (s.fixture_ran) {
-    fixture_.run(FixtureInput{sensed.x_m, sensed.f_n}, reference_.at(sensed.x_m, sensed.v_mps), s.fixture);
+    const FixtureInput in{sensed.x_m, sensed.f_n};
+    if (reference_.from_path()) {
+      fixture_.run(in, s.fixture);
+    } else {
+      fixture_.run(in, reference_.at(sensed.x_m, sensed.v_mps), s.fixture);
+    }
   } else if (fixture_tick) {
     s.fixture = FixtureOutput();
   }

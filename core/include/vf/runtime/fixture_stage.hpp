@@ -29,6 +29,8 @@ class FixtureStage {
   // one gives v = 0 (Mode::Degenerate) and the command gate decides. Written
   // into `out` in place (every field).
   void run(const FixtureInput& in, const Reference& reference, FixtureOutput& out);
+  // The same when the path tracker gives the reference (ReferenceStage::from_path()).
+  void run(const FixtureInput& in, FixtureOutput& out) { fixture_.step(in, out); }
   // The ramp's next step, once per fixture tick, running or not.
   void advance_ramp();
 

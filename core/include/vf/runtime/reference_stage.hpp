@@ -95,6 +95,9 @@ class ReferenceStage {
                safety::FaultLatch& faults, ReferenceState& state);
   // At a fixture tick: the reference for the tool at x_a moving at v.
   Reference at(const Vec3& x_a, const Vec3& v_mps) const;
+  // The fixture's own path tracker gives this fixture tick's reference: at()
+  // would say neither stale nor from vision (so no Reference need be built).
+  bool from_path() const { return config_.vision_mode != VisionMode::Paper && !(vision_used() && vision_stale_); }
 
   // A tracker measurement the vision detector admitted: converted
   // (VisionInput; `result` says why not), then its point checked against the

@@ -5,6 +5,7 @@
 #include "vf/types.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace vf::safety {
 
@@ -13,8 +14,16 @@ namespace vf::safety {
 // The detectors treat it like inf (Fault::NonFinite).
 constexpr Real kMaxComputable = 1.0e18F;
 // |x| < kMaxComputable is false for NaN (every comparison with NaN is) and
-// for +-inf: one comparison decides finite and in range.
-inline bool is_computable(Real x) { return std::fabs(x) < kMaxComputable; }
+// for +-inf: one comparison decides finite and in range. It is made on the
+// bits, without the sign (IEEE-754 binary32 of the same sign order as their
+// bit patterns; NaN's and inf's patterns lie above kMaxComputable's): one
+// integer compare, no FPU compare and flag transfer.
+constexpr std::uint32_t kMaxComputableBitsWithoutSign = 0x5D5E0B6BU << 1;  // 1.0e18F = 0x5D5E0B6B
+inline bool is_computable(Real x) {
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits << 1) < kMaxComputableBitsWithoutSign;
+}
 inline bool is_computable(const Vec3& v) {
   return is_computable(v.x()) && is_computable(v.y()) && is_computable(v.z());
 }
@@ -89,6 +98,13 @@ ConfigError check(const SafetyConfig& c);
 std::uint32_t ticks_in(Real duration_s, Real period_s, std::uint32_t floor);
 // Seconds between two microsecond stamps (b after a); 0 when b is not after a.
 Real seconds_between(std::uint64_t a_us, std::uint64_t b_us);
+// The longest interval in whole microseconds that seconds_between does not
+// make longer than limit_s (limit_s >= 0): for b after a,
+//   seconds_between(a, b) > limit_s  exactly when  b - a > microseconds_within(limit_s),
+// since seconds_between grows with b - a. A detector compares integers per
+// tick, with the same answers (no int64 -> float conversion per tick).
+// UINT64_MAX when no interval is longer (limit_s inf or NaN).
+std::uint64_t microseconds_within(Real limit_s);
 // Inside the box [lo, hi], its faces included (every tick: inline).
 inline bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return p.x() >= lo.x() && p.y() >= lo.y() && p.z() >= lo.z() && p.x() <= hi.x() && p.y() <= hi.y() &&

@@ -72,7 +72,13 @@ template <bool kRebasing>
 void ClosestPointTracker::refresh_node(std::size_t node) {
   const Real l = node_key<kRebasing>(2 * node);
   const Real r = node_key<kRebasing>(2 * node + 1);
-  set_node_key<kRebasing>(node, l < r ? l : r);
+  if (r < l) {
+    set_node_key<kRebasing>(node, r);
+    winner_[node] = winner_[2 * node + 1];
+  } else {
+    set_node_key<kRebasing>(node, l);
+    winner_[node] = winner_[2 * node];
+  }
 }
 
 template <bool kRebasing>
@@ -122,15 +128,10 @@ void ClosestPointTracker::set_keys(std::size_t block_a, Real key_a, std::size_t 
 
 template <bool kRebasing>
 bool ClosestPointTracker::find_block_below_in(Real threshold, std::size_t* block) const {
-  // Every inner node is the minimum of its children: the leaf of the least
-  // key, in log2(leaves_) steps, nearest first (ties to the left).
+  // Every inner node is the minimum of its children, and names the block
+  // that holds it (ties to the left).
   if (!(node_key<kRebasing>(1) < threshold)) return false;
-  std::size_t node = 1;
-  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
-  while (node < leaves_) {
-    node = node_key<kRebasing>(2 * node + 1) < node_key<kRebasing>(2 * node) ? 2 * node + 1 : 2 * node;
-  }
-  *block = node - leaves_;
+  *block = winner_[1];
   return true;
 }
 
@@ -170,6 +171,7 @@ bool ClosestPointTracker::sweep(const Path& path, const Vec3& x, std::size_t* wo
   for (; sweep_next_ < leaves_ && work + kSweepLeafWork <= kSweepWorkPerTick; ++sweep_next_) {
     const std::size_t b = sweep_next_;
     tree_[leaves_ + b] = b < block_count_ ? travelled_m_ + block_bound(path, b, x) : kInfinity;
+    winner_[leaves_ + b] = static_cast<std::uint16_t>(b);
     work += b < block_count_ ? kSweepLeafWork : 1;
   }
   // bound: kSweepWorkPerTick inner nodes
@@ -177,7 +179,8 @@ bool ClosestPointTracker::sweep(const Path& path, const Vec3& x, std::size_t* wo
     const std::size_t node = nodes - sweep_next_;  // leaves_ - 1 down to 1
     const Real l = tree_[2 * node];
     const Real r = tree_[2 * node + 1];
-    tree_[node] = l < r ? l : r;
+    tree_[node] = r < l ? r : l;
+    winner_[node] = r < l ? winner_[2 * node + 1] : winner_[2 * node];
   }
   *work_done = work;
   return sweep_next_ == nodes;

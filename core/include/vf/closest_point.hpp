@@ -85,7 +85,7 @@ class ClosestPointTracker {
   static constexpr Real kRestartStep_m = 0.002F;
   // The rebuild's work per tick, in inner nodes (a minimum of two keys); a
   // leaf (a block's capsule bound) counts as kSweepLeafWork of them.
-  static constexpr std::size_t kSweepWorkPerTick = 128;
+  static constexpr std::size_t kSweepWorkPerTick = 96;
   static constexpr std::size_t kSweepLeafWork = 8;
   // T is rebased to zero after this much travel, kRebaseNodesPerTick tree
   // nodes per tick.
@@ -102,7 +102,8 @@ class ClosestPointTracker {
   bool rebasing() const { return rebase_next_ != 0; }
 
  protected:
-  ClosestPointTracker(Real* tree, std::size_t leaves) : tree_(tree), leaves_(leaves) {}
+  ClosestPointTracker(Real* tree, std::uint16_t* winner, std::size_t leaves)
+      : tree_(tree), winner_(winner), leaves_(leaves) {}
   ~ClosestPointTracker() = default;
 
  private:
@@ -133,6 +134,9 @@ class ClosestPointTracker {
   void enter_home(const Path& path, const Vec3& x, std::size_t home);
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
+  // winner_[node]: the block of the least key below the node (ties to the
+  // left), so that the least key's block is read at the root, not searched.
+  std::uint16_t* winner_;
   std::size_t leaves_;  // a power of two >= block count
   std::size_t block_count_ = 0;
   std::uint32_t path_revision_ = 0;
@@ -202,10 +206,12 @@ constexpr std::size_t rebase_tick_bound(std::size_t vertex_capacity) {
 template <std::size_t Capacity = kDefaultPathCapacity>
 class ClosestPointTrackerBuffer final : public ClosestPointTracker {
  public:
-  ClosestPointTrackerBuffer() : ClosestPointTracker(tree_, tracker_leaf_count(Capacity)) {}
+  ClosestPointTrackerBuffer() : ClosestPointTracker(tree_, winner_, tracker_leaf_count(Capacity)) {}
 
  private:
+  static_assert(tracker_leaf_count(Capacity) <= 65536, "a block index fits the winners' 16 bits");
   Real tree_[2 * tracker_leaf_count(Capacity)] = {};
+  std::uint16_t winner_[2 * tracker_leaf_count(Capacity)] = {};
 };
 
 }  // namespace vf

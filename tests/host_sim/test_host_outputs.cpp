@@ -381,7 +381,11 @@ TEST(Progress, testThatLinesCanBeThinnedButTheLastAlwaysComes) {
   CHECK_TEXT(contains(s, "[1/3]") && !contains(s, "[2/3]") && contains(s, "[3/3]"), s.c_str());
 }
 
-TEST_GROUP(Scoreboard){};
+// calibrate_command runs its studies on worker threads.
+TEST_GROUP(Scoreboard) {
+  void setup() override { vf_test::ThreadedAllocations::setup(); }
+  void teardown() override { vf_test::ThreadedAllocations::teardown(); }
+};
 
 namespace {
 // A study whose conditions have the given means of one metric.

@@ -216,7 +216,11 @@ void paper_report(const std::string& dir, std::ostream& out) {
 
 }  // namespace
 
-TEST_GROUP(ResultsSchema){};
+// paper_command runs its experiments on worker threads.
+TEST_GROUP(ResultsSchema) {
+  void setup() override { vf_test::ThreadedAllocations::setup(); }
+  void teardown() override { vf_test::ThreadedAllocations::teardown(); }
+};
 
 TEST(ResultsSchema, testThatSummaryAndResultsShareTheDocumentedSchemaAtFullPrecision) {
   const std::string dir = std::string(VF_TEST_TMP_DIR) + "/outputs_schema";

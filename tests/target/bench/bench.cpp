@@ -111,7 +111,7 @@ void check_bounds(const char* name, const Tally& t, bool enforced, const char* p
   vf::semihost::write("\n");
 }
 
-// The mean goals of a tick (issue 15, part 3): a tick that runs the fixture
+// The mean goals of a tick (docs/benchmarks.md): a tick that runs the fixture
 // at most kFixtureTickGoal instructions, the two-rate pipeline's servo-only
 // tick at most kServoOnlyTickGoal. A case given a goal fails the benchmark
 // when its mean is over it.

@@ -35,9 +35,93 @@ Real block_bound(const Path& path, std::size_t b, const Vec3& x) {
   const SegmentHit chord = nearest_on_segment(path.vertex(Path::first_vertex(b)), path.vertex(path.last_vertex(b)), x);
   return std::sqrt(chord.distance2) - path.block(b).radius_m;
 }
-std::size_t end_segment(const Path& path, std::size_t block) {
-  const std::size_t end = first_segment(block) + kSegmentsPerBlock;
-  return end < path.segment_count() ? end : path.segment_count();
+// The nearest segment found so far.
+struct Nearest {
+  std::size_t segment;
+  SegmentHit hit;
+};
+
+// Lower bounds on the squared distance from x to the segments of one block:
+// to its nearest segment (min2), and to every other one (rest2).
+struct BlockBounds {
+  Real min2;
+  Real rest2;
+};
+
+// Searches block b for a segment nearer x than `best`, measuring only the
+// segments that a bound from the block's chord (a to c, of length |w|) does
+// not rule out. Every point of the block's segments lies within radius_m of
+// the chord's line (its vertices do, and distance to a line is convex) and,
+// along the line from a, between lo_j = |w| - (s_c - s_j) and
+// hi_j = s_{j+1} - s_a for segment j (no part of a path is shorter than its
+// projection). So with U the tool's foot along the line and h its distance
+// from it, segment j is at least sqrt(e_j^2 + (h - radius)^2) away, e_j being
+// how far U lies outside [lo_j, hi_j]. Both ends grow with j: the segments
+// that may be nearer than `best`, e_j < E = sqrt(best^2 - (h - radius)^2),
+// are one run, found from the arc lengths alone. `measured`, when it is a
+// segment of the block, was measured already and is `best`. Returns the
+// bounds on the block's segments; *measurements counts those measured.
+BlockBounds search_block(const Path& path, std::size_t b, const Vec3& x, std::size_t measured, Nearest& best,
+                         std::uint32_t* measurements) {
+  const Real measured2 = best.hit.distance2;
+  const std::size_t first = Path::first_vertex(b);
+  const std::size_t last = path.last_vertex(b);
+  const Vec3& a = path.vertex(first);
+  const Vec3 w = path.vertex(last) - a;
+  const Vec3 ax = x - a;
+  const Real length2 = w.squaredNorm();
+  const Real t = ax.dot(w) / length2;
+  const Real length = std::sqrt(length2);
+  const Real foot_m = t * length;  // U
+  const Real h = std::sqrt((ax - t * w).squaredNorm());
+  // The rounding of arc length (a few ulps of s over a block's additions)
+  // and of the foot: a relative pad keeps the bound below the distance.
+  const Real pad_m = (path.arc_length(last) + length + std::fabs(foot_m) + h) * Real(9.5367432e-7);  // 2^-20
+  const Real lateral = h - path.block(b).radius_m - pad_m;
+  const Real lateral2 = lateral > Real(0) ? lateral * lateral : Real(0);
+  const Real reach2 = best.hit.distance2 - lateral2;
+  const Real reach_m = (reach2 > Real(0) ? std::sqrt(reach2) : Real(0)) + pad_m;  // E
+  // A segment ending (along the line, hi_j) at or before from_m, or starting
+  // (lo_j) at or after to_m, is at least E off along it. A chord of zero
+  // length (a block that closes on itself) bounds nothing.
+  const bool bounded = length2 > Real(0);
+  const Real from_m = bounded ? path.arc_length(first) + foot_m - reach_m : -kInfinity;
+  const Real to_m = bounded ? path.arc_length(last) - length + foot_m + reach_m : kInfinity;
+  BlockBounds bounds{kInfinity, kInfinity};
+  const auto add = [&bounds](Real d2) {
+    if (d2 < bounds.min2) {
+      bounds.rest2 = bounds.min2;
+      bounds.min2 = d2;
+    } else if (d2 < bounds.rest2) {
+      bounds.rest2 = d2;
+    }
+  };
+  if (measured >= first && measured < last) add(measured2);
+  std::size_t j = first;
+  // bound: kSegmentsPerBlock
+  while (j < last && !(path.arc_length(j + 1) > from_m)) ++j;
+  if (j > first) {  // the nearest of the segments before the run
+    const Real e = foot_m - (path.arc_length(j) - path.arc_length(first)) - pad_m;  // U - hi_{j-1}
+    add(e > Real(0) ? e * e + lateral2 : lateral2);
+  }
+  // bound: kSegmentsPerBlock
+  for (; j < last && path.arc_length(j) < to_m; ++j) {
+    if (j == measured) continue;
+    const SegmentHit hit = nearest_on_segment(path.vertex(j), path.vertex(j + 1), x);
+    ++*measurements;
+    add(hit.distance2);
+    // Ties within a block go to the lower index, as in the global search;
+    // a block elsewhere must be strictly nearer to take the answer.
+    if (hit.distance2 < best.hit.distance2 ||
+        (hit.distance2 == best.hit.distance2 && j < best.segment && best.segment < last)) {
+      best = Nearest{j, hit};
+    }
+  }
+  if (j < last) {  // the nearest of the segments after the run
+    const Real e = (path.arc_length(j) - (path.arc_length(last) - length)) - foot_m - pad_m;  // lo_j - U
+    add(e > Real(0) ? e * e + lateral2 : lateral2);
+  }
+  return bounds;
 }
 
 }  // namespace
@@ -307,22 +391,11 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
                               std::sqrt(best_hit.distance2) < rest_key_m_ - travelled_m_;
   if (!within_segment) {
     ++stats_.window_scans;
-    best = first_segment(home);
-    best_hit = SegmentHit{kInfinity, 0};
-    Real rest2 = kInfinity;  // the nearest segment of the block but the best
-    // bound: kSegmentsPerBlock
-    for (std::size_t i = first_segment(home); i < end_segment(path, home); ++i) {
-      const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
-      if (h.distance2 < best_hit.distance2) {
-        rest2 = best_hit.distance2;
-        best = i;
-        best_hit = h;
-      } else if (h.distance2 < rest2) {
-        rest2 = h.distance2;
-      }
-    }
-    stats_.segments_measured += static_cast<std::uint32_t>(end_segment(path, home) - first_segment(home) - 1);
-    rest_key_m_ = travelled_m_ + std::sqrt(rest2);
+    Nearest nearest{best, best_hit};
+    const BlockBounds bounds = search_block(path, home, x, best, nearest, &stats_.segments_measured);
+    best = nearest.segment;
+    best_hit = nearest.hit;
+    rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
     rest_known_ = true;
   }
   Real best_distance = std::sqrt(best_hit.distance2);
@@ -364,24 +437,12 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     }
     ++scans;
     ++stats_.block_scans;
-    Real block_best2 = kInfinity;
-    Real block_rest2 = kInfinity;  // the block's nearest segment but its best
+    Nearest nearest{best, best_hit};
+    const BlockBounds bounds = search_block(path, candidate, x, path.segment_count(), nearest, &stats_.segments_measured);
     const std::size_t best_before = best;
-    // bound: kSegmentsPerBlock
-    for (std::size_t i = first_segment(candidate); i < end_segment(path, candidate); ++i) {
-      const SegmentHit h = nearest_on_segment(path.vertex(i), path.vertex(i + 1), x);
-      if (h.distance2 < block_best2) {
-        block_rest2 = block_best2;
-        block_best2 = h.distance2;
-      } else if (h.distance2 < block_rest2) {
-        block_rest2 = h.distance2;
-      }
-      if (h.distance2 < best_hit.distance2) {
-        best = i;
-        best_hit = h;
-      }
-    }
-    const Real block_distance = std::sqrt(block_best2);
+    best = nearest.segment;
+    best_hit = nearest.hit;
+    const Real block_distance = std::sqrt(bounds.min2);
     set_key(candidate, travelled_m_ + block_distance);
     cleared = candidate;
     if (block_distance < best_distance) {
@@ -395,7 +456,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
         left_rest_key_m_ = rest_key_m_;
         left_known_ = rest_known_;
       }
-      rest_key_m_ = travelled_m_ + std::sqrt(block_rest2);
+      rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
       rest_known_ = true;
     }
   }

@@ -292,7 +292,7 @@ TEST(ClosestPoint, testThatTheTrackerIsExactBesideADensePath) {
     if (certified && !cp.valid) ++acquiring_after_certified;
     if (!cp.valid || t % 10 != 0) continue;
     const vf::ClosestPoint global = vf::closest_point_global(path, x);
-    if (global.segment != cp.segment || !(global.distance_m == cp.distance_m)) ++errors;
+    if (global.segment != cp.segment || !(global.distance_m == cp.distance_m)) { ++errors; std::printf("ERR t=%d seg %zu vs %zu d %.9g vs %.9g\n", t, cp.segment, global.segment, (double)cp.distance_m, (double)global.distance_m); }
     ++compared;
   }
   std::printf("\n  beside a dense path: %d answers compared, %d errors, %d acquiring ticks after the first answer\n",

@@ -232,8 +232,9 @@ void ClosestPointTracker::rebase_step() {
     // node stays the minimum of its children).
     rebase_offset_m_ = travelled_m_;
     rest_key_m_ -= travelled_m_;
-    left_rest_key_m_ -= travelled_m_;
     home_key_m_ -= travelled_m_;
+    // bound: kRingBlocks
+    for (Real& key : ring_key_m_) key -= travelled_m_;
     travelled_m_ = 0;
     rebase_next_ = 2 * leaves_;
     ++stats_.rebases;
@@ -279,35 +280,80 @@ std::size_t ClosestPointTracker::min_block() const {
 ClosestPoint ClosestPointTracker::acquiring() {
   ++stats_.acquiring_ticks;
   rest_known_ = false;
-  left_known_ = false;
   ClosestPoint r;
   r.acquiring = true;
   return r;
 }
 
-void ClosestPointTracker::enter_home(const Path& path, const Vec3& x, std::size_t home) {
-  // The block left behind gets back a key: its distance at the last window
-  // (every one of its segments was measured or bounded there). When the
-  // answer has just moved out of it, its nearest segment then is measured
-  // again and the rest keep their bound: the segment beside the new answer
-  // is then known as it is now, and the block does not undercut the new
-  // answer as its old distance, less the travel since, would.
-  // The window covers the new home; no search finds it.
-  if (home_excluded_) {
-    Real key = home_key_m_;
-    if (left_known_ && left_segment_ / kSegmentsPerBlock == home_block_) {
-      const SegmentHit h = nearest_on_segment(path.vertex(left_segment_), path.vertex(left_segment_ + 1), x);
-      const Real measured = travelled_m_ + std::sqrt(h.distance2);
-      const Real bound = measured < left_rest_key_m_ ? measured : left_rest_key_m_;
-      if (bound > key) key = bound;
-    }
-    set_keys(home_block_, key, home, kInfinity);
+Real ClosestPointTracker::leaf_key(std::size_t block) const {
+  return rebase_next_ == 0 ? node_key<false>(leaves_ + block) : node_key<true>(leaves_ + block);
+}
+
+void ClosestPointTracker::set_leaf(std::size_t block, Real key) {
+  if (rebase_next_ == 0) {
+    set_node_key<false>(leaves_ + block, key);
   } else {
-    set_key(home, kInfinity);
+    set_node_key<true>(leaves_ + block, key);
   }
-  left_known_ = false;
+}
+
+template <bool kRebasing>
+void ClosestPointTracker::refresh_leaves_in(std::size_t first, std::size_t end) {
+  std::size_t lo = leaves_ + first;
+  std::size_t hi = leaves_ + end - 1;
+  // bound: log2(tracker_leaf_count(Capacity)) levels of the tree
+  while (lo > 1) {
+    lo /= 2;
+    hi /= 2;
+    // bound: 2 kRingBlocks + 1 nodes a level (the leaves of at most two rings)
+    for (std::size_t node = lo; node <= hi; ++node) refresh_node<kRebasing>(node);
+  }
+}
+
+void ClosestPointTracker::refresh_leaves(std::size_t first, std::size_t end) {
+  if (rebase_next_ == 0) {
+    refresh_leaves_in<false>(first, end);
+  } else {
+    refresh_leaves_in<true>(first, end);
+  }
+}
+
+void ClosestPointTracker::move_ring(std::size_t home) {
+  // The ring is the blocks within kRingRadius of home; their keys live here,
+  // and their leaves hold kInfinity, so that keeping a neighbour's bound
+  // (which the tool's travel along a dense path wears out every few ticks)
+  // never climbs the tree. A block leaving the ring takes its key back to
+  // its leaf; a block entering brings its leaf's key. The home block's key
+  // is its distance at the last window.
+  const std::size_t first = home > kRingRadius ? home - kRingRadius : 0;
+  const std::size_t end = home + kRingRadius + 1 < block_count_ ? home + kRingRadius + 1 : block_count_;
+  Real keys[kRingBlocks];
+  // bound: kRingBlocks
+  for (std::size_t b = first; b < end; ++b) {
+    const bool kept = ring_valid_ && b >= ring_first_ && b < ring_end_;
+    keys[b - first] = !kept ? leaf_key(b) : (b == home_block_ ? home_key_m_ : ring_key_m_[b - ring_first_]);
+  }
+  if (ring_valid_) {
+    // bound: kRingBlocks
+    for (std::size_t b = ring_first_; b < ring_end_; ++b) {
+      if (b < first || b >= end) set_leaf(b, b == home_block_ ? home_key_m_ : ring_key_m_[b - ring_first_]);
+    }
+  }
+  // bound: kRingBlocks
+  for (std::size_t b = first; b < end; ++b) {
+    ring_key_m_[b - first] = keys[b - first];
+    set_leaf(b, kInfinity);
+  }
+  if (ring_valid_ && ring_first_ <= end && first <= ring_end_) {
+    refresh_leaves(first < ring_first_ ? first : ring_first_, end > ring_end_ ? end : ring_end_);
+  } else {
+    if (ring_valid_) refresh_leaves(ring_first_, ring_end_);
+    refresh_leaves(first, end);
+  }
+  ring_first_ = first;
+  ring_end_ = end;
+  ring_valid_ = true;
   home_block_ = home;
-  home_excluded_ = true;
 }
 
 ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
@@ -323,7 +369,6 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   const bool path_changed = path.revision() != path_revision_;
   if (path_changed) {
     rest_known_ = false;  // the home block may have gained segments
-    left_known_ = false;
     const std::size_t old_blocks = block_count_;
     block_count_ = path.block_count();
     path_revision_ = path.revision();
@@ -332,10 +377,14 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       initialized_ = false;  // shorter, or more new blocks than a tick's checks: rebuild
     } else if (initialized_ && old_blocks > 0) {
       // Appended vertices: the last old block and all new ones have no bound
-      // yet (the home block has none in the tree: the window measures it).
+      // yet (the window measures the home block again: rest_known_).
       // bound: kMaxAppendedBlocksPerTick blocks (more rebuild, above)
       for (std::size_t b = old_blocks - 1; b < block_count_; ++b) {
-        if (!(home_excluded_ && b == home_block_)) set_key(b, -kInfinity);
+        if (ring_valid_ && b >= ring_first_ && b < ring_end_) {
+          ring_key_m_[b - ring_first_] = -kInfinity;
+        } else {
+          set_key(b, -kInfinity);
+        }
       }
     }
   }
@@ -346,7 +395,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     block_count_ = path.block_count() < leaves_ ? path.block_count() : leaves_;
     ++stats_.acquisitions;
     sweep_next_ = 0;
-    home_excluded_ = false;
+    ring_valid_ = false;  // the rebuild writes every leaf
     rebase_next_ = 0;  // the rebuild rewrites every node
     travelled_m_ = 0;
     last_x_ = x;
@@ -359,7 +408,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     // new answer sooner than the stale ones would.
     ++stats_.acquisitions;
     sweep_next_ = 0;
-    home_excluded_ = false;
+    ring_valid_ = false;  // the rebuild writes every leaf
     rebase_next_ = 0;
   }
   travelled_m_ += step_m;
@@ -384,7 +433,9 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // on the rest of the block, only that segment is measured; otherwise the
   // whole block is.
   const std::size_t home = last_.segment / kSegmentsPerBlock;
-  if (!home_excluded_ || home != home_block_) enter_home(path, x, home);
+  if (!ring_valid_ || home != home_block_ || (ring_end_ < block_count_ && ring_end_ <= home + kRingRadius)) {
+    move_ring(home);
+  }
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
   const bool within_segment = rest_known_ && best_hit.t > Real(0) &&
@@ -397,9 +448,10 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     best_hit = nearest.hit;
     rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
     rest_known_ = true;
+    home_key_m_ = travelled_m_ + std::sqrt(bounds.min2);  // for when the window leaves the block
   }
   Real best_distance = std::sqrt(best_hit.distance2);
-  home_key_m_ = travelled_m_ + best_distance;  // the block's distance, for when the window leaves it
+  if (within_segment) home_key_m_ = travelled_m_ + best_distance;
 
   // Certify: every other block must be at least as far as the window's best.
   std::size_t checks = 0;
@@ -408,6 +460,42 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   std::size_t cleared = leaves_;  // the last block this tick checked or scanned (none yet)
   const std::size_t max_checks = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
   const std::size_t max_scans = last_.valid ? kMaxBlockScansPerTick : kMaxBlockScansPerAcquiringTick;
+  // The ring first: its keys are checked here, not in the tree.
+  // bound: kRingBlocks
+  for (std::size_t b = ring_first_; b < ring_end_; ++b) {
+    Real& key = ring_key_m_[b - ring_first_];
+    if (b == home || !(key < travelled_m_ + best_distance)) continue;
+    if (checks == max_checks) {
+      last_.segment = best;
+      return acquiring();
+    }
+    ++checks;
+    ++stats_.block_checks;
+    const Real bound = block_bound(path, b, x);
+    if (bound >= best_distance) {
+      key = travelled_m_ + bound;
+      continue;
+    }
+    if (scans == max_scans) {
+      last_.segment = best;
+      return acquiring();
+    }
+    ++scans;
+    ++stats_.block_scans;
+    Nearest nearest{best, best_hit};
+    const BlockBounds bounds = search_block(path, b, x, path.segment_count(), nearest, &stats_.segments_measured);
+    best = nearest.segment;
+    best_hit = nearest.hit;
+    const Real block_distance = std::sqrt(bounds.min2);
+    key = travelled_m_ + block_distance;
+    if (block_distance < best_distance) {
+      // The answer moves to this block, whose other segments the search bounded.
+      best_distance = block_distance;
+      ++stats_.jumps;
+      rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
+      rest_known_ = true;
+    }
+  }
   // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {
     // The block just checked is found again only when its key, written
@@ -439,7 +527,6 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     ++stats_.block_scans;
     Nearest nearest{best, best_hit};
     const BlockBounds bounds = search_block(path, candidate, x, path.segment_count(), nearest, &stats_.segments_measured);
-    const std::size_t best_before = best;
     best = nearest.segment;
     best_hit = nearest.hit;
     const Real block_distance = std::sqrt(bounds.min2);
@@ -448,14 +535,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     if (block_distance < best_distance) {
       best_distance = block_distance;
       ++stats_.jumps;
-      // The answer moves to this block: the block it leaves is remembered
-      // (its key is refreshed when the window follows), and this block's
-      // other segments are bounded by the scan, as a window scan would.
-      if (best_before / kSegmentsPerBlock == home) {
-        left_segment_ = best_before;
-        left_rest_key_m_ = rest_key_m_;
-        left_known_ = rest_known_;
-      }
+      // The answer moves to this block, whose other segments the search bounded.
       rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
       rest_known_ = true;
     }
@@ -470,7 +550,6 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       best -= 1;
       best_hit = previous;
       rest_known_ = false;  // best may now lie in the previous block
-      left_known_ = false;
     }
   }
   last_ = make_result(path, best, best_hit.t, best_hit.distance2);

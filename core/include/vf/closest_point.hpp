@@ -78,6 +78,10 @@ class ClosestPointTracker {
                 "a re-acquiring tick checks at least one capsule and no more than a tracking tick");
   static_assert(kMaxBlockScansPerAcquiringTick >= 1 && kMaxBlockScansPerAcquiringTick <= kMaxBlockScansPerTick,
                 "a re-acquiring tick scans at least one block and no more than a tracking tick");
+  // The blocks on each side of the home block whose bounds the tracker keeps
+  // itself, outside the min-tree (the ring).
+  static constexpr std::size_t kRingRadius = 2;
+  static constexpr std::size_t kRingBlocks = 2 * kRingRadius + 1;
   // This many blocks or more appended at once rebuild every bound.
   static constexpr std::size_t kMaxAppendedBlocksPerTick = 8;
   // A step of the tool longer than this between two updates (a jump) rebuilds
@@ -130,8 +134,15 @@ class ClosestPointTracker {
   template <bool kRebasing>
   bool find_block_below_in(Real threshold, std::size_t* block) const;
   void rebase_step();
-  // The window moves to block `home`: the block left gets its key back.
-  void enter_home(const Path& path, const Vec3& x, std::size_t home);
+  // A leaf's key, read and written through a rebase in progress; the
+  // ancestors of leaves [first, end) made whole again.
+  Real leaf_key(std::size_t block) const;
+  void set_leaf(std::size_t block, Real key);
+  template <bool kRebasing>
+  void refresh_leaves_in(std::size_t first, std::size_t end);
+  void refresh_leaves(std::size_t first, std::size_t end);
+  // The window moves to block `home`, and the ring with it.
+  void move_ring(std::size_t home);
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
   // winner_[node]: the block of the least key below the node (ties to the
@@ -145,22 +156,21 @@ class ClosestPointTracker {
   // block other than last_.segment, when rest_known_.
   Real rest_key_m_ = 0;
   bool rest_known_ = false;
-  // The block the answer left on its last move to another block: its nearest
-  // segment then, and left_rest_key_m_ - T a bound on its other segments,
-  // when left_known_. Its key is refreshed from them when the window moves.
-  std::size_t left_segment_ = 0;
-  Real left_rest_key_m_ = 0;
-  bool left_known_ = false;
   std::size_t sweep_next_ = 0;  // next tree node of the rebuild; 2 * leaves_ - 1 when whole
   // A rebase in progress: nodes [1, rebase_next_) still hold key + rebase_offset_m_
   // (0: none).
   std::size_t rebase_next_ = 0;
   Real rebase_offset_m_ = 0;
-  // The home block, whose leaf holds kInfinity while home_excluded_, and
-  // home_key_m_ - T, its distance at the last window.
+  // The home block, and home_key_m_ - T, its distance at the last window.
   std::size_t home_block_ = 0;
-  bool home_excluded_ = false;
   Real home_key_m_ = 0;
+  // The ring, blocks [ring_first_, ring_end_) about home_block_ when
+  // ring_valid_: their leaves hold kInfinity, and ring_key_m_[b - ring_first_]
+  // - T bounds block b's distance (the home block's entry unused).
+  Real ring_key_m_[kRingBlocks] = {};
+  std::size_t ring_first_ = 0;
+  std::size_t ring_end_ = 0;
+  bool ring_valid_ = false;
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set
   ClosestPoint last_;  // the last answer; not valid from a rebuild's start to a certified answer

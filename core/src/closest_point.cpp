@@ -233,6 +233,7 @@ void ClosestPointTracker::rebase_step() {
     rebase_offset_m_ = travelled_m_;
     rest_key_m_ -= travelled_m_;
     home_key_m_ -= travelled_m_;
+    ring_least_m_ -= travelled_m_;
     // bound: kRingBlocks
     for (Real& key : ring_key_m_) key -= travelled_m_;
     travelled_m_ = 0;
@@ -318,42 +319,67 @@ void ClosestPointTracker::refresh_leaves(std::size_t first, std::size_t end) {
   }
 }
 
-void ClosestPointTracker::move_ring(std::size_t home) {
+void ClosestPointTracker::move_ring(std::size_t home, std::size_t radius) {
   // The ring is the blocks within kRingRadius of home; their keys live here,
   // and their leaves hold kInfinity, so that keeping a neighbour's bound
   // (which the tool's travel along a dense path wears out every few ticks)
   // never climbs the tree. A block leaving the ring takes its key back to
   // its leaf; a block entering brings its leaf's key. The home block's key
   // is its distance at the last window.
-  const std::size_t first = home > kRingRadius ? home - kRingRadius : 0;
-  const std::size_t end = home + kRingRadius + 1 < block_count_ ? home + kRingRadius + 1 : block_count_;
+  const std::size_t first = home > radius ? home - radius : 0;
+  const std::size_t end = home + radius + 1 < block_count_ ? home + radius + 1 : block_count_;
   Real keys[kRingBlocks];
+  // The leaves that change: the blocks leaving (their keys) and entering
+  // (kInfinity).
+  std::size_t changed[2 * kRingBlocks];
+  Real changed_key[2 * kRingBlocks];
+  std::size_t changes = 0;
   // bound: kRingBlocks
   for (std::size_t b = first; b < end; ++b) {
     const bool kept = ring_valid_ && b >= ring_first_ && b < ring_end_;
     keys[b - first] = !kept ? leaf_key(b) : (b == home_block_ ? home_key_m_ : ring_key_m_[b - ring_first_]);
+    if (!kept) {
+      changed[changes] = b;
+      changed_key[changes++] = kInfinity;
+    }
   }
   if (ring_valid_) {
     // bound: kRingBlocks
     for (std::size_t b = ring_first_; b < ring_end_; ++b) {
-      if (b < first || b >= end) set_leaf(b, b == home_block_ ? home_key_m_ : ring_key_m_[b - ring_first_]);
+      if (b >= first && b < end) continue;
+      changed[changes] = b;
+      changed_key[changes++] = b == home_block_ ? home_key_m_ : ring_key_m_[b - ring_first_];
     }
   }
   // bound: kRingBlocks
-  for (std::size_t b = first; b < end; ++b) {
-    ring_key_m_[b - first] = keys[b - first];
-    set_leaf(b, kInfinity);
-  }
-  if (ring_valid_ && ring_first_ <= end && first <= ring_end_) {
-    refresh_leaves(first < ring_first_ ? first : ring_first_, end > ring_end_ ? end : ring_end_);
-  } else {
+  for (std::size_t b = first; b < end; ++b) ring_key_m_[b - first] = keys[b - first];
+  // A move by one block changes two leaves: one climb of the tree for both.
+  if (changes == 1) {
+    set_key(changed[0], changed_key[0]);
+  } else if (changes == 2) {
+    set_keys(changed[0], changed_key[0], changed[1], changed_key[1]);
+  } else if (changes > 2) {
+    // bound: 2 kRingBlocks
+    for (std::size_t i = 0; i < changes; ++i) set_leaf(changed[i], changed_key[i]);
     if (ring_valid_) refresh_leaves(ring_first_, ring_end_);
     refresh_leaves(first, end);
   }
   ring_first_ = first;
   ring_end_ = end;
+  ring_radius_ = radius;
   ring_valid_ = true;
   home_block_ = home;
+  refresh_ring_least();
+}
+
+void ClosestPointTracker::refresh_ring_least() {
+  Real least = kInfinity;
+  // bound: kRingBlocks
+  for (std::size_t b = ring_first_; b < ring_end_; ++b) {
+    const Real key = ring_key_m_[b - ring_first_];
+    if (b != home_block_ && key < least) least = key;
+  }
+  ring_least_m_ = least;
 }
 
 ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
@@ -382,6 +408,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       for (std::size_t b = old_blocks - 1; b < block_count_; ++b) {
         if (ring_valid_ && b >= ring_first_ && b < ring_end_) {
           ring_key_m_[b - ring_first_] = -kInfinity;
+          ring_least_m_ = -kInfinity;
         } else {
           set_key(b, -kInfinity);
         }
@@ -433,8 +460,15 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // on the rest of the block, only that segment is measured; otherwise the
   // whole block is.
   const std::size_t home = last_.segment / kSegmentsPerBlock;
-  if (!ring_valid_ || home != home_block_ || (ring_end_ < block_count_ && ring_end_ <= home + kRingRadius)) {
-    move_ring(home);
+  // The ring spans the home block alone until an answer is certified (a
+  // search after a rebuild takes the blocks least key first, from the tree),
+  // then grows by a block on each side a tick, so that no tick climbs the
+  // tree for more than two leaves.
+  const std::size_t ring_radius =
+      !ring_valid_ ? 0 : (last_.valid && ring_radius_ < kRingRadius ? ring_radius_ + 1 : ring_radius_);
+  if (!ring_valid_ || home != home_block_ || ring_radius != ring_radius_ ||
+      (ring_end_ < block_count_ && ring_end_ <= home + ring_radius_)) {
+    move_ring(home, ring_radius);
   }
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
@@ -460,41 +494,49 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   std::size_t cleared = leaves_;  // the last block this tick checked or scanned (none yet)
   const std::size_t max_checks = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
   const std::size_t max_scans = last_.valid ? kMaxBlockScansPerTick : kMaxBlockScansPerAcquiringTick;
-  // The ring first: its keys are checked here, not in the tree.
-  // bound: kRingBlocks
-  for (std::size_t b = ring_first_; b < ring_end_; ++b) {
-    Real& key = ring_key_m_[b - ring_first_];
-    if (b == home || !(key < travelled_m_ + best_distance)) continue;
-    if (checks == max_checks) {
-      last_.segment = best;
-      return acquiring();
+  // The ring first: its keys are checked here, not in the tree, and only
+  // when the least of them undercuts the answer.
+  if (ring_least_m_ < travelled_m_ + best_distance) {
+    Real least = kInfinity;
+    // bound: kRingBlocks
+    for (std::size_t b = ring_first_; b < ring_end_; ++b) {
+      if (b == home) continue;
+      Real& key = ring_key_m_[b - ring_first_];
+      if (key < travelled_m_ + best_distance) {
+        if (checks == max_checks) {
+          last_.segment = best;
+          return acquiring();
+        }
+        ++checks;
+        ++stats_.block_checks;
+        const Real bound = block_bound(path, b, x);
+        if (bound >= best_distance) {
+          key = travelled_m_ + bound;
+        } else {
+          if (scans == max_scans) {
+            last_.segment = best;
+            return acquiring();
+          }
+          ++scans;
+          ++stats_.block_scans;
+          Nearest nearest{best, best_hit};
+          const BlockBounds bounds = search_block(path, b, x, path.segment_count(), nearest, &stats_.segments_measured);
+          best = nearest.segment;
+          best_hit = nearest.hit;
+          const Real block_distance = std::sqrt(bounds.min2);
+          key = travelled_m_ + block_distance;
+          if (block_distance < best_distance) {
+            // The answer moves to this block, whose other segments the search bounded.
+            best_distance = block_distance;
+            ++stats_.jumps;
+            rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
+            rest_known_ = true;
+          }
+        }
+      }
+      if (key < least) least = key;
     }
-    ++checks;
-    ++stats_.block_checks;
-    const Real bound = block_bound(path, b, x);
-    if (bound >= best_distance) {
-      key = travelled_m_ + bound;
-      continue;
-    }
-    if (scans == max_scans) {
-      last_.segment = best;
-      return acquiring();
-    }
-    ++scans;
-    ++stats_.block_scans;
-    Nearest nearest{best, best_hit};
-    const BlockBounds bounds = search_block(path, b, x, path.segment_count(), nearest, &stats_.segments_measured);
-    best = nearest.segment;
-    best_hit = nearest.hit;
-    const Real block_distance = std::sqrt(bounds.min2);
-    key = travelled_m_ + block_distance;
-    if (block_distance < best_distance) {
-      // The answer moves to this block, whose other segments the search bounded.
-      best_distance = block_distance;
-      ++stats_.jumps;
-      rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
-      rest_known_ = true;
-    }
+    ring_least_m_ = least;
   }
   // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {

@@ -142,7 +142,8 @@ class ClosestPointTracker {
   void refresh_leaves_in(std::size_t first, std::size_t end);
   void refresh_leaves(std::size_t first, std::size_t end);
   // The window moves to block `home`, and the ring with it.
-  void move_ring(std::size_t home);
+  void move_ring(std::size_t home, std::size_t radius);
+  void refresh_ring_least();
 
   Real* tree_;          // implicit binary tree: tree_[leaves_ + b] is block b's key
   // winner_[node]: the block of the least key below the node (ties to the
@@ -170,6 +171,8 @@ class ClosestPointTracker {
   Real ring_key_m_[kRingBlocks] = {};
   std::size_t ring_first_ = 0;
   std::size_t ring_end_ = 0;
+  std::size_t ring_radius_ = 0;
+  Real ring_least_m_ = 0;  // the least of the ring's keys but the home block's
   bool ring_valid_ = false;
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set

@@ -72,7 +72,7 @@ class ClosestPointTracker {
   // holds meanwhile), a tick checks at most this many capsules and scans at
   // most this many blocks, so that a re-acquiring tick costs no more than a
   // tracking one.
-  static constexpr std::size_t kMaxBlockChecksPerAcquiringTick = 4;
+  static constexpr std::size_t kMaxBlockChecksPerAcquiringTick = 3;
   static constexpr std::size_t kMaxBlockScansPerAcquiringTick = 1;
   static_assert(kMaxBlockChecksPerAcquiringTick >= 1 && kMaxBlockChecksPerAcquiringTick <= kMaxBlockChecksPerTick,
                 "a re-acquiring tick checks at least one capsule and no more than a tracking tick");
@@ -89,8 +89,8 @@ class ClosestPointTracker {
   static constexpr Real kRestartStep_m = 0.002F;
   // The rebuild's work per tick, in inner nodes (a minimum of two keys); a
   // leaf (a block's capsule bound) counts as kSweepLeafWork of them.
-  static constexpr std::size_t kSweepWorkPerTick = 96;
-  static constexpr std::size_t kSweepLeafWork = 8;
+  static constexpr std::size_t kSweepWorkPerTick = 72;
+  static constexpr std::size_t kSweepLeafWork = 6;
   // T is rebased to zero after this much travel, kRebaseNodesPerTick tree
   // nodes per tick.
   static constexpr Real kRebaseTravel_m = 0.25F;

@@ -306,7 +306,7 @@ void ClosestPointTracker::refresh_leaves_in(std::size_t first, std::size_t end) 
   while (lo > 1) {
     lo /= 2;
     hi /= 2;
-    // bound: 2 kRingBlocks + 1 nodes a level (the leaves of at most two rings)
+    // bound: kRingBlocks + 1 nodes a level (the leaves of one ring)
     for (std::size_t node = lo; node <= hi; ++node) refresh_node<kRebasing>(node);
   }
 }
@@ -458,7 +458,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // The window: the block holding s_hat, which has no key in the tree. While
   // s_hat stays inside its segment, and that segment is nearer than a bound
   // on the rest of the block, only that segment is measured; otherwise the
-  // whole block is.
+  // block is searched.
   const std::size_t home = last_.segment / kSegmentsPerBlock;
   // The ring spans the home block alone until an answer is certified (a
   // search after a rebuild takes the blocks least key first, from the tree),
@@ -488,12 +488,38 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   if (within_segment) home_key_m_ = travelled_m_ + best_distance;
 
   // Certify: every other block must be at least as far as the window's best.
-  std::size_t checks = 0;
-  std::size_t scans = 0;
-  std::size_t candidate = 0;
-  std::size_t cleared = leaves_;  // the last block this tick checked or scanned (none yet)
-  const std::size_t max_checks = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
-  const std::size_t max_scans = last_.valid ? kMaxBlockScansPerTick : kMaxBlockScansPerAcquiringTick;
+  std::size_t checks_left = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
+  std::size_t scans_left = last_.valid ? kMaxBlockScansPerTick : kMaxBlockScansPerAcquiringTick;
+  // A block whose bound undercuts the answer: its capsule's bound, and when
+  // that undercuts too, a search. *key becomes its new bound (+ T); false
+  // when the tick's budget ran out first.
+  const auto examine = [&](std::size_t b, Real* key) {
+    if (checks_left == 0) return false;
+    --checks_left;
+    ++stats_.block_checks;
+    const Real bound = block_bound(path, b, x);
+    if (bound >= best_distance) {
+      *key = travelled_m_ + bound;
+      return true;
+    }
+    if (scans_left == 0) return false;
+    --scans_left;
+    ++stats_.block_scans;
+    Nearest nearest{best, best_hit};
+    const BlockBounds bounds = search_block(path, b, x, path.segment_count(), nearest, &stats_.segments_measured);
+    best = nearest.segment;
+    best_hit = nearest.hit;
+    const Real block_distance = std::sqrt(bounds.min2);
+    *key = travelled_m_ + block_distance;
+    if (block_distance < best_distance) {
+      // The answer moves to this block, whose other segments the search bounded.
+      best_distance = block_distance;
+      ++stats_.jumps;
+      rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
+      rest_known_ = true;
+    }
+    return true;
+  };
   // The ring first: its keys are checked here, not in the tree, and only
   // when the least of them undercuts the answer.
   if (ring_least_m_ < travelled_m_ + best_distance) {
@@ -502,42 +528,16 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     for (std::size_t b = ring_first_; b < ring_end_; ++b) {
       if (b == home) continue;
       Real& key = ring_key_m_[b - ring_first_];
-      if (key < travelled_m_ + best_distance) {
-        if (checks == max_checks) {
-          last_.segment = best;
-          return acquiring();
-        }
-        ++checks;
-        ++stats_.block_checks;
-        const Real bound = block_bound(path, b, x);
-        if (bound >= best_distance) {
-          key = travelled_m_ + bound;
-        } else {
-          if (scans == max_scans) {
-            last_.segment = best;
-            return acquiring();
-          }
-          ++scans;
-          ++stats_.block_scans;
-          Nearest nearest{best, best_hit};
-          const BlockBounds bounds = search_block(path, b, x, path.segment_count(), nearest, &stats_.segments_measured);
-          best = nearest.segment;
-          best_hit = nearest.hit;
-          const Real block_distance = std::sqrt(bounds.min2);
-          key = travelled_m_ + block_distance;
-          if (block_distance < best_distance) {
-            // The answer moves to this block, whose other segments the search bounded.
-            best_distance = block_distance;
-            ++stats_.jumps;
-            rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
-            rest_known_ = true;
-          }
-        }
+      if (key < travelled_m_ + best_distance && !examine(b, &key)) {
+        last_.segment = best;  // the next tick's window, and its keys so far, carry on
+        return acquiring();
       }
       if (key < least) least = key;
     }
     ring_least_m_ = least;
   }
+  std::size_t candidate = 0;
+  std::size_t cleared = leaves_;  // the last block this tick examined (none yet)
   // bound: kMaxBlockChecksPerTick + 1 searches (the next one returns)
   while (find_block_below(travelled_m_ + best_distance, &candidate)) {
     // The block just checked is found again only when its key, written
@@ -549,38 +549,13 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     // measured again and again, and a tool that stands still told
     // `acquiring`.
     if (candidate == cleared) break;
-    if (checks == max_checks) {
-      last_.segment = best;  // the next tick's window, and its keys so far, carry on
-      return acquiring();
-    }
-    ++checks;
-    ++stats_.block_checks;
-    const Real bound = block_bound(path, candidate, x);
-    if (bound >= best_distance) {
-      set_key(candidate, travelled_m_ + bound);
-      cleared = candidate;
-      continue;
-    }
-    if (scans == max_scans) {
+    Real key = 0;
+    if (!examine(candidate, &key)) {
       last_.segment = best;
       return acquiring();
     }
-    ++scans;
-    ++stats_.block_scans;
-    Nearest nearest{best, best_hit};
-    const BlockBounds bounds = search_block(path, candidate, x, path.segment_count(), nearest, &stats_.segments_measured);
-    best = nearest.segment;
-    best_hit = nearest.hit;
-    const Real block_distance = std::sqrt(bounds.min2);
-    set_key(candidate, travelled_m_ + block_distance);
+    set_key(candidate, key);
     cleared = candidate;
-    if (block_distance < best_distance) {
-      best_distance = block_distance;
-      ++stats_.jumps;
-      // The answer moves to this block, whose other segments the search bounded.
-      rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
-      rest_known_ = true;
-    }
   }
   if (best > 0 && !(best_hit.t > Real(0))) {
     // The answer is the segment's first vertex, which the previous segment

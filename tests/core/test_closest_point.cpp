@@ -107,6 +107,42 @@ DensePath dense_path_and_tracker() {
   return {g_path_4096, g_tracker_4096};
 }
 
+// Walks the tool by `walk` (a callable giving the tick's position) and
+// counts the certified answers that differ from the global search's
+// (segment and distance) wherever the nearest non-adjacent segment is
+// farther by more than 1 nm; *compared counts the answers compared, and
+// *acquiring the ticks without one.
+template <std::size_t N, class Walk>
+int tracker_errors(vf::ClosestPointTrackerBuffer<N>& tracker, const vf::Path& path, int ticks, Walk walk,
+                   int* compared, int* acquiring) {
+  int errors = 0;
+  for (int t = 0; t < ticks; ++t) {
+    const Vec3 x = walk(t);
+    const vf::ClosestPoint cp = tracker.update(path, x);
+    if (!cp.valid) {
+      ++*acquiring;
+      continue;
+    }
+    double second = 0;
+    const double best = brute_force_distance(path, x, &second);
+    if (second - best < 1e-9) continue;
+    const vf::ClosestPoint global = vf::closest_point_global(path, x);
+    // Neighbours at the same distance tie at their shared vertex.
+    const bool adjacent_tie = global.distance_m == cp.distance_m &&
+                              (global.segment + 1 == cp.segment || cp.segment + 1 == global.segment);
+    if (!adjacent_tie && (global.segment != cp.segment || !(global.distance_m == cp.distance_m))) {
+      if (errors < 5) {
+        std::printf("\n  tick %d: segment %u at %.9g m, the global search's %u at %.9g m", t,
+                    static_cast<unsigned>(cp.segment), static_cast<double>(cp.distance_m),
+                    static_cast<unsigned>(global.segment), static_cast<double>(global.distance_m));
+      }
+      ++errors;
+    }
+    ++*compared;
+  }
+  return errors;
+}
+
 }  // namespace
 
 TEST_GROUP(ClosestPoint){};
@@ -215,18 +251,19 @@ TEST(ClosestPoint, testThatTrackerCostPerTickIsBoundedAlongPath) {
   CHECK_EQUAL(1U, tracker.stats().acquisitions - start.acquisitions);
   CHECK_TRUE(tracker.stats().acquiring_ticks - start.acquiring_ticks <= vf::reacquire_tick_bound(4096));
   // The work per tick, in segment measurements (a capsule check counts as
-  // one): the segment of s_hat, the rest of the home block when the
-  // one-segment fast path fails, capsules and block scans. Below the 16 of a
-  // two-block window, although the path is dense (17 um between vertices, the
-  // tool 0.3 mm off), so that most ticks measure the whole home block and a
-  // neighbour's capsule.
+  // one): the segment of s_hat, the segments of blocks searched that their
+  // chord's bound leaves in reach (the home block's when the one-segment
+  // fast path fails), and capsules. The path is dense (17 um between
+  // vertices, the tool 0.3 mm off), so that the fast path mostly fails and a
+  // neighbour's capsule is checked most ticks; measuring each block searched
+  // whole would be about 9.
   const vf::TrackerStats& now = tracker.stats();
   const double segments = static_cast<double>(ticks) +
                           static_cast<double>(now.segments_measured - start.segments_measured) +
-                          static_cast<double>(now.block_checks - start.block_checks) +
-                          static_cast<double>(now.block_scans - start.block_scans) * vf::kSegmentsPerBlock;
-  std::printf("\n  tracker work along a dense path: %.2f segments per tick\n", segments / ticks);
-  CHECK_TRUE(segments / ticks < 12.0);
+                          static_cast<double>(now.block_checks - start.block_checks);
+  std::printf("\n  tracker work along a dense path: %.2f segments per tick (%.2f block searches)\n", segments / ticks,
+              static_cast<double>(now.window_scans - start.window_scans + now.block_scans - start.block_scans) / ticks);
+  CHECK_TRUE(segments / ticks < 4.0);
 }
 
 // The tool goes along a dense 4,096-vertex path and back until it has
@@ -292,7 +329,10 @@ TEST(ClosestPoint, testThatTheTrackerIsExactBesideADensePath) {
     if (certified && !cp.valid) ++acquiring_after_certified;
     if (!cp.valid || t % 10 != 0) continue;
     const vf::ClosestPoint global = vf::closest_point_global(path, x);
-    if (global.segment != cp.segment || !(global.distance_m == cp.distance_m)) { ++errors; std::printf("ERR t=%d seg %zu vs %zu d %.9g vs %.9g\n", t, cp.segment, global.segment, (double)cp.distance_m, (double)global.distance_m); }
+    // Neighbours at the same distance tie at their shared vertex.
+    const bool adjacent_tie = global.distance_m == cp.distance_m &&
+                              (global.segment + 1 == cp.segment || cp.segment + 1 == global.segment);
+    if (!adjacent_tie && (global.segment != cp.segment || !(global.distance_m == cp.distance_m))) { ++errors; std::printf("ERR t=%d seg %zu vs %zu d %.9g vs %.9g\n", t, cp.segment, global.segment, (double)cp.distance_m, (double)global.distance_m); }
     ++compared;
   }
   std::printf("\n  beside a dense path: %d answers compared, %d errors, %d acquiring ticks after the first answer\n",
@@ -506,4 +546,107 @@ TEST(ClosestPoint, testThatAStationaryToolIsNeverAcquiringAcrossRebases) {
               stationary_acquiring, updates, static_cast<unsigned>(tracker.stats().rebases));
   CHECK_TRUE(tracker.stats().rebases > 1000);
   CHECK_EQUAL(0, stationary_acquiring);
+}
+
+// A serpentine of 24 um segments in rows 0.1 mm apart: the blocks beside
+// home along the path are the ring's, while the rows above and below, as
+// near or nearer, are far along it and found through the tree. The tool
+// wanders across the rows; every answer equals the global search's.
+TEST(ClosestPoint, testThatTheTrackerIsExactBesideASerpentine) {
+  vf::PathBuffer<4096>& path = g_path_4096;
+  path.clear();
+  constexpr int kPerRow = 80;  // 1.9 mm rows
+  for (int i = 0; i < 4096; ++i) {
+    const int row = i / kPerRow;
+    const int k = i % kPerRow;
+    const float along = 24e-6F * static_cast<float>(row % 2 == 0 ? k : kPerRow - 1 - k);
+    (void)path.append(Vec3(along, 1e-4F * static_cast<float>(row) + 1e-6F * static_cast<float>(k % 3), 0));
+  }
+  vf::ClosestPointTrackerBuffer<4096>& tracker = g_tracker_4096;
+  tracker.reset();
+  vf_test::Rng rng(77);
+  Vec3 x(0.0009F, 0.002F, 0.00005F);
+  vf::ClosestPoint first;
+  (void)ticks_to_acquire(tracker, path, x, &first);
+  int compared = 0;
+  int acquiring = 0;
+  const int errors = tracker_errors(tracker, path, 6000, [&](int) {
+    x += rng.vec3(-5e-6F, 5e-6F);
+    x.x() = x.x() < 0 ? 0 : (x.x() > 0.0019F ? 0.0019F : x.x());
+    x.y() = x.y() < 0 ? 0 : (x.y() > 0.005F ? 0.005F : x.y());
+    return x;
+  }, &compared, &acquiring);
+  std::printf("\n  beside a serpentine: %d answers compared, %d errors, %d ticks acquiring\n", compared, errors,
+              acquiring);
+  CHECK_TRUE(compared > 5000);
+  CHECK_EQUAL(0, errors);
+}
+
+// Blocks that close on themselves (a chord of zero length: the chord's
+// bound rules out nothing, so every segment is measured), beside the tool.
+TEST(ClosestPoint, testThatTheTrackerIsExactOnBlocksThatCloseOnThemselves) {
+  vf::PathBuffer<1024> path;
+  vf::ClosestPointTrackerBuffer<1024> tracker;
+  // Every other block a loop of 8 segments back to its start; the blocks
+  // between step 0.4 mm along x.
+  const Vec3 loop[8] = {Vec3(1e-4F, 0, 0),      Vec3(2e-4F, 1e-4F, 0),  Vec3(2e-4F, 2e-4F, 0),
+                        Vec3(1e-4F, 3e-4F, 0),  Vec3(0, 3e-4F, 1e-4F),  Vec3(-1e-4F, 2e-4F, 0),
+                        Vec3(-1e-4F, 1e-4F, 0), Vec3(0, 0, 0)};
+  (void)path.append(Vec3(0, 0, 0));
+  for (int k = 0; k < 60; ++k) {
+    const Vec3 origin(4e-4F * static_cast<float>(k), 0, 0);
+    for (const Vec3& v : loop) (void)path.append(origin + v);
+    for (int i = 1; i <= 8; ++i) (void)path.append(origin + Vec3(5e-5F * static_cast<float>(i), 0, 0));
+  }
+  CHECK_EQUAL(961U, path.size());
+  CHECK_TRUE(path.vertex(8) == path.vertex(0));  // block 0 closes on itself
+  vf_test::Rng rng(5);
+  Vec3 x(0.01F, 1.5e-4F, 2e-4F);
+  vf::ClosestPoint first;
+  (void)ticks_to_acquire(tracker, path, x, &first);
+  int compared = 0;
+  int acquiring = 0;
+  const int errors = tracker_errors(tracker, path, 4000, [&](int) {
+    x += rng.vec3(-5e-6F, 5e-6F);
+    x.x() = x.x() < 0 ? 0 : (x.x() > 0.048F ? 0.048F : x.x());
+    return x;
+  }, &compared, &acquiring);
+  std::printf("\n  on self-closing blocks: %d answers compared, %d errors, %d ticks acquiring\n", compared, errors,
+              acquiring);
+  CHECK_TRUE(compared > 3500);
+  CHECK_EQUAL(0, errors);
+}
+
+// The tool far from the dense sine (3 to 12 mm, about its centres of
+// curvature), where a block's chord rules out fewer segments; and a path
+// growing at its end beside the tool, where the blocks appended are the
+// ring's.
+TEST(ClosestPoint, testThatTheTrackerIsExactFarFromADensePathAndAsItGrows) {
+  auto [path, tracker] = dense_path_and_tracker();
+  vf_test::Rng rng(19);
+  float along = 0.02F;
+  float offset_m = 0.003F;
+  int compared = 0;
+  int acquiring = 0;
+  int errors = tracker_errors(tracker, path, 4000, [&](int) {
+    along += rng.uniform(-5e-6F, 15e-6F);
+    offset_m += rng.uniform(-10e-6F, 12e-6F);
+    offset_m = offset_m < 0.003F ? 0.003F : (offset_m > 0.012F ? 0.012F : offset_m);
+    return Vec3(along, 0.01F * std::sin(6.2831853F * along / 0.05F) - offset_m, 0.0005F);
+  }, &compared, &acquiring);
+  CHECK_TRUE(compared > 3500);
+
+  vf::PathBuffer<1024> growing;
+  vf::ClosestPointTrackerBuffer<1024> growing_tracker;
+  (void)growing.append(Vec3(0, 0, 0));
+  int growing_compared = 0;
+  errors += tracker_errors(growing_tracker, growing, 1000, [&](int t) {
+    const float x = 24e-6F * static_cast<float>(t + 1);
+    (void)growing.append(Vec3(x, 0.01F * std::sin(6.2831853F * x / 0.05F), 0));
+    return Vec3(x - 0.0002F, 0.01F * std::sin(6.2831853F * x / 0.05F) + 0.0015F, 0.0002F);
+  }, &growing_compared, &acquiring);
+  std::printf("\n  far from a dense path and beside a growing one: %d and %d answers compared, %d errors, %d ticks acquiring\n",
+              compared, growing_compared, errors, acquiring);
+  CHECK_TRUE(growing_compared > 900);
+  CHECK_EQUAL(0, errors);
 }

@@ -6,15 +6,23 @@
 // docs/architecture.md, "Closest point"):
 // - each tick it measures the segment of the last s_hat and, unless that is
 //   certified nearer than the rest of its block (a bound kept like the
-//   blocks' below), the whole block: the window; that block (home) has no
-//   key in the tree while the window holds it;
+//   blocks' below), searches that block (home): the window. A search
+//   measures only the segments that a bound from the block's chord (the
+//   capsule's radius about the chord's line, and arc length along it) leaves
+//   within reach of the best distance so far;
 // - every other block carries a lower bound on its distance to the tool,
 //   kept valid as the tool moves by the 1-Lipschitz property of distance
-//   (bound - distance travelled since it was computed); a min-tree over the
-//   blocks finds any block whose bound undercuts the window's answer;
-// - such blocks are examined (capsule bound, then exact), at most
-//   kMaxBlockChecksPerTick capsule bounds and kMaxBlockScansPerTick exact
-//   block scans per tick.
+//   (bound - distance travelled since it was computed). The blocks within
+//   kRingRadius of home (the ring) keep theirs here, so that the
+//   neighbours' bounds, which travel along a dense path wears out every
+//   tick or two, are renewed without climbing the tree; a min-tree over the
+//   other blocks finds any whose bound undercuts the window's answer. The
+//   ring spans home alone until an answer is certified (a search after a
+//   rebuild takes blocks least bound first, from the tree), then grows by a
+//   block on each side a tick;
+// - such blocks are examined (capsule bound, then a search), the ring's
+//   first, at most kMaxBlockChecksPerTick capsule bounds and
+//   kMaxBlockScansPerTick block searches per tick.
 // No tick searches globally. On start-up, after reset(), after a jump of more
 // than kRestartStep_m, when the path shrinks and when
 // kMaxAppendedBlocksPerTick blocks or more are appended at once, the bounds are rebuilt from the
@@ -57,7 +65,7 @@ struct TrackerStats {
   std::uint32_t block_checks = 0;     // capsule bounds evaluated
   std::uint32_t block_scans = 0;      // blocks searched segment by segment
   std::uint32_t jumps = 0;            // the answer left the window for a closer block
-  std::uint32_t segments_measured = 0;  // window segments measured beyond the one of s_hat
+  std::uint32_t segments_measured = 0;  // segments measured by searches, beyond the one of s_hat
   std::uint32_t rebases = 0;          // rebases of T (each spread over ticks)
 };
 
@@ -78,8 +86,8 @@ class ClosestPointTracker {
                 "a re-acquiring tick checks at least one capsule and no more than a tracking tick");
   static_assert(kMaxBlockScansPerAcquiringTick >= 1 && kMaxBlockScansPerAcquiringTick <= kMaxBlockScansPerTick,
                 "a re-acquiring tick scans at least one block and no more than a tracking tick");
-  // The blocks on each side of the home block whose bounds the tracker keeps
-  // itself, outside the min-tree (the ring).
+  // The ring: the blocks on each side of home whose bounds are kept here,
+  // outside the min-tree.
   static constexpr std::size_t kRingRadius = 2;
   static constexpr std::size_t kRingBlocks = 2 * kRingRadius + 1;
   // This many blocks or more appended at once rebuild every bound.
@@ -88,7 +96,8 @@ class ClosestPointTracker {
   // every bound, as at start-up.
   static constexpr Real kRestartStep_m = 0.002F;
   // The rebuild's work per tick, in inner nodes (a minimum of two keys); a
-  // leaf (a block's capsule bound) counts as kSweepLeafWork of them.
+  // leaf (a block's capsule bound) counts as kSweepLeafWork of them, as their
+  // costs compare on the Cortex-M4 (about 11 and 70 instructions).
   static constexpr std::size_t kSweepWorkPerTick = 72;
   static constexpr std::size_t kSweepLeafWork = 6;
   // T is rebased to zero after this much travel, kRebaseNodesPerTick tree

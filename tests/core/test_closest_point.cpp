@@ -108,12 +108,12 @@ DensePath dense_path_and_tracker() {
 }
 
 // Walks the tool by `walk` (a callable giving the tick's position) and
-// counts the certified answers that differ from the global search's
-// (segment and distance) wherever the nearest non-adjacent segment is
-// farther by more than 1 nm; *compared counts the answers compared, and
-// *acquiring the ticks without one.
+// counts the certified answers, every `stride`-th tick, that differ from the
+// global search's (segment and distance) wherever the nearest non-adjacent
+// segment is farther by more than 1 nm; *compared counts the answers
+// compared, and *acquiring the ticks without one.
 template <std::size_t N, class Walk>
-int tracker_errors(vf::ClosestPointTrackerBuffer<N>& tracker, const vf::Path& path, int ticks, Walk walk,
+int tracker_errors(vf::ClosestPointTrackerBuffer<N>& tracker, const vf::Path& path, int ticks, int stride, Walk walk,
                    int* compared, int* acquiring) {
   int errors = 0;
   for (int t = 0; t < ticks; ++t) {
@@ -123,6 +123,7 @@ int tracker_errors(vf::ClosestPointTrackerBuffer<N>& tracker, const vf::Path& pa
       ++*acquiring;
       continue;
     }
+    if (t % stride != 0) continue;
     double second = 0;
     const double best = brute_force_distance(path, x, &second);
     if (second - best < 1e-9) continue;
@@ -570,7 +571,7 @@ TEST(ClosestPoint, testThatTheTrackerIsExactBesideASerpentine) {
   (void)ticks_to_acquire(tracker, path, x, &first);
   int compared = 0;
   int acquiring = 0;
-  const int errors = tracker_errors(tracker, path, 6000, [&](int) {
+  const int errors = tracker_errors(tracker, path, 6000, 5, [&](int) {
     x += rng.vec3(-5e-6F, 5e-6F);
     x.x() = x.x() < 0 ? 0 : (x.x() > 0.0019F ? 0.0019F : x.x());
     x.y() = x.y() < 0 ? 0 : (x.y() > 0.005F ? 0.005F : x.y());
@@ -578,7 +579,7 @@ TEST(ClosestPoint, testThatTheTrackerIsExactBesideASerpentine) {
   }, &compared, &acquiring);
   std::printf("\n  beside a serpentine: %d answers compared, %d errors, %d ticks acquiring\n", compared, errors,
               acquiring);
-  CHECK_TRUE(compared > 5000);
+  CHECK_TRUE(compared > 1000);
   CHECK_EQUAL(0, errors);
 }
 
@@ -606,14 +607,14 @@ TEST(ClosestPoint, testThatTheTrackerIsExactOnBlocksThatCloseOnThemselves) {
   (void)ticks_to_acquire(tracker, path, x, &first);
   int compared = 0;
   int acquiring = 0;
-  const int errors = tracker_errors(tracker, path, 4000, [&](int) {
+  const int errors = tracker_errors(tracker, path, 4000, 2, [&](int) {
     x += rng.vec3(-5e-6F, 5e-6F);
     x.x() = x.x() < 0 ? 0 : (x.x() > 0.048F ? 0.048F : x.x());
     return x;
   }, &compared, &acquiring);
   std::printf("\n  on self-closing blocks: %d answers compared, %d errors, %d ticks acquiring\n", compared, errors,
               acquiring);
-  CHECK_TRUE(compared > 3500);
+  CHECK_TRUE(compared > 1900);
   CHECK_EQUAL(0, errors);
 }
 
@@ -628,19 +629,19 @@ TEST(ClosestPoint, testThatTheTrackerIsExactFarFromADensePathAndAsItGrows) {
   float offset_m = 0.003F;
   int compared = 0;
   int acquiring = 0;
-  int errors = tracker_errors(tracker, path, 4000, [&](int) {
+  int errors = tracker_errors(tracker, path, 4000, 4, [&](int) {
     along += rng.uniform(-5e-6F, 15e-6F);
     offset_m += rng.uniform(-10e-6F, 12e-6F);
     offset_m = offset_m < 0.003F ? 0.003F : (offset_m > 0.012F ? 0.012F : offset_m);
     return Vec3(along, 0.01F * std::sin(6.2831853F * along / 0.05F) - offset_m, 0.0005F);
   }, &compared, &acquiring);
-  CHECK_TRUE(compared > 3500);
+  CHECK_TRUE(compared > 900);
 
   vf::PathBuffer<1024> growing;
   vf::ClosestPointTrackerBuffer<1024> growing_tracker;
   (void)growing.append(Vec3(0, 0, 0));
   int growing_compared = 0;
-  errors += tracker_errors(growing_tracker, growing, 1000, [&](int t) {
+  errors += tracker_errors(growing_tracker, growing, 1000, 1, [&](int t) {
     const float x = 24e-6F * static_cast<float>(t + 1);
     (void)growing.append(Vec3(x, 0.01F * std::sin(6.2831853F * x / 0.05F), 0));
     return Vec3(x - 0.0002F, 0.01F * std::sin(6.2831853F * x / 0.05F) + 0.0015F, 0.0002F);

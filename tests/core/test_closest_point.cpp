@@ -107,6 +107,19 @@ DensePath dense_path_and_tracker() {
   return {g_path_4096, g_tracker_4096};
 }
 
+// How much farther than segment `nearest` the nearest segment not adjacent
+// to it is (in float, so that it is cheap on the target too).
+float non_adjacent_margin_m(const vf::Path& path, const Vec3& x, std::size_t nearest) {
+  float second2 = 1e30F;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    if (i + 1 >= nearest && i <= nearest + 1) continue;
+    const float d2 = vf::nearest_on_segment(path.vertex(i), path.vertex(i + 1), x).distance2;
+    if (d2 < second2) second2 = d2;
+  }
+  const float best2 = vf::nearest_on_segment(path.vertex(nearest), path.vertex(nearest + 1), x).distance2;
+  return std::sqrt(second2) - std::sqrt(best2);
+}
+
 // Walks the tool by `walk` (a callable giving the tick's position) and
 // counts the certified answers, every `stride`-th tick, that differ from the
 // global search's (segment and distance) wherever the nearest non-adjacent
@@ -124,10 +137,8 @@ int tracker_errors(vf::ClosestPointTrackerBuffer<N>& tracker, const vf::Path& pa
       continue;
     }
     if (t % stride != 0) continue;
-    double second = 0;
-    const double best = brute_force_distance(path, x, &second);
-    if (second - best < 1e-9) continue;
     const vf::ClosestPoint global = vf::closest_point_global(path, x);
+    if (non_adjacent_margin_m(path, x, global.segment) < 1e-9F) continue;
     // Neighbours at the same distance tie at their shared vertex.
     const bool adjacent_tie = global.distance_m == cp.distance_m &&
                               (global.segment + 1 == cp.segment || cp.segment + 1 == global.segment);

@@ -345,6 +345,13 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
   Tally servo_only;
   Tally fixture_ticks;
   Tally switch_ticks;  // the ticks at which a task moves to its next segment
+  std::uint32_t first_switch_tick = 0;  // counted from the first measured tick
+  // A task that switches by progress: the measured ticks before its first
+  // switch at which the tool is inside S(mu) within mu of the target's arc
+  // length (the ticks on which the switch waits for the path check).
+  const vf::Advance& progress = fixture.task.segments[0].advance;
+  const bool by_progress = fixture.kind == vf::FixtureKind::Task && progress.kind == vf::AdvanceKind::SphereOnPath;
+  std::uint32_t dwell_ticks = 0;
   std::uint64_t now_us = 0;
   const std::size_t stack_base = vf::cortex_m::repaint_stack();
   for (std::uint32_t t = 0; ok && t < kWarmupTicks + kMeasuredTicks; ++t) {
@@ -356,7 +363,15 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     if (t >= kWarmupTicks) {
       tally.add(meter_elapsed(start, end));
       (controller->state().fixture_ran ? fixture_ticks : servo_only).add(meter_elapsed(start, end));
-      if (controller->state().fixture.task_segment != segment_before) switch_ticks.add(meter_elapsed(start, end));
+      if (controller->state().fixture.task_segment != segment_before) {
+        if (switch_ticks.ticks == 0) first_switch_tick = t - kWarmupTicks;
+        switch_ticks.add(meter_elapsed(start, end));
+      }
+      const vf::FixtureOutput& out = controller->state().fixture;
+      if (by_progress && out.task_segment == 0 && std::fabs(out.s_hat_m - progress.s_m) <= progress.radius_m &&
+          (position_of(plant) - progress.center).norm() <= progress.radius_m) {
+        ++dwell_ticks;
+      }
     }
     plant.advance(kPeriod_s);
     now_us += 1000;
@@ -380,6 +395,12 @@ __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& p
     vf::semihost::write_unsigned(switch_ticks.ticks);
     vf::semihost::write(" switch_tick_max_insns=");
     vf::semihost::write_unsigned(switch_ticks.max_counts * kInsnsPerSysTick);
+    vf::semihost::write(" first_switch_at_tick=");
+    vf::semihost::write_unsigned(first_switch_tick);
+    if (by_progress) {
+      vf::semihost::write(" dwell_ticks_before_switch=");
+      vf::semihost::write_unsigned(dwell_ticks);
+    }
     // The switch tick against the case's mean: within 1.5x it and 8,000.
     const std::uint32_t worst = switch_ticks.max_counts * kInsnsPerSysTick;
     const bool within = 2 * worst <= 3 * tally.mean_insns() && worst <= kWorstTickBound;
@@ -822,6 +843,21 @@ int main() {
   vf::FixtureConfig task = base_fixture(vf::FixtureKind::Task);
   vf_test::tube_then_cone(task.task, g_path_1024.vertex(200), 0.005F);  // reached after about 1.2 s
   ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task, 1, true, true) && ok;
+  // The same task switching by progress (sphere_on_path) on a path sampled
+  // every 24 um (the dense 4,096-vertex path's spacing; 1,024 vertices, 24.6
+  // mm long), with mu = 10 mm about a target past the sine's crest. The chord
+  // from p(s_hat) cuts across the crest when the tool enters S(mu), so the
+  // switch waits, with the tool inside S(mu), until the path round the crest
+  // lies within the cone's walls; the check has some 300 vertices between
+  // p(s_hat) and the target to examine.
+  fill_sine_path(g_path_1024, 1024, kPathLength_m / 4095.0F);
+  const Vec3 progress_target = sine_point(0.0185F);
+  vf::FixtureConfig progress = base_fixture(vf::FixtureKind::Task);
+  vf_test::tube_then_cone(progress.task, progress_target, 0.01F);
+  progress.task.segments[0].advance.kind = vf::AdvanceKind::SphereOnPath;
+  progress.task.segments[0].advance.s_m = vf::closest_point_global(g_path_1024, progress_target).s_m;
+  ok = run_controller_case("task_progress_dense", g_path_1024, g_tracker_1024, progress, 1, true, true) && ok;
+  fill_sine_path(g_path_1024, 1024);  // the dense 1,024-vertex path again, for the runtime cases
 
   ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, controller_config(tube)) && ok;
   ok = run_runtime_case("tube_1024", g_path_1024, g_tracker_1024, controller_config(tube), nullptr, true) && ok;

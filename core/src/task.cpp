@@ -1,6 +1,7 @@
 #include "vf/task.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace vf {
 
@@ -31,28 +32,180 @@ Real cone_from_tube_tan_alpha(Real r, Real mu_m) {
   return mu_m > r ? r / std::sqrt(mu_m * mu_m - r * r) : Real(0);
 }
 
-// Whether the path from p(s_hat) on to arc length s_end_m lies within the
-// finishing fixture built along the chord from p(s_hat) to the target: every
-// vertex in between no farther from the chord than slack_m + along tan_alpha
-// (along: how far before the target it lies, measured along the chord), and
-// none beyond the target.
-bool path_follows_chord(const Path& path, const ClosestPoint& cp, Real s_end_m, const Vec3& target,
-                        Real tan_alpha, Real slack_m) {
-  const Vec3 chord = target - cp.point;
-  const Real chord_length = std::sqrt(chord.squaredNorm());
-  if (!(chord_length > slack_m)) return true;
-  const Vec3 u = chord / chord_length;
-  // bound: Capacity of the PathBuffer; the tick of a task switch only
-  for (std::size_t i = cp.segment + 1; i < path.size() && path.arc_length(i) < s_end_m; ++i) {
-    const Vec3 d = target - path.vertex(i);
+// Whether vertex i lies before the end of the checked range.
+bool in_range(const Path& path, std::size_t i, const ChordFixture& f) {
+  return i < path.size() && path.arc_length(i) < f.s_end_m;
+}
+
+// What a walk of the range did: where it stopped, and whether it reached the
+// end of the range or a vertex outside the fixture (`outside`).
+struct ChordWalk {
+  std::size_t next;
+  bool done;
+  bool outside;
+};
+
+// The full walk's test of the vertices from `next` on against the chord
+// fixture along the unit chord u, at most kChordCheckVerticesPerTick of
+// them: stops at the end of the range or at the first vertex outside.
+ChordWalk walk_chord(const Path& path, std::size_t next, const Vec3& u, const ChordFixture& f) {
+  // bound: kChordCheckVerticesPerTick
+  for (std::size_t k = 0; k < kChordCheckVerticesPerTick; ++k, ++next) {
+    if (!in_range(path, next, f)) return {next, true, false};
+    const Vec3 d = f.target - path.vertex(next);
     const Real along = d.dot(u);
-    const Real bound = slack_m + (along > Real(0) ? along * tan_alpha : Real(0));
-    if (along < -slack_m || (d - along * u).squaredNorm() > bound * bound) return false;
+    const Real bound = f.slack_m + (along > Real(0) ? along * f.tan_alpha : Real(0));
+    if (along < -f.slack_m || (d - along * u).squaredNorm() > bound * bound) return {next, true, true};
   }
-  return true;
+  return {next, !in_range(path, next, f), false};
+}
+
+// A vertex's margin is reduced by this fraction of |d| + slack, so that the
+// float rounding of the check (a few ulps) never decides it.
+constexpr Real kChordMarginRounding = 1e-5F;
+// E is capped at 1: a passed check holds for chords within 45 degrees of u0.
+constexpr Real kChordMaxRatio = 1;
+
+// Where a spread check stands between ticks.
+struct SpreadWalk {
+  std::size_t next;
+  Real ratio;       // E so far
+  Real covered_s_m; // the vertices up to this arc length are covered by a margin
+};
+
+// The spread check's test of the vertices from w.next on (see
+// ChordCheck::step): at most kChordMarginVerticesPerTick examined, each
+// within the fixture with margin >= 0, and at most kChordSkippedVerticesPerTick
+// passed over as covered by the margin of the last one examined.
+ChordWalk walk_chord_with_margin(const Path& path, const Vec3& u_in, const ChordFixture& f_in,
+                                 SpreadWalk& w) {
+  // Local copies, held in registers across the loop.
+  const Vec3 u = u_in;
+  const ChordFixture f = f_in;
+  const Real wall_scale = Real(1) / (Real(1) + f.tan_alpha);
+  Real ratio = w.ratio;
+  Real covered_s = w.covered_s_m;
+  std::size_t next = w.next;
+  std::size_t examined = 0;
+  ChordWalk walk{next, false, false};
+  // bound: kChordMarginVerticesPerTick + kChordSkippedVerticesPerTick
+  for (std::size_t k = 0; k < kChordMarginVerticesPerTick + kChordSkippedVerticesPerTick; ++k, ++next) {
+    const Real s = next < path.size() ? path.arc_length(next) : f.s_end_m;
+    if (!(s < f.s_end_m)) {
+      walk.done = true;
+      break;
+    }
+    if (s <= covered_s) continue;
+    if (examined == kChordMarginVerticesPerTick) break;
+    ++examined;
+    const Vec3 d = f.target - path.vertex(next);
+    const Real along = d.dot(u);
+    const Real bound = f.slack_m + (along > Real(0) ? along * f.tan_alpha : Real(0));
+    const Real offset2 = (d - along * u).squaredNorm();
+    const Real distance = std::sqrt(along * along + offset2);
+    const Real wall = (bound - std::sqrt(offset2)) * wall_scale;
+    const Real behind = along + f.slack_m;
+    const Real margin = (wall < behind ? wall : behind) - kChordMarginRounding * (distance + f.slack_m);
+    if (!(margin >= Real(0))) {
+      walk.done = true;
+      walk.outside = true;
+      break;
+    }
+    // The vertices within arc length `reach` after this one keep at least
+    // half its margin, and lie at most `reach` farther from the target.
+    const Real reach = Real(0.5) * margin / (Real(1) + kChordMarginRounding);
+    const Real r = Real(0.5) * margin / (distance + reach);
+    if (r < ratio) ratio = r;
+    covered_s = s + reach;
+  }
+  walk.next = next;
+  if (!walk.done) walk.done = !in_range(path, next, f);
+  w.next = next;
+  w.ratio = ratio;
+  w.covered_s_m = covered_s;
+  return walk;
 }
 
 }  // namespace
+
+// Why a spread check's true verdict holds for this tick's chord. Let u0 be
+// the check's unit chord, T the target, and c = T - a this tick's chord from
+// a = p(s_hat). If |c| <= slack the full walk passes outright. Otherwise the
+// full walk depends on a only through u = c / |c| and through its first
+// vertex, cp.segment + 1, which is not before the check's first: it examines
+// a subset of the check's vertices. Let theta be the angle between u and u0.
+// When c.u0 > 0 and |c - (c.u0) u0| <= E (c.u0), tan(theta) <= E and so
+// theta <= E.
+// - One vertex. For v with d = T - v at angle phi to u0 (along0 =
+//   |d| cos(phi), offset0 = |d| sin(phi)): turning u by theta moves phi by at
+//   most theta, and sin and cos are 1-Lipschitz, so along and offset each
+//   move by at most |d| theta, and bound = slack + max(along, 0) tan(alpha)
+//   by at most |d| theta tan(alpha). The vertex therefore stays within when
+//     along0 - |d| theta >= -slack and
+//     offset0 + |d| theta (1 + tan(alpha)) <= bound0,
+//   i.e. when theta <= margin / |d| with
+//     margin = min(along0 + slack, (bound0 - offset0) / (1 + tan(alpha))).
+// - The vertices passed over. margin, as a function of the point v, is
+//   1-Lipschitz (along and offset are; bound is tan(alpha)-Lipschitz), and a
+//   vertex w after v on the path lies within the arc length between them of
+//   v. So every vertex within arc length reach = margin / 2 after v has a
+//   margin of at least margin / 2 and a |d| of at most |d_v| + reach: theta
+//   <= (margin / 2) / (|d_v| + reach) keeps all of them, v included, within.
+// E is the least of these over the vertices examined (capped at 1), so theta
+// <= E keeps every vertex of the full walk within. (A vertex at the target,
+// |d| = 0, lies within for every chord.) The margins are taken a little
+// smaller (kChordMarginRounding, with reach scaled to match) so that float
+// rounding does not decide. Moving a along u0 does not turn the chord, so a
+// tool heading for the target keeps a passed check.
+bool ChordCheck::step(const Path& path, const ClosestPoint& cp, const ChordFixture& f) {
+  const Vec3 chord = f.target - cp.point;
+  const Real chord_length = std::sqrt(chord.squaredNorm());
+  if (!(chord_length > f.slack_m)) {
+    state_ = State::Idle;
+    return true;
+  }
+  const std::size_t first = cp.segment + 1;
+  if (!in_range(path, first + kChordCheckVerticesPerTick, f)) {
+    // The range fits in this tick: the full walk, against this tick's chord.
+    state_ = State::Idle;
+    return !walk_chord(path, first, chord / chord_length, f).outside;
+  }
+  if (first < first_vertex_ || path.revision() != revision_) state_ = State::Idle;
+  const Vec3 previous_start = last_start_;
+  const bool had_previous_start = have_last_start_;
+  last_start_ = cp.point;
+  have_last_start_ = true;
+  if (state_ == State::Passed) {
+    const Real along = chord.dot(u_);
+    if (along > Real(0) && (chord - along * u_).squaredNorm() <= min_ratio_ * min_ratio_ * along * along)
+      return true;
+    state_ = State::Idle;  // the chord has turned too far: begin again
+  }
+  if (state_ == State::Idle) {
+    // The chord the check is likely to be compared with: from where p(s_hat)
+    // will be if it goes on as it moved since the last tick, for as many ticks
+    // as the last check that passed took. (Any unit u0 keeps the proof.)
+    const Vec3 ahead = chord - (cp.point - previous_start) * static_cast<Real>(had_previous_start ? last_ticks_ : 0U);
+    const Real ahead_length = std::sqrt(ahead.squaredNorm());
+    u_ = ahead_length > f.slack_m ? Vec3(ahead / ahead_length) : Vec3(chord / chord_length);
+    ticks_ = 0;
+    min_ratio_ = kChordMaxRatio;
+    covered_s_m_ = -std::numeric_limits<Real>::infinity();
+    first_vertex_ = first;
+    next_vertex_ = first;
+    revision_ = path.revision();
+    state_ = State::Walking;
+  }
+  SpreadWalk w{next_vertex_, min_ratio_, covered_s_m_};
+  const ChordWalk walk = walk_chord_with_margin(path, u_, f, w);
+  next_vertex_ = w.next;
+  min_ratio_ = w.ratio;
+  covered_s_m_ = w.covered_s_m;
+  ++ticks_;
+  if (walk.done && !walk.outside) last_ticks_ = ticks_;
+  if (walk.done) state_ = walk.outside ? State::Idle : State::Passed;
+  return false;  // a passed check is compared with the next tick's chord
+}
 
 void SegmentRunner::activate_cone_from_tube(const TaskSegment& seg, const TubeConfig& tube,
                                             Real mu_m, const Vec3& x_s) {
@@ -148,28 +301,32 @@ void TaskRunner::configure(const TaskConfig& task) {
   blend_left_ = 0;
   switches_ = 0;
   have_path_point_ = false;
+  chord_check_.reset();
   previous_ = SegmentRunner();
   current_ = SegmentRunner();
   if (task.count > 0) current_.activate(task.segments[0], tan_alpha_[0]);
 }
 
-bool TaskRunner::finish_follows_path(const TaskConfig& task, const Path* path,
-                                     const ClosestPoint& cp) const {
+bool TaskRunner::finish_follows_path(const TaskConfig& task, const Path* path, const ClosestPoint& cp) {
   const TaskSegment& seg = task.segments[active_];
   const TaskSegment& next = task.segments[active_ + 1];
   if (path == nullptr || !cp.valid) return true;
-  if (next.kind == FixtureKind::Cone && next.cone.from_tube && seg.kind == FixtureKind::Tube)
-    return path_follows_chord(*path, cp, seg.advance.s_m, next.target,
-                              cone_from_tube_tan_alpha(seg.tube.radius_m, seg.advance.radius_m),
-                              seg.tube.epsilon_m);
-  if (next.kind == FixtureKind::Target && next.positioning.sphere_radius_m > Real(0))
-    return path_follows_chord(*path, cp, seg.advance.s_m, next.target, Real(0),
-                              next.positioning.sphere_radius_m);
-  return true;
+  ChordFixture fixture;
+  fixture.target = next.target;
+  fixture.s_end_m = seg.advance.s_m;
+  if (next.kind == FixtureKind::Cone && next.cone.from_tube && seg.kind == FixtureKind::Tube) {
+    fixture.tan_alpha = cone_from_tube_tan_alpha(seg.tube.radius_m, seg.advance.radius_m);
+    fixture.slack_m = seg.tube.epsilon_m;
+  } else if (next.kind == FixtureKind::Target && next.positioning.sphere_radius_m > Real(0)) {
+    fixture.slack_m = next.positioning.sphere_radius_m;
+  } else {
+    return true;
+  }
+  return chord_check_.step(*path, cp, fixture);
 }
 
 bool TaskRunner::advance_due(const TaskConfig& task, const Path* path, const ClosestPoint& cp,
-                             const FixtureInput& in) const {
+                             const FixtureInput& in) {
   const TaskSegment& seg = task.segments[active_];
   switch (seg.advance.kind) {
     case AdvanceKind::Never: return false;
@@ -178,9 +335,11 @@ bool TaskRunner::advance_due(const TaskConfig& task, const Path* path, const Clo
     case AdvanceKind::ArcLength: return cp.valid && cp.s_m >= seg.advance.s_m;
     case AdvanceKind::Reached: return current_.reached();
     case AdvanceKind::SphereOnPath:
-      return cp.valid && std::fabs(cp.s_m - seg.advance.s_m) <= seg.advance.radius_m &&
-             (seg.advance.center - in.x_a).squaredNorm() <= seg.advance.radius_m * seg.advance.radius_m &&
-             finish_follows_path(task, path, cp);
+      if (cp.valid && std::fabs(cp.s_m - seg.advance.s_m) <= seg.advance.radius_m &&
+          (seg.advance.center - in.x_a).squaredNorm() <= seg.advance.radius_m * seg.advance.radius_m)
+        return finish_follows_path(task, path, cp);
+      chord_check_.reset();  // the check runs only on consecutive ticks with both conditions
+      return false;
   }
   return false;
 }
@@ -202,6 +361,7 @@ void TaskRunner::switch_to_next(const TaskConfig& task, const ClosestPoint& cp) 
     current_.activate(seg, tan_alpha_[active_]);
   }
   blend_left_ = task.blend_samples;
+  chord_check_.reset();
 }
 
 void TaskRunner::step(const TaskConfig& task, const Admittance& a, const Scaling& s, Real period_s,

@@ -44,6 +44,16 @@ enum class AdvanceKind : std::uint8_t {
 
 const char* advance_kind_name(AdvanceKind k);
 
+// SphereOnPath's path check (ChordCheck), per tick: at most this many path
+// vertices under the full walk's test,
+constexpr std::size_t kChordCheckVerticesPerTick = 8;
+// or, in a check spread over ticks, at most this many under the test with a
+// margin (about 1.5 times the cost of the full walk's test),
+constexpr std::size_t kChordMarginVerticesPerTick = 3;
+// and at most this many passed over, covered by the margin of a vertex
+// examined before them (a load and a comparison each).
+constexpr std::size_t kChordSkippedVerticesPerTick = 16;
+
 struct Advance {
   AdvanceKind kind = AdvanceKind::Never;
   Vec3 center = Vec3::Zero();  // Sphere
@@ -80,6 +90,72 @@ struct SegmentTick {
   Vec3 v_previous;
   const Guidance* blend_from;  // previous segment's guidance, or null
   Real blend_weight;           // w in [0, 1]
+};
+
+// The finishing fixture that SphereOnPath's path check holds the rest of the
+// path to: along the chord from p(s_hat) to `target`, a vertex lies within it
+// when it is no farther from the chord than slack_m + along tan_alpha (along:
+// how far before the target it lies, measured along the chord) and not
+// beyond the target by more than slack_m. A cone from the tube: epsilon and
+// its tan(alpha); a target segment: its fine-positioning radius rho and 0.
+struct ChordFixture {
+  Vec3 target = Vec3::Zero();
+  Real tan_alpha = 0;
+  Real slack_m = 0;
+  Real s_end_m = 0;  // the vertices checked are those before this arc length
+};
+
+// Whether the path from p(s_hat) on to s_end_m lies within a ChordFixture
+// built along the chord from p(s_hat), with at most
+// kChordCheckVerticesPerTick vertices examined a tick.
+// - When the vertices between cp.segment + 1 and s_end_m number at most
+//   kChordCheckVerticesPerTick, they are all examined against this tick's
+//   chord, and the verdict is that of the full walk on the same tick.
+// - Otherwise the check is spread over ticks against u0, the unit chord from
+//   the p(s_hat) of the tick it began: each vertex must lie within the
+//   fixture with a margin that keeps it there for every chord whose direction
+//   is within an angle atan(E) of u0 (E: the least margin over the vertices
+//   examined, see task.cpp). From the tick after the last vertex passed, the
+//   verdict is true on a tick whose chord is within that angle of u0 (and
+//   whose cp.segment + 1 is not before the check's first vertex). The check
+//   begins again when a vertex fails, when the chord has turned too far, when
+//   cp.segment + 1 falls before the check's first vertex, or when the path
+//   changes.
+// So a true verdict always means that the chord from this tick's p(s_hat)
+// passes the full walk (the proof is in task.cpp). Liveness: a tool that
+// holds still gets its verdict within ceil(n / B) + 1 ticks for n vertices to
+// examine (B = kChordCheckVerticesPerTick; n < the path's capacity). A tool
+// whose chord turns too far while a long check runs stays on its segment
+// (the tube or curve it follows) and the check begins again; at the latest,
+// the verdict is the full walk's once the vertices left fit in one tick.
+class ChordCheck {
+ public:
+  void reset() {
+    state_ = State::Idle;
+    have_last_start_ = false;
+  }
+  // One tick: this tick's verdict for the chord from cp.point (cp valid).
+  bool step(const Path& path, const ClosestPoint& cp, const ChordFixture& fixture);
+  // A check spread over ticks is under way, or has passed and waits for
+  // this tick's chord to be compared with it.
+  bool pending() const { return state_ != State::Idle; }
+  // E of the last spread check that passed every vertex: it holds for a
+  // chord within atan(E) of its u0.
+  Real last_tan_ok() const { return min_ratio_; }
+
+ private:
+  enum class State : std::uint8_t { Idle, Walking, Passed };
+  Vec3 u_ = Vec3::Zero();      // u0: the unit chord the check began with
+  Real min_ratio_ = 0;         // E so far: the least margin / |target - v|
+  Real covered_s_m_ = 0;       // the vertices up to this arc length are covered
+  std::size_t first_vertex_ = 0;
+  std::size_t next_vertex_ = 0;
+  Vec3 last_start_ = Vec3::Zero();  // p(s_hat) of the last tick this ran
+  std::uint32_t revision_ = 0;
+  std::uint32_t ticks_ = 0;          // ticks the check under way has run
+  std::uint32_t last_ticks_ = 0;     // ticks the last check that passed took
+  State state_ = State::Idle;
+  bool have_last_start_ = false;
 };
 
 // Runs one segment: its geometry (computed on activation) and its
@@ -124,10 +200,10 @@ class TaskRunner {
 
  private:
   bool advance_due(const TaskConfig& task, const Path* path, const ClosestPoint& cp,
-                   const FixtureInput& in) const;
+                   const FixtureInput& in);
   // SphereOnPath: whether the rest of the path lies within the next
-  // segment's fixture (see AdvanceKind::SphereOnPath).
-  bool finish_follows_path(const TaskConfig& task, const Path* path, const ClosestPoint& cp) const;
+  // segment's fixture (see AdvanceKind::SphereOnPath), by chord_check_.
+  bool finish_follows_path(const TaskConfig& task, const Path* path, const ClosestPoint& cp);
   void switch_to_next(const TaskConfig& task, const ClosestPoint& cp);
 
   SegmentRunner current_;
@@ -138,6 +214,7 @@ class TaskRunner {
   std::uint32_t switches_ = 0;
   Vec3 last_path_point_ = Vec3::Zero();  // p(s_hat) of the previous tick
   bool have_path_point_ = false;
+  ChordCheck chord_check_;
 };
 
 // Whether a kind uses the path (Curve, Tube).

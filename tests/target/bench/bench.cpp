@@ -843,21 +843,19 @@ int main() {
   vf::FixtureConfig task = base_fixture(vf::FixtureKind::Task);
   vf_test::tube_then_cone(task.task, g_path_1024.vertex(200), 0.005F);  // reached after about 1.2 s
   ok = run_controller_case("task_tube_then_cone", g_path_1024, g_tracker_1024, task, 1, true, true) && ok;
-  // The same task switching by progress (sphere_on_path) on a path sampled
-  // every 24 um (the dense 4,096-vertex path's spacing; 1,024 vertices, 24.6
-  // mm long), with mu = 10 mm about a target past the sine's crest. The chord
-  // from p(s_hat) cuts across the crest when the tool enters S(mu), so the
-  // switch waits, with the tool inside S(mu), until the path round the crest
-  // lies within the cone's walls; the check has some 300 vertices between
-  // p(s_hat) and the target to examine.
-  fill_sine_path(g_path_1024, 1024, kPathLength_m / 4095.0F);
-  const Vec3 progress_target = sine_point(0.0185F);
+  // The same task switching by progress (sphere_on_path), with mu = 16 mm
+  // about a target at x = 24 mm, past the sine's crest, on the dense path
+  // (98 um apart). The chord from p(s_hat) cuts across the crest when the
+  // tool enters S(mu), so the switch waits, with the tool inside S(mu), until
+  // the path round the crest lies within the cone's walls; the check has
+  // some 150 vertices between p(s_hat) and the target to examine.
+  fill_sine_path(g_path_1024, 1024);
+  const Vec3 progress_target = sine_point(0.024F);
   vf::FixtureConfig progress = base_fixture(vf::FixtureKind::Task);
-  vf_test::tube_then_cone(progress.task, progress_target, 0.01F);
+  vf_test::tube_then_cone(progress.task, progress_target, 0.016F);
   progress.task.segments[0].advance.kind = vf::AdvanceKind::SphereOnPath;
   progress.task.segments[0].advance.s_m = vf::closest_point_global(g_path_1024, progress_target).s_m;
   ok = run_controller_case("task_progress_dense", g_path_1024, g_tracker_1024, progress, 1, true, true) && ok;
-  fill_sine_path(g_path_1024, 1024);  // the dense 1,024-vertex path again, for the runtime cases
 
   ok = run_runtime_case("runtime_tube_1024", g_path_1024, g_tracker_1024, controller_config(tube)) && ok;
   ok = run_runtime_case("tube_1024", g_path_1024, g_tracker_1024, controller_config(tube), nullptr, true) && ok;

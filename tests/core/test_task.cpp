@@ -8,6 +8,7 @@
 #include "support/allocation_counter.hpp"
 #include "support/random.hpp"
 #include "support/sine_path.hpp"
+#include "support/tube_then_cone.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -396,4 +397,279 @@ TEST(Task, testThatNoNewFixtureEmitsNonFiniteCommands) {
       }
   }
   CHECK_EQUAL(5 * 9 * 9, n);
+}
+
+// --- sphere_on_path's path check, spread over ticks (vf::ChordCheck) -------
+
+namespace {
+
+// The full walk as it ran on every tick before the check was spread: every
+// vertex from cp.segment + 1 to s_end_m within the fixture along the chord
+// from cp.point. The oracle of the tests below.
+bool full_walk_passes(const vf::Path& path, const vf::ClosestPoint& cp, const vf::ChordFixture& f) {
+  const Vec3 chord = f.target - cp.point;
+  const Real chord_length = std::sqrt(chord.squaredNorm());
+  if (!(chord_length > f.slack_m)) return true;
+  const Vec3 u = chord / chord_length;
+  for (std::size_t i = cp.segment + 1; i < path.size() && path.arc_length(i) < f.s_end_m; ++i) {
+    const Vec3 d = f.target - path.vertex(i);
+    const Real along = d.dot(u);
+    const Real bound = f.slack_m + (along > Real(0) ? along * f.tan_alpha : Real(0));
+    if (along < -f.slack_m || (d - along * u).squaredNorm() > bound * bound) return false;
+  }
+  return true;
+}
+
+std::size_t vertices_in_range(const vf::Path& path, const vf::ClosestPoint& cp, const vf::ChordFixture& f) {
+  std::size_t n = 0;
+  for (std::size_t i = cp.segment + 1; i < path.size() && path.arc_length(i) < f.s_end_m; ++i) ++n;
+  return n;
+}
+
+// A chord start on vertex `segment`'s segment (the tests set it by hand).
+vf::ClosestPoint chord_start(const vf::Path& path, std::size_t segment, const Vec3& point) {
+  vf::ClosestPoint cp;
+  cp.point = point;
+  cp.segment = segment;
+  cp.s_m = path.arc_length(segment);
+  cp.valid = true;
+  return cp;
+}
+
+// A straight path along x, `spacing_m` apart, from x = 0, with vertex
+// `spike` (0: none) lifted by spike_m in y.
+template <std::size_t N>
+void line_path(vf::PathBuffer<N>& path, std::size_t vertices, float spacing_m, std::size_t spike = 0,
+               float spike_m = 0) {
+  path.clear();
+  for (std::size_t i = 0; i < vertices; ++i) {
+    const float y = (spike != 0 && i == spike) ? spike_m : 0.0F;
+    CHECK_TRUE(path.append(Vec3(spacing_m * static_cast<float>(i), y, 0)) == vf::PathAppend::Ok);
+  }
+}
+
+// Ticks of a ChordCheck at one chord start until it says true (at most
+// `limit`); -1 if it never does.
+int ticks_to_verdict(vf::ChordCheck& check, const vf::Path& path, const vf::ClosestPoint& cp,
+                     const vf::ChordFixture& f, int limit) {
+  for (int k = 1; k <= limit; ++k)
+    if (check.step(path, cp, f)) return k;
+  return -1;
+}
+
+}  // namespace
+
+// A range that fits in one tick gets the full walk's verdict on that tick:
+// random sines, chord starts and fixtures, every range length up to the
+// budget and a little beyond.
+TEST(Task, testThatChordCheckGivesTheFullWalksVerdictOnTheTickWhenTheRangeFits) {
+  vf::PathBuffer<257> path;
+  sine_path(path, 257);
+  vf_test::Rng rng(15);
+  int fitted = 0;
+  int passed = 0;
+  int spread = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const std::size_t segment = static_cast<std::size_t>(rng.uniform(0.0F, 240.0F));
+    const std::size_t n = 1 + static_cast<std::size_t>(rng.uniform(0.0F, vf::kChordCheckVerticesPerTick + 4.0F));
+    const std::size_t end = segment + 1 + n < path.size() ? segment + 1 + n : path.size() - 1;
+    vf::ChordFixture f;
+    f.target = path.vertex(end);
+    f.s_end_m = path.arc_length(end);
+    f.tan_alpha = rng.uniform(0.0F, 0.3F);
+    f.slack_m = rng.uniform(0.0F, 0.002F);
+    const Vec3 offset = rng.vec3(-0.002F, 0.002F);
+    const vf::ClosestPoint cp = chord_start(path, segment, path.vertex(segment) + offset);
+    vf::ChordCheck check;
+    const bool verdict = check.step(path, cp, f);
+    const bool expected = full_walk_passes(path, cp, f);
+    if (vertices_in_range(path, cp, f) <= vf::kChordCheckVerticesPerTick) {
+      ++fitted;
+      CHECK_EQUAL(expected, verdict);
+      CHECK_FALSE(check.pending());
+      if (verdict) ++passed;
+    } else {
+      ++spread;
+      CHECK_FALSE(verdict && !expected);
+    }
+  }
+  CHECK_TRUE(fitted > 1000);
+  CHECK_TRUE(passed > 100 && passed < fitted - 100);  // both verdicts are exercised
+  CHECK_TRUE(spread > 100);
+}
+
+// A dense path whose range needs many ticks: with the tool holding still,
+// the verdict comes after the walk's ticks, and the task switches on the tick
+// after, no later than ceil(n / kChordMarginVerticesPerTick) + 1.
+TEST(Task, testThatTaskSwitchesAfterALongPathCheckSpreadOverTicks) {
+  static vf::PathBuffer<2048> path;
+  line_path(path, 2001, 10e-6F);  // 20 mm, 10 um apart
+  static vf::ClosestPointTrackerBuffer<2048> tracker;
+  const Vec3 x_t(0.015F, 0, 0);
+  const float mu = 0.01F;
+  vf::FixtureConfig cfg = task_base();
+  vf_test::tube_then_cone(cfg.task, x_t, mu);
+  cfg.task.segments[0].advance.kind = vf::AdvanceKind::SphereOnPath;
+  cfg.task.segments[0].advance.s_m = 0.015F;
+  vf::VirtualFixture fixture(cfg, &path, &tracker);
+  CHECK_TRUE(fixture.problem().ok());
+  const Vec3 x(0.006F, 0.0001F, 0);  // inside S(mu), 9 mm before the target's arc length
+  // Tare the tracker's first answer (it may take a few ticks to certify).
+  int first_valid = -1;
+  int switch_tick = -1;
+  vf::ClosestPoint cp_at_switch;
+  for (int k = 0; k < 1000 && switch_tick < 0; ++k) {
+    const vf::FixtureOutput out = fixture.step({x, Vec3(1, 0, 0)});
+    const vf::ClosestPoint cp = vf::closest_point_global(path, x);
+    if (first_valid < 0 && out.s_hat_m > 0) first_valid = k;
+    if (out.task_segment == 1) {
+      switch_tick = k;
+      cp_at_switch = cp;
+    }
+  }
+  CHECK_TRUE(first_valid >= 0);
+  CHECK_TRUE(switch_tick > first_valid);
+  vf::ChordFixture f;
+  f.target = x_t;
+  f.s_end_m = 0.015F;
+  f.tan_alpha = 0.0017F / std::sqrt(mu * mu - 0.0017F * 0.0017F);
+  f.slack_m = cfg.task.segments[0].tube.epsilon_m;
+  const std::size_t n = vertices_in_range(path, cp_at_switch, f);
+  CHECK_TRUE(n > 800);
+  CHECK_TRUE(full_walk_passes(path, cp_at_switch, f));
+  const int ticks = switch_tick - first_valid;
+  const int fewest = static_cast<int>(n / (vf::kChordMarginVerticesPerTick + vf::kChordSkippedVerticesPerTick));
+  const int most = static_cast<int>((n + vf::kChordMarginVerticesPerTick - 1) / vf::kChordMarginVerticesPerTick) + 1;
+  CHECK_TRUE(ticks >= fewest);
+  CHECK_TRUE(ticks <= most);
+  // The same check alone: false (pending) on every tick before its verdict.
+  vf::ChordCheck check;
+  const int alone = ticks_to_verdict(check, path, cp_at_switch, f, 1000);
+  CHECK_TRUE(alone >= fewest && alone <= most);
+}
+
+// A path that leaves the fixture (a spike of 1.5 mm, beside vertices with
+// margins of a millimetre) is never passed, however long the tool stays
+// inside S(mu) within mu of the target's arc length.
+TEST(Task, testThatTaskNeverSwitchesWhileThePathLeavesTheFinishingFixture) {
+  static vf::PathBuffer<2048> path;
+  line_path(path, 2001, 10e-6F, 1200, 0.0015F);  // the spike at x = 12 mm
+  static vf::ClosestPointTrackerBuffer<2048> tracker;
+  const Vec3 x_t(0.015F, 0, 0);
+  const float mu = 0.014F;
+  vf::FixtureConfig cfg = task_base();
+  vf_test::tube_then_cone(cfg.task, x_t, mu);
+  cfg.task.segments[0].advance.kind = vf::AdvanceKind::SphereOnPath;
+  cfg.task.segments[0].advance.s_m = path.arc_length(1500);
+  vf::VirtualFixture fixture(cfg, &path, &tracker);
+  const Vec3 x(0.006F, 0.0001F, 0);
+  int on_path_ticks = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const vf::FixtureOutput out = fixture.step({x, Vec3(1, 0, 0)});
+    CHECK_EQUAL(0, out.task_segment);
+    if (out.s_hat_m > 0 && std::fabs(out.s_hat_m - path.arc_length(1500)) <= mu && (x - x_t).norm() <= mu)
+      ++on_path_ticks;
+  }
+  CHECK_TRUE(on_path_ticks > 2900);  // the first two conditions held all along
+  CHECK_EQUAL(0U, fixture.task().switches());
+  // The check alone agrees with the full walk.
+  vf::ChordFixture f;
+  f.target = x_t;
+  f.s_end_m = path.arc_length(1500);
+  f.tan_alpha = 0.0017F / std::sqrt(mu * mu - 0.0017F * 0.0017F);
+  f.slack_m = 0.000425F;
+  const vf::ClosestPoint cp = vf::closest_point_global(path, x);
+  CHECK_FALSE(full_walk_passes(path, cp, f));
+  vf::ChordCheck check;
+  CHECK_EQUAL(-1, ticks_to_verdict(check, path, cp, f, 3000));
+}
+
+// A check that passed against one chord is not used for a chord that turned
+// too far, nor after p(s_hat) moved back before the check's first vertex;
+// moving toward the target (along the chord) keeps it.
+TEST(Task, testThatAPassedCheckIsNotUsedWhenTheChordStartMoves) {
+  static vf::PathBuffer<2048> path;
+  line_path(path, 2001, 10e-6F);
+  vf::ChordFixture f;
+  f.target = Vec3(0.015F, 0, 0);
+  f.s_end_m = 0.015F;
+  f.slack_m = 0.0005F;  // a target segment's rho: a cylinder of 0.5 mm about the chord
+  const vf::ClosestPoint a0 = chord_start(path, 100, Vec3(0.001F, 0, 0));
+  vf::ChordCheck check;
+  const int ticks = ticks_to_verdict(check, path, a0, f, 1000);
+  CHECK_TRUE(ticks > 2);
+  const Real tan_ok = check.last_tan_ok();
+  CHECK_TRUE(tan_ok > 0);
+
+  // Walk again to the tick before the verdict, then offer other chords.
+  const auto passed_check = [&]() {
+    vf::ChordCheck c;
+    for (int k = 1; k < ticks; ++k) CHECK_FALSE(c.step(path, a0, f));
+    CHECK_TRUE(c.pending());
+    return c;
+  };
+  // Sideways by 0.8 mm: the full walk from there fails (the path lies 0.8 mm
+  // off the new chord near its start), and the old verdict is not used.
+  {
+    vf::ChordCheck c = passed_check();
+    const vf::ClosestPoint moved = chord_start(path, 400, Vec3(0.004F, 0.0008F, 0));
+    CHECK_FALSE(full_walk_passes(path, moved, f));
+    CHECK_FALSE(c.step(path, moved, f));
+  }
+  // Sideways by less than the angle allows: the full walk passes, and so
+  // does the check.
+  {
+    vf::ChordCheck c = passed_check();
+    const float side = 0.5F * tan_ok * 0.011F;
+    const vf::ClosestPoint moved = chord_start(path, 400, Vec3(0.004F, side, 0));
+    CHECK_TRUE(full_walk_passes(path, moved, f));
+    CHECK_TRUE(c.step(path, moved, f));
+  }
+  // Toward the target along the chord: kept.
+  {
+    vf::ChordCheck c = passed_check();
+    CHECK_TRUE(c.step(path, chord_start(path, 700, Vec3(0.007F, 0, 0)), f));
+  }
+  // Back before the check's first vertex (onto a stretch the check did not
+  // examine): begun again, not passed.
+  {
+    vf::ChordCheck c = passed_check();
+    CHECK_FALSE(c.step(path, chord_start(path, 50, Vec3(0.0005F, 0, 0)), f));
+  }
+}
+
+// A tool whose chord turns erratically, faster than a long check can keep up
+// with: while the range is long the check passes only where the full walk
+// does, and mostly waits (the task stays on its segment); once the range fits
+// in one tick it gets the full walk's verdict at once.
+TEST(Task, testThatAChordThatKeepsTurningWaitsUntilTheRangeFits) {
+  static vf::PathBuffer<2048> path;
+  line_path(path, 2001, 10e-6F);
+  vf::ChordFixture f;
+  f.target = Vec3(0.015F, 0, 0);
+  f.s_end_m = 0.015F;
+  f.slack_m = 0.0005F;
+  vf_test::Rng rng(7);
+  vf::ChordCheck check;
+  int walk_passes = 0;
+  int verdicts = 0;
+  for (int k = 0; k < 3000; ++k) {
+    // p(s_hat) up to 0.8 mm to either side of the path, at random each tick:
+    // the chord turns by up to 10 degrees a tick.
+    const float side = rng.uniform(-0.0008F, 0.0008F);
+    const vf::ClosestPoint cp = chord_start(path, 600, Vec3(0.006F, side, 0));
+    const bool expected = full_walk_passes(path, cp, f);
+    const bool verdict = check.step(path, cp, f);
+    if (expected) ++walk_passes;
+    if (verdict) ++verdicts;
+    CHECK_FALSE(verdict && !expected);
+  }
+  CHECK_TRUE(walk_passes > 1000);
+  CHECK_TRUE(verdicts < walk_passes / 10);
+  // Within kChordCheckVerticesPerTick vertices of the end: decided at once.
+  const std::size_t near_end = 1500 - vf::kChordCheckVerticesPerTick;
+  const vf::ClosestPoint inside = chord_start(path, near_end, Vec3(path.vertex(near_end).x(), 0.0003F, 0));
+  CHECK_TRUE(vertices_in_range(path, inside, f) <= vf::kChordCheckVerticesPerTick);
+  CHECK_TRUE(full_walk_passes(path, inside, f));
+  CHECK_TRUE(check.step(path, inside, f));
 }

@@ -582,6 +582,16 @@ TEST(Task, testThatTaskNeverSwitchesWhileThePathLeavesTheFinishingFixture) {
   CHECK_FALSE(full_walk_passes(path, cp, f));
   vf::ChordCheck check;
   CHECK_EQUAL(-1, ticks_to_verdict(check, path, cp, f, 3000));
+  // Narrower spikes (0.3 mm beyond the wall there) anywhere in 3 mm: none is
+  // passed over.
+  for (std::size_t spike = 1000; spike < 1300; spike += 7) {
+    line_path(path, 2001, 10e-6F, spike, 0.0011F);
+    f.s_end_m = path.arc_length(1500);
+    const vf::ClosestPoint start = chord_start(path, 600, Vec3(0.006F, 0, 0));
+    CHECK_FALSE(full_walk_passes(path, start, f));
+    vf::ChordCheck c;
+    CHECK_EQUAL(-1, ticks_to_verdict(c, path, start, f, 200));
+  }
 }
 
 // A check that passed against one chord is not used for a chord that turned

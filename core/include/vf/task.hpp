@@ -106,28 +106,29 @@ struct ChordFixture {
 };
 
 // Whether the path from p(s_hat) on to s_end_m lies within a ChordFixture
-// built along the chord from p(s_hat), with at most
-// kChordCheckVerticesPerTick vertices examined a tick.
+// built along the chord from p(s_hat), with bounded work a tick.
 // - When the vertices between cp.segment + 1 and s_end_m number at most
 //   kChordCheckVerticesPerTick, they are all examined against this tick's
-//   chord, and the verdict is that of the full walk on the same tick.
-// - Otherwise the check is spread over ticks against u0, the unit chord from
-//   the p(s_hat) of the tick it began: each vertex must lie within the
-//   fixture with a margin that keeps it there for every chord whose direction
-//   is within an angle atan(E) of u0 (E: the least margin over the vertices
-//   examined, see task.cpp). From the tick after the last vertex passed, the
-//   verdict is true on a tick whose chord is within that angle of u0 (and
-//   whose cp.segment + 1 is not before the check's first vertex). The check
-//   begins again when a vertex fails, when the chord has turned too far, when
-//   cp.segment + 1 falls before the check's first vertex, or when the path
-//   changes.
+//   chord, and the verdict is that of the full walk, on the same tick.
+// - Otherwise the check is spread over ticks against one unit chord u0
+//   (from where p(s_hat) is predicted to be when the check ends, by its
+//   motion over the last tick): each vertex examined must lie within the
+//   fixture with a margin that keeps it, and the vertices after it within
+//   half that margin of arc length, there for every chord within an angle
+//   atan(E) of u0 (E: the least such ratio, see task.cpp); those vertices are
+//   passed over. From the tick after the last vertex, the verdict is true on
+//   a tick whose chord is within that angle of u0 and whose cp.segment + 1 is
+//   not before the check's first vertex. The check begins again when a vertex
+//   fails, when the chord has turned too far, when cp.segment + 1 falls
+//   before the check's first vertex, or when the path changes.
 // So a true verdict always means that the chord from this tick's p(s_hat)
 // passes the full walk (the proof is in task.cpp). Liveness: a tool that
-// holds still gets its verdict within ceil(n / B) + 1 ticks for n vertices to
-// examine (B = kChordCheckVerticesPerTick; n < the path's capacity). A tool
-// whose chord turns too far while a long check runs stays on its segment
-// (the tube or curve it follows) and the check begins again; at the latest,
-// the verdict is the full walk's once the vertices left fit in one tick.
+// holds still gets its verdict within ceil(n / kChordMarginVerticesPerTick)
+// + 1 ticks for n vertices to examine (n < the path's capacity: 342 ticks at
+// 1,024 vertices). A tool whose chord turns faster than the check keeps up
+// with stays on its segment (the tube or curve it follows), the check
+// beginning again; at the latest, once the vertices left fit in one tick,
+// the verdict is the full walk's.
 class ChordCheck {
  public:
   void reset() {

@@ -448,6 +448,38 @@ void line_path(vf::PathBuffer<N>& path, std::size_t vertices, float spacing_m, s
   }
 }
 
+// The tube then cone of II-C3, switching by progress at the target's arc
+// length s_m, and the fixture its path check holds the path to.
+vf::FixtureConfig progress_task(const Vec3& x_t, float mu, float s_m) {
+  vf::FixtureConfig cfg = task_base();
+  vf_test::tube_then_cone(cfg.task, x_t, mu);
+  cfg.task.segments[0].advance.kind = vf::AdvanceKind::SphereOnPath;
+  cfg.task.segments[0].advance.s_m = s_m;
+  return cfg;
+}
+
+vf::ChordFixture cone_from_tube_fixture(const vf::FixtureConfig& cfg) {
+  const vf::TaskSegment& tube = cfg.task.segments[0];
+  const float r = tube.tube.radius_m;
+  const float mu = tube.advance.radius_m;
+  vf::ChordFixture f;
+  f.target = cfg.task.segments[1].target;
+  f.s_end_m = tube.advance.s_m;
+  f.tan_alpha = r / std::sqrt(mu * mu - r * r);
+  f.slack_m = tube.tube.epsilon_m;
+  return f;
+}
+
+// A target segment's fixture at x = 15 mm on line_path: a cylinder of
+// rho = 0.5 mm about the chord.
+vf::ChordFixture rho_fixture_at_15mm() {
+  vf::ChordFixture f;
+  f.target = Vec3(0.015F, 0, 0);
+  f.s_end_m = 0.015F;
+  f.slack_m = 0.0005F;
+  return f;
+}
+
 // Ticks of a ChordCheck at one chord start until it says true (at most
 // `limit`); -1 if it never does.
 int ticks_to_verdict(vf::ChordCheck& check, const vf::Path& path, const vf::ClosestPoint& cp,
@@ -505,12 +537,7 @@ TEST(Task, testThatTaskSwitchesAfterALongPathCheckSpreadOverTicks) {
   static vf::PathBuffer<2048> path;
   line_path(path, 2001, 10e-6F);  // 20 mm, 10 um apart
   static vf::ClosestPointTrackerBuffer<2048> tracker;
-  const Vec3 x_t(0.015F, 0, 0);
-  const float mu = 0.01F;
-  vf::FixtureConfig cfg = task_base();
-  vf_test::tube_then_cone(cfg.task, x_t, mu);
-  cfg.task.segments[0].advance.kind = vf::AdvanceKind::SphereOnPath;
-  cfg.task.segments[0].advance.s_m = 0.015F;
+  const vf::FixtureConfig cfg = progress_task(Vec3(0.015F, 0, 0), 0.01F, 0.015F);
   vf::VirtualFixture fixture(cfg, &path, &tracker);
   CHECK_TRUE(fixture.problem().ok());
   const Vec3 x(0.006F, 0.0001F, 0);  // inside S(mu), 9 mm before the target's arc length
@@ -529,11 +556,7 @@ TEST(Task, testThatTaskSwitchesAfterALongPathCheckSpreadOverTicks) {
   }
   CHECK_TRUE(first_valid >= 0);
   CHECK_TRUE(switch_tick > first_valid);
-  vf::ChordFixture f;
-  f.target = x_t;
-  f.s_end_m = 0.015F;
-  f.tan_alpha = 0.0017F / std::sqrt(mu * mu - 0.0017F * 0.0017F);
-  f.slack_m = cfg.task.segments[0].tube.epsilon_m;
+  const vf::ChordFixture f = cone_from_tube_fixture(cfg);
   const std::size_t n = vertices_in_range(path, cp_at_switch, f);
   CHECK_TRUE(n > 800);
   CHECK_TRUE(full_walk_passes(path, cp_at_switch, f));
@@ -557,10 +580,7 @@ TEST(Task, testThatTaskNeverSwitchesWhileThePathLeavesTheFinishingFixture) {
   static vf::ClosestPointTrackerBuffer<2048> tracker;
   const Vec3 x_t(0.015F, 0, 0);
   const float mu = 0.014F;
-  vf::FixtureConfig cfg = task_base();
-  vf_test::tube_then_cone(cfg.task, x_t, mu);
-  cfg.task.segments[0].advance.kind = vf::AdvanceKind::SphereOnPath;
-  cfg.task.segments[0].advance.s_m = path.arc_length(1500);
+  const vf::FixtureConfig cfg = progress_task(x_t, mu, path.arc_length(1500));
   vf::VirtualFixture fixture(cfg, &path, &tracker);
   const Vec3 x(0.006F, 0.0001F, 0);
   int on_path_ticks = 0;
@@ -573,11 +593,7 @@ TEST(Task, testThatTaskNeverSwitchesWhileThePathLeavesTheFinishingFixture) {
   CHECK_TRUE(on_path_ticks > 2900);  // the first two conditions held all along
   CHECK_EQUAL(0U, fixture.task().switches());
   // The check alone agrees with the full walk.
-  vf::ChordFixture f;
-  f.target = x_t;
-  f.s_end_m = path.arc_length(1500);
-  f.tan_alpha = 0.0017F / std::sqrt(mu * mu - 0.0017F * 0.0017F);
-  f.slack_m = 0.000425F;
+  vf::ChordFixture f = cone_from_tube_fixture(cfg);
   const vf::ClosestPoint cp = vf::closest_point_global(path, x);
   CHECK_FALSE(full_walk_passes(path, cp, f));
   vf::ChordCheck check;
@@ -600,10 +616,7 @@ TEST(Task, testThatTaskNeverSwitchesWhileThePathLeavesTheFinishingFixture) {
 TEST(Task, testThatAPassedCheckIsNotUsedWhenTheChordStartMoves) {
   static vf::PathBuffer<2048> path;
   line_path(path, 2001, 10e-6F);
-  vf::ChordFixture f;
-  f.target = Vec3(0.015F, 0, 0);
-  f.s_end_m = 0.015F;
-  f.slack_m = 0.0005F;  // a target segment's rho: a cylinder of 0.5 mm about the chord
+  const vf::ChordFixture f = rho_fixture_at_15mm();
   const vf::ClosestPoint a0 = chord_start(path, 100, Vec3(0.001F, 0, 0));
   vf::ChordCheck check;
   const int ticks = ticks_to_verdict(check, path, a0, f, 1000);
@@ -655,10 +668,7 @@ TEST(Task, testThatAPassedCheckIsNotUsedWhenTheChordStartMoves) {
 TEST(Task, testThatAChordThatKeepsTurningWaitsUntilTheRangeFits) {
   static vf::PathBuffer<2048> path;
   line_path(path, 2001, 10e-6F);
-  vf::ChordFixture f;
-  f.target = Vec3(0.015F, 0, 0);
-  f.s_end_m = 0.015F;
-  f.slack_m = 0.0005F;
+  const vf::ChordFixture f = rho_fixture_at_15mm();
   vf_test::Rng rng(7);
   vf::ChordCheck check;
   int walk_passes = 0;

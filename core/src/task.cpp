@@ -157,7 +157,8 @@ ChordWalk walk_chord_with_margin(const Path& path, const Vec3& u_in, const Chord
 // smaller (kChordMarginRounding, with reach scaled to match) so that float
 // rounding does not decide. Moving a along u0 does not turn the chord, so a
 // tool heading for the target keeps a passed check.
-bool ChordCheck::step(const Path& path, const ClosestPoint& cp, const ChordFixture& f) {
+bool ChordCheck::step(const Path& path, const ClosestPoint& cp, const ChordFixture& f,
+                      const Vec3* previous_point) {
   const Vec3 chord = f.target - cp.point;
   const Real chord_length = std::sqrt(chord.squaredNorm());
   if (!(chord_length > f.slack_m)) {
@@ -171,10 +172,6 @@ bool ChordCheck::step(const Path& path, const ClosestPoint& cp, const ChordFixtu
     return !walk_chord(path, first, chord / chord_length, f).outside;
   }
   if (first < first_vertex_ || path.revision() != revision_) state_ = State::Idle;
-  const Vec3 previous_start = last_start_;
-  const bool had_previous_start = have_last_start_;
-  last_start_ = cp.point;
-  have_last_start_ = true;
   if (state_ == State::Passed) {
     const Real along = chord.dot(u_);
     if (along > Real(0) && (chord - along * u_).squaredNorm() <= min_ratio_ * min_ratio_ * along * along)
@@ -185,7 +182,8 @@ bool ChordCheck::step(const Path& path, const ClosestPoint& cp, const ChordFixtu
     // The chord the check is likely to be compared with: from where p(s_hat)
     // will be if it goes on as it moved since the last tick, for as many ticks
     // as the last check that passed took. (Any unit u0 keeps the proof.)
-    const Vec3 ahead = chord - (cp.point - previous_start) * static_cast<Real>(had_previous_start ? last_ticks_ : 0U);
+    const Vec3 ahead =
+        previous_point != nullptr ? Vec3(chord - (cp.point - *previous_point) * static_cast<Real>(last_ticks_)) : chord;
     const Real ahead_length = std::sqrt(ahead.squaredNorm());
     u_ = ahead_length > f.slack_m ? Vec3(ahead / ahead_length) : Vec3(chord / chord_length);
     ticks_ = 0;
@@ -201,7 +199,7 @@ bool ChordCheck::step(const Path& path, const ClosestPoint& cp, const ChordFixtu
   next_vertex_ = w.next;
   min_ratio_ = w.ratio;
   covered_s_m_ = w.covered_s_m;
-  ++ticks_;
+  if (ticks_ < UINT16_MAX) ++ticks_;
   if (walk.done && !walk.outside) last_ticks_ = ticks_;
   if (walk.done) state_ = walk.outside ? State::Idle : State::Passed;
   return false;  // a passed check is compared with the next tick's chord
@@ -322,7 +320,7 @@ bool TaskRunner::finish_follows_path(const TaskConfig& task, const Path* path, c
   } else {
     return true;
   }
-  return chord_check_.step(*path, cp, fixture);
+  return chord_check_.step(*path, cp, fixture, have_path_point_ ? &last_path_point_ : nullptr);
 }
 
 bool TaskRunner::advance_due(const TaskConfig& task, const Path* path, const ClosestPoint& cp,

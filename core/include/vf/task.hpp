@@ -131,12 +131,11 @@ struct ChordFixture {
 // the verdict is the full walk's.
 class ChordCheck {
  public:
-  void reset() {
-    state_ = State::Idle;
-    have_last_start_ = false;
-  }
-  // One tick: this tick's verdict for the chord from cp.point (cp valid).
-  bool step(const Path& path, const ClosestPoint& cp, const ChordFixture& fixture);
+  void reset() { state_ = State::Idle; }
+  // One tick: this tick's verdict for the chord from cp.point (cp valid);
+  // previous_point is p(s_hat) of the tick before, or null.
+  bool step(const Path& path, const ClosestPoint& cp, const ChordFixture& fixture,
+            const Vec3* previous_point = nullptr);
   // A check spread over ticks is under way, or has passed and waits for
   // this tick's chord to be compared with it.
   bool pending() const { return state_ != State::Idle; }
@@ -151,12 +150,10 @@ class ChordCheck {
   Real covered_s_m_ = 0;       // the vertices up to this arc length are covered
   std::size_t first_vertex_ = 0;
   std::size_t next_vertex_ = 0;
-  Vec3 last_start_ = Vec3::Zero();  // p(s_hat) of the last tick this ran
   std::uint32_t revision_ = 0;
-  std::uint32_t ticks_ = 0;          // ticks the check under way has run
-  std::uint32_t last_ticks_ = 0;     // ticks the last check that passed took
+  std::uint16_t ticks_ = 0;       // ticks the check under way has run
+  std::uint16_t last_ticks_ = 0;  // ticks the last check that passed took
   State state_ = State::Idle;
-  bool have_last_start_ = false;
 };
 
 // Runs one segment: its geometry (computed on activation) and its

@@ -49,7 +49,7 @@ const char* advance_kind_name(AdvanceKind k);
 constexpr std::size_t kChordCheckVerticesPerTick = 8;
 // or, in a check spread over ticks, at most this many under the test with a
 // margin (about 1.5 times the cost of the full walk's test),
-constexpr std::size_t kChordMarginVerticesPerTick = 3;
+constexpr std::size_t kChordMarginVerticesPerTick = 2;
 // and at most this many passed over, covered by the margin of a vertex
 // examined before them (a load and a comparison each).
 constexpr std::size_t kChordSkippedVerticesPerTick = 16;
@@ -124,7 +124,7 @@ struct ChordFixture {
 // So a true verdict always means that the chord from this tick's p(s_hat)
 // passes the full walk (the proof is in task.cpp). Liveness: a tool that
 // holds still gets its verdict within ceil(n / kChordMarginVerticesPerTick)
-// + 1 ticks for n vertices to examine (n < the path's capacity: 342 ticks at
+// + 1 ticks for n vertices to examine (n < the path's capacity: 513 ticks at
 // 1,024 vertices). A tool whose chord turns faster than the check keeps up
 // with stays on its segment (the tube or curve it follows), the check
 // beginning again; at the latest, once the vertices left fit in one tick,

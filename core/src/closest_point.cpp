@@ -368,6 +368,8 @@ void ClosestPointTracker::move_ring(std::size_t home, std::size_t radius) {
   ring_end_ = end;
   ring_radius_ = radius;
   ring_valid_ = true;
+  // Whole: grown, and not cut short by a path end that may yet grow.
+  ring_settled_ = radius == kRingRadius && end == home + radius + 1;
   home_block_ = home;
   refresh_ring_least();
 }
@@ -395,6 +397,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   const bool path_changed = path.revision() != path_revision_;
   if (path_changed) {
     rest_known_ = false;  // the home block may have gained segments
+    ring_settled_ = false;  // the ring may reach blocks appended at its end
     const std::size_t old_blocks = block_count_;
     block_count_ = path.block_count();
     path_revision_ = path.revision();
@@ -423,6 +426,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     ++stats_.acquisitions;
     sweep_next_ = 0;
     ring_valid_ = false;  // the rebuild writes every leaf
+    ring_settled_ = false;
     rebase_next_ = 0;  // the rebuild rewrites every node
     travelled_m_ = 0;
     last_x_ = x;
@@ -436,6 +440,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     ++stats_.acquisitions;
     sweep_next_ = 0;
     ring_valid_ = false;  // the rebuild writes every leaf
+    ring_settled_ = false;
     rebase_next_ = 0;
   }
   travelled_m_ += step_m;
@@ -464,11 +469,14 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // search after a rebuild takes the blocks least key first, from the tree),
   // then grows by a block on each side a tick, so that no tick climbs the
   // tree for more than two leaves.
-  const std::size_t ring_radius =
-      !ring_valid_ ? 0 : (last_.valid && ring_radius_ < kRingRadius ? ring_radius_ + 1 : ring_radius_);
-  if (!ring_valid_ || home != home_block_ || ring_radius != ring_radius_ ||
-      (ring_end_ < block_count_ && ring_end_ <= home + ring_radius_)) {
-    move_ring(home, ring_radius);
+  // Once it is whole (ring_settled_), only a move of home moves it.
+  if (!ring_settled_ || home != home_block_) {
+    const std::size_t ring_radius =
+        !ring_valid_ ? 0 : (last_.valid && ring_radius_ < kRingRadius ? ring_radius_ + 1 : ring_radius_);
+    if (!ring_valid_ || home != home_block_ || ring_radius != ring_radius_ ||
+        (ring_end_ < block_count_ && ring_end_ <= home + ring_radius_)) {
+      move_ring(home, ring_radius);
+    }
   }
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);

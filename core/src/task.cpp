@@ -205,9 +205,8 @@ bool ChordCheck::step(const Path& path, const ClosestPoint& cp, const ChordFixtu
   return false;  // a passed check is compared with the next tick's chord
 }
 
-void SegmentRunner::activate_cone_from_tube(const TaskSegment& seg, const TubeConfig& tube,
-                                            Real mu_m, const Vec3& x_s) {
-  const Real tan_alpha = cone_from_tube_tan_alpha(tube.radius_m, mu_m);
+void SegmentRunner::activate_cone_from_tube(const TaskSegment& seg, const TubeConfig& tube, Real tan_alpha,
+                                            const Vec3& x_s) {
   plane_ = PlaneGeometry();
   cone_ = make_cone(x_s, seg.target, tan_alpha, tube.epsilon_m, tube.n, tube.hard_wall);
   positioner_.reset();
@@ -290,10 +289,17 @@ void SegmentRunner::step(const TaskSegment& seg, const SegmentTick& tick, const 
 void TaskRunner::configure(const TaskConfig& task) {
   for (std::size_t i = 0; i < kMaxTaskSegments; ++i) {
     const TaskSegment& seg = task.segments[i];
-    // The only transcendental function of the fixtures, once, here.
-    tan_alpha_[i] = (i < task.count && seg.kind == FixtureKind::Cone && !seg.cone.from_tube)
-                        ? tan_degrees(seg.cone.alpha_deg)
-                        : Real(0);
+    // The only transcendental function of the fixtures, once, here; and a
+    // cone from the tube before it takes its alpha from that tube (II-C3).
+    const bool cone = i < task.count && seg.kind == FixtureKind::Cone;
+    const TaskSegment& before = task.segments[i > 0 ? i - 1 : 0];
+    if (cone && !seg.cone.from_tube) {
+      tan_alpha_[i] = tan_degrees(seg.cone.alpha_deg);
+    } else if (cone && i > 0 && before.kind == FixtureKind::Tube) {
+      tan_alpha_[i] = cone_from_tube_tan_alpha(before.tube.radius_m, before.advance.radius_m);
+    } else {
+      tan_alpha_[i] = 0;
+    }
   }
   active_ = 0;
   blend_left_ = 0;
@@ -313,7 +319,7 @@ bool TaskRunner::finish_follows_path(const TaskConfig& task, const Path* path, c
   fixture.target = next.target;
   fixture.s_end_m = seg.advance.s_m;
   if (next.kind == FixtureKind::Cone && next.cone.from_tube && seg.kind == FixtureKind::Tube) {
-    fixture.tan_alpha = cone_from_tube_tan_alpha(seg.tube.radius_m, seg.advance.radius_m);
+    fixture.tan_alpha = tan_alpha_[active_ + 1];
     fixture.slack_m = seg.tube.epsilon_m;
   } else if (next.kind == FixtureKind::Target && next.positioning.sphere_radius_m > Real(0)) {
     fixture.slack_m = next.positioning.sphere_radius_m;
@@ -354,7 +360,7 @@ void TaskRunner::switch_to_next(const TaskConfig& task, const ClosestPoint& cp) 
     // Starting inside the sphere there is no previous tick: this tick's path
     // point stands in.
     const Vec3 x_s = have_path_point_ ? last_path_point_ : (cp.valid ? cp.point : old.advance.center);
-    current_.activate_cone_from_tube(seg, old.tube, old.advance.radius_m, x_s);
+    current_.activate_cone_from_tube(seg, old.tube, tan_alpha_[active_], x_s);
   } else {
     current_.activate(seg, tan_alpha_[active_]);
   }

@@ -183,6 +183,7 @@ class ClosestPointTracker {
   std::size_t ring_radius_ = 0;
   Real ring_least_m_ = 0;  // the least of the ring's keys but the home block's
   bool ring_valid_ = false;
+  bool ring_settled_ = false;  // valid, grown to kRingRadius, and not cut short at the path's end
   Vec3 last_x_ = Vec3::Zero();
   Real travelled_m_ = 0;  // T: keys are lower bounds + T at the time they were set
   ClosestPoint last_;  // the last answer; not valid from a rebuild's start to a certified answer

@@ -162,9 +162,8 @@ class SegmentRunner {
  public:
   // tan_alpha is used by Cone segments that are not built from a tube.
   void activate(const TaskSegment& seg, Real tan_alpha);
-  // A cone built from a tube, II-C3.
-  void activate_cone_from_tube(const TaskSegment& seg, const TubeConfig& tube, Real mu_m,
-                               const Vec3& x_s);
+  // A cone built from a tube, II-C3: tan(alpha) = r / sqrt(mu^2 - r^2).
+  void activate_cone_from_tube(const TaskSegment& seg, const TubeConfig& tube, Real tan_alpha, const Vec3& x_s);
   // The segment's guidance at the tool (no positioning), for blending.
   Guidance guidance(const TaskSegment& seg, const ClosestPoint* cp, const FixtureInput& in) const;
   FixtureOutput step(const TaskSegment& seg, const SegmentTick& tick, const FixtureInput& in);

@@ -328,7 +328,7 @@ void ClosestPointTracker::move_ring(std::size_t home, std::size_t radius) {
   // is its distance at the last window.
   const std::size_t first = home > radius ? home - radius : 0;
   const std::size_t end = home + radius + 1 < block_count_ ? home + radius + 1 : block_count_;
-  Real keys[kRingBlocks];
+  Real keys[kRingBlocks] = {};
   // The leaves that change: the blocks leaving (their keys) and entering
   // (kInfinity).
   std::size_t changed[2 * kRingBlocks];

@@ -328,7 +328,7 @@ void ClosestPointTracker::move_ring(std::size_t home, std::size_t radius) {
   // is its distance at the last window.
   const std::size_t first = home > radius ? home - radius : 0;
   const std::size_t end = home + radius + 1 < block_count_ ? home + radius + 1 : block_count_;
-  Real keys[kRingBlocks] = {};
+  Real keys[kRingBlocks];
   // The leaves that change: the blocks leaving (their keys) and entering
   // (kInfinity).
   std::size_t changed[2 * kRingBlocks];
@@ -352,6 +352,8 @@ void ClosestPointTracker::move_ring(std::size_t home, std::size_t radius) {
     }
   }
   // bound: kRingBlocks
+  // The loop above wrote keys[0, end - first).
+  // cppcheck-suppress uninitvar
   for (std::size_t b = first; b < end; ++b) ring_key_m_[b - first] = keys[b - first];
   // A move by one block changes two leaves: one climb of the tree for both.
   if (changes == 1) {

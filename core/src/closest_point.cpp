@@ -351,10 +351,9 @@ void ClosestPointTracker::move_ring(std::size_t home, std::size_t radius) {
       changed_key[changes++] = b == home_block_ ? home_key_m_ : ring_key_m_[b - ring_first_];
     }
   }
+  // The first loop wrote keys[0, end - first), which cppcheck cannot see.
   // bound: kRingBlocks
-  // The loop above wrote keys[0, end - first).
-  // cppcheck-suppress uninitvar
-  for (std::size_t b = first; b < end; ++b) ring_key_m_[b - first] = keys[b - first];
+  for (std::size_t b = first; b < end; ++b) ring_key_m_[b - first] = keys[b - first];  // cppcheck-suppress uninitvar
   // A move by one block changes two leaves: one climb of the tree for both.
   if (changes == 1) {
     set_key(changed[0], changed_key[0]);

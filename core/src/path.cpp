@@ -11,18 +11,25 @@ PathAppend Path::append(const Vec3& p) {
     const Real step = std::sqrt((p - vertices_[count_ - 1]).squaredNorm());
     if (!(step > kDegenerateNorm)) return PathAppend::Duplicate;
     arc_length_m_[count_] = arc_length_m_[count_ - 1] + step;
+    if (step > longest_segment_m_) longest_segment_m_ = step;
   } else {
     arc_length_m_[0] = Real(0);
   }
   vertices_[count_] = p;
   ++count_;
   ++revision_;
-  if (count_ >= 2) update_block((count_ - 2) / kSegmentsPerBlock);
+  if (count_ >= 2) {
+    const std::size_t segment = count_ - 2;
+    if (segment % kSegmentsPerBlock == 0) blocks_[segment / kSegmentsPerBlock].turn_radius_m = kInfinity;
+    update_block(segment / kSegmentsPerBlock);
+    if (segment > 0) note_turn(segment);
+  }
   return PathAppend::Ok;
 }
 
 void Path::clear() {
   count_ = 0;
+  longest_segment_m_ = 0;
   ++revision_;
 }
 
@@ -37,7 +44,23 @@ void Path::update_block(std::size_t b) {
   }
   // Segments lie in the convex hull of their vertices, hence in the capsule.
   // The small relative pad covers the rounding of the radius itself.
-  blocks_[b] = {std::sqrt(radius2) * Real(1.0001) + Real(1e-9)};
+  blocks_[b].radius_m = std::sqrt(radius2) * Real(1.0001) + Real(1e-9);
+}
+
+void Path::note_turn(std::size_t j) {
+  const Real before_m = arc_length_m_[j] - arc_length_m_[j - 1];
+  const Real after_m = arc_length_m_[j + 1] - arc_length_m_[j];
+  const Vec3 turn = (vertices_[j + 1] - vertices_[j]) / after_m - (vertices_[j] - vertices_[j - 1]) / before_m;
+  // Rounding leaves each unit direction within a few ulps of 1 of the true
+  // one and each length within a few ulps of itself: the pads keep rho_j a
+  // lower bound (a straight run reads as about 2^20 segment lengths).
+  const Real shorter_m = before_m < after_m ? before_m : after_m;
+  const Real rho_m = shorter_m * Real(0.99998474) / (std::sqrt(turn.squaredNorm()) + Real(9.5367432e-7));  // 1 - 2^-16, 2^-20
+  // Vertex j closes segment j - 1's block and, at a block's start, opens segment j's.
+  PathBlock& closing = blocks_[(j - 1) / kSegmentsPerBlock];
+  PathBlock& opening = blocks_[j / kSegmentsPerBlock];
+  if (rho_m < closing.turn_radius_m) closing.turn_radius_m = rho_m;
+  if (rho_m < opening.turn_radius_m) opening.turn_radius_m = rho_m;
 }
 
 Vec3 Path::point_at(Real s_m) const {

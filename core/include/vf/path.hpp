@@ -2,8 +2,9 @@
 // A reference path (eq. (8)) as a polyline in the base frame, with arc length,
 // in storage of fixed capacity. Vertices are grouped in blocks of
 // kSegmentsPerBlock segments, each with a bounding capsule (its chord, from
-// the block's first vertex to its last, and a radius), so that the
-// closest-point tracker can bound the distance to whole blocks cheaply.
+// the block's first vertex to its last, and a radius) and the least turn
+// radius of its vertices, so that the closest-point tracker can bound the
+// distance to whole blocks cheaply.
 #include "vf/types.hpp"
 
 #include <cstddef>
@@ -18,9 +19,14 @@ constexpr std::size_t path_block_count(std::size_t vertex_capacity) {
 }
 
 // The capsule about block b's chord, vertex(first_vertex) to vertex(last_vertex):
-// it holds every segment of the block.
+// it holds every segment of the block. turn_radius_m is a lower bound on
+// rho_j = min(l_{j-1}, l_j) / |u_j - u_{j-1}| over the block's vertices, ends
+// included (l: segment lengths, u: their unit directions; a path's end
+// vertex does not turn): a tool nearer vertex j than rho_j cannot see the
+// distance fall across it (docs/architecture.md, "Closest point", Runs).
 struct PathBlock {
   Real radius_m = 0;
+  Real turn_radius_m = kInfinity;
 };
 
 // The point of segment [a, b] nearest x: t in [0, 1] along it, and the
@@ -68,6 +74,7 @@ class Path {
   Real arc_length(std::size_t i) const { return arc_length_m_[i]; }
   Real length_m() const { return count_ == 0 ? Real(0) : arc_length_m_[count_ - 1]; }
   const PathBlock& block(std::size_t b) const { return blocks_[b]; }
+  Real longest_segment_m() const { return longest_segment_m_; }
   // Block b holds segments [b K, (b + 1) K) (K = kSegmentsPerBlock), i.e.
   // vertices first_vertex(b) to last_vertex(b).
   static std::size_t first_vertex(std::size_t b) { return b * kSegmentsPerBlock; }
@@ -93,12 +100,16 @@ class Path {
 
  private:
   void update_block(std::size_t b);
+  // Vertex j (0 < j < size() - 1) has both its segments: its turn radius
+  // joins its blocks'.
+  void note_turn(std::size_t j);
 
   Vec3* vertices_;
   Real* arc_length_m_;
   PathBlock* blocks_;
   std::size_t capacity_;
   std::size_t count_ = 0;
+  Real longest_segment_m_ = 0;
   std::uint32_t revision_ = 0;
 };
 

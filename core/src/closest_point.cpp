@@ -5,8 +5,8 @@
 namespace vf {
 namespace {
 
-ClosestPoint make_result(const Path& path, std::size_t segment, Real t, Real distance2) {
-  ClosestPoint r;
+// Written in place: the tracker's answer is its own state, not a copy.
+void make_result(const Path& path, std::size_t segment, Real t, Real distance2, ClosestPoint& r) {
   const Vec3& a = path.vertex(segment);
   const Vec3& b = path.vertex(segment + 1);
   const Vec3 d = b - a;
@@ -17,7 +17,7 @@ ClosestPoint make_result(const Path& path, std::size_t segment, Real t, Real dis
   r.distance_m = std::sqrt(distance2);
   r.segment = segment;
   r.valid = true;
-  return r;
+  r.acquiring = false;
 }
 
 ClosestPoint single_vertex(const Path& path, const Vec3& x) {
@@ -104,24 +104,202 @@ BlockBounds search_block(const Path& path, std::size_t b, const Vec3& x, std::si
     const Real e = foot_m - (path.arc_length(j) - path.arc_length(first)) - pad_m;  // U - hi_{j-1}
     add(e > Real(0) ? e * e + lateral2 : lateral2);
   }
+  // Local copies: stores through the references would reload them every
+  // segment.
+  Nearest nearest = best;
+  std::uint32_t measured_here = 0;
   // bound: kSegmentsPerBlock
   for (; j < last && path.arc_length(j) < to_m; ++j) {
     if (j == measured) continue;
     const SegmentHit hit = nearest_on_segment(path.vertex(j), path.vertex(j + 1), x);
-    ++*measurements;
+    ++measured_here;
     add(hit.distance2);
     // Ties within a block go to the lower index, as in the global search;
     // a block elsewhere must be strictly nearer to take the answer.
-    if (hit.distance2 < best.hit.distance2 ||
-        (hit.distance2 == best.hit.distance2 && j < best.segment && best.segment < last)) {
-      best = Nearest{j, hit};
+    if (hit.distance2 < nearest.hit.distance2 ||
+        (hit.distance2 == nearest.hit.distance2 && j < nearest.segment && nearest.segment < last)) {
+      nearest = Nearest{j, hit};
     }
   }
+  best = nearest;
+  *measurements += measured_here;
   if (j < last) {  // the nearest of the segments after the run
     const Real e = (path.arc_length(j) - (path.arc_length(last) - length)) - foot_m - pad_m;  // lo_j - U
     add(e > Real(0) ? e * e + lateral2 : lateral2);
   }
   return bounds;
+}
+
+// Runs: the distance to x cannot fall along the path away from a vertex m
+// where it does not fall, across every vertex j with |v_j - x| <= rho_j (the
+// blocks' turn radii, path.hpp). Forward, with F(s) = |p(s) - x|^2 and
+// g_j = (v_j - x).u_j (half F's slope leaving v_j): along segment j the
+// slope's half grows from g_j to g_j + l_j, and at v_{j+1} it is
+// g_{j+1} = g_j + l_j + (v_{j+1} - x).(u_{j+1} - u_j) >= g_j + l_j - |v_{j+1} - x| |u_{j+1} - u_j|
+// >= g_j. So g_m >= 0 keeps F non-decreasing; backward is the mirror image.
+// As |v_j - x| <= |v_m - x| + |s_j - s_m|, a block whose turn radius is at
+// least |v_m - x| + (its farthest arc length from s_m) lies in the run: no
+// point of it is nearer than v_m, and its nearest is its vertex nearest m.
+
+// How far two computed distances from x to segments near the answer may
+// differ from the true ones between them: each rounds the foot's
+// coordinates (a few ulps of the largest, below |x| + the distance + a
+// segment) and its place along the segment (a few ulps of the segment's
+// length). A run proves that the true distance does not fall; what lies
+// beyond one is left unmeasured only when it is more than this farther than
+// the answer, so that the answer stays the one a global search computes.
+Real distance_rounding_m(const Path& path, const Vec3& x, Real distance_m) {
+  return (x.cwiseAbs().maxCoeff() + distance_m + 2 * path.longest_segment_m()) * Real(9.5367432e-7);  // 2^-20
+}
+
+// A run from a vertex m that the descent reached, forward or backward,
+// certified a block beyond home at a time as the tick asks.
+struct Run {
+  bool open = false;
+  std::size_t reach = 0;  // blocks beyond home certified
+  // Blocks beyond home holding segments the descent measured: a block in the
+  // run beyond them is as near as its vertex nearest home.
+  std::size_t measured_blocks = 0;
+  Real limit_m = 0;       // forward: |v_m - x| - s_m + pad; backward: |v_m - x| + s_m + pad
+  Real floor_m = 0;       // |v_m - x| less the rounding: no point of the run is nearer
+  Real margin_m = 0;      // distance_rounding_m
+};
+
+// Starts a run from vertex m, at distance_m from x, where the distance does
+// not fall; the caller opens it once m's block holds the rest of the run.
+// The pad covers the rounding of arc length and of the distance, a few ulps
+// of each.
+void start_run(const Path& path, std::size_t m, Real distance_m, bool forward, Real margin_m, Run& run) {
+  const Real pad_m = (path.length_m() + distance_m) * Real(9.5367432e-7);  // 2^-20
+  run.limit_m = (forward ? distance_m - path.arc_length(m) : distance_m + path.arc_length(m)) + pad_m;
+  run.floor_m = distance_m - margin_m;
+  run.margin_m = margin_m;
+}
+
+// Certifies the run's blocks beyond home, in order, up to `steps` of them
+// (run.reach counts those certified). Runs start in the descent: a tick
+// whose window needed none (the window's segment was certified nearer than
+// the rest of its block) bounds the blocks beside home by their capsules.
+void extend_run(const Path& path, std::size_t home, bool forward, std::size_t steps, Run& run) {
+  if (!run.open || run.reach >= steps) return;
+  // Local copies: the stores to `run` would otherwise reload the path's
+  // fields on every block.
+  const Real limit_m = run.limit_m;
+  std::size_t reach = run.reach;
+  bool open = true;
+  if (forward) {
+    const std::size_t last_block = path.block_count() - 1;
+    // bound: kRunBlocks blocks a tick (steps <= kRunBlocks)
+    while (reach < steps) {
+      const std::size_t b = home + reach + 1;
+      const Real end_m = b < last_block ? path.arc_length(Path::first_vertex(b + 1)) : path.length_m();
+      if (!(path.block(b).turn_radius_m - end_m >= limit_m)) {
+        open = false;
+        break;
+      }
+      ++reach;
+    }
+  } else {
+    // bound: kRunBlocks blocks a tick (steps <= kRunBlocks)
+    while (reach < steps) {
+      const std::size_t b = home - reach - 1;
+      if (!(path.block(b).turn_radius_m + path.arc_length(Path::first_vertex(b)) >= limit_m)) {
+        open = false;
+        break;
+      }
+      ++reach;
+    }
+  }
+  run.reach = reach;
+  run.open = open;
+}
+
+// The home block without a search. From the window's segment, each segment
+// toward which the distance falls, or which the rounding could make nearer,
+// is measured (at most kDescentSteps a side, into the next blocks if need
+// be), and the rest of the block of each last vertex reached must lie in a
+// run from it, which then goes on (ahead, behind). False when that fails for
+// home: it is then searched. The answer may end in a neighbour block.
+// *rest2 bounds the squared distance to the answer's block's other segments.
+constexpr std::size_t kDescentSteps = 2;
+bool descend_home(const Path& path, std::size_t home, const Vec3& x, Real margin_m, Nearest& best, Real* rest2,
+                  Run& ahead_run, Run& behind_run, std::uint32_t* measurements) {
+  const std::size_t first = Path::first_vertex(home);
+  const std::size_t last = path.last_vertex(home);
+  Real best_m = std::sqrt(best.hit.distance2);
+  // Too tight a turn for any run through the block (as on a coarse path).
+  if (!(path.block(home).turn_radius_m >= best_m + path.arc_length(last) - path.arc_length(first))) return false;
+  Real rest_m = kInfinity;
+  const auto take = [&](std::size_t segment, const SegmentHit& hit, bool ties_win) {
+    ++*measurements;
+    const Real hit_m = std::sqrt(hit.distance2);
+    if (hit.distance2 < best.hit.distance2 || (ties_win && hit.distance2 == best.hit.distance2)) {
+      rest_m = best_m < rest_m ? best_m : rest_m;
+      best = Nearest{segment, hit};
+      best_m = hit_m;
+    } else if (hit_m < rest_m) {
+      rest_m = hit_m;
+    }
+  };
+  const std::size_t segments = path.segment_count();
+  std::size_t ahead = best.segment + 1;
+  std::size_t behind = best.segment;
+  // bound: kDescentSteps + 1
+  for (std::size_t steps = 0; ahead < segments; ++steps) {
+    const Vec3 r = path.vertex(ahead) - x;
+    const Real d_m = std::sqrt(r.squaredNorm());
+    if (r.dot(path.vertex(ahead + 1) - path.vertex(ahead)) >= Real(0) && d_m - margin_m > best_m) {
+      const std::size_t b = ahead / kSegmentsPerBlock;  // the block of segment `ahead`
+      start_run(path, ahead, d_m, true, margin_m, ahead_run);
+      ahead_run.open = path.block(b).turn_radius_m - path.arc_length(path.last_vertex(b)) >= ahead_run.limit_m;
+      if (!ahead_run.open) {
+        if (b == home) return false;
+      } else {
+        ahead_run.reach = b - home;
+        ahead_run.measured_blocks = (ahead - 1) / kSegmentsPerBlock - home;
+        rest_m = ahead_run.floor_m < rest_m ? ahead_run.floor_m : rest_m;
+      }
+      break;
+    }
+    if (steps == kDescentSteps) {
+      if (ahead < last) return false;
+      break;  // home's side measured; the next block is examined as any
+    }
+    take(ahead, nearest_on_segment(path.vertex(ahead), path.vertex(ahead + 1), x), false);
+    ++ahead;
+  }
+  // bound: kDescentSteps + 1
+  for (std::size_t steps = 0; behind > 0; ++steps) {
+    const Vec3 r = path.vertex(behind) - x;
+    const Real d_m = std::sqrt(r.squaredNorm());
+    if (r.dot(path.vertex(behind) - path.vertex(behind - 1)) <= Real(0) && d_m - margin_m > best_m) {
+      const std::size_t b = (behind - 1) / kSegmentsPerBlock;  // the block of segment `behind - 1`
+      start_run(path, behind, d_m, false, margin_m, behind_run);
+      behind_run.open = path.block(b).turn_radius_m + path.arc_length(Path::first_vertex(b)) >= behind_run.limit_m;
+      if (!behind_run.open) {
+        if (b == home) return false;
+      } else {
+        behind_run.reach = home - b;
+        behind_run.measured_blocks = home - behind / kSegmentsPerBlock;
+        rest_m = behind_run.floor_m < rest_m ? behind_run.floor_m : rest_m;
+      }
+      break;
+    }
+    if (steps == kDescentSteps) {
+      if (behind > first) return false;
+      break;
+    }
+    // Ties go to the lower index.
+    take(behind - 1, nearest_on_segment(path.vertex(behind - 1), path.vertex(behind), x), true);
+    --behind;
+  }
+  // An answer in a neighbour block: its other segments are bounded only
+  // when a run holds the rest of it.
+  const std::size_t answer_block = best.segment / kSegmentsPerBlock;
+  const Run& answer_run = answer_block > home ? ahead_run : behind_run;
+  if (answer_block != home && !(answer_run.open && answer_run.reach >= 1)) rest_m = 0;
+  *rest2 = rest_m * rest_m;
+  return true;
 }
 
 }  // namespace
@@ -139,7 +317,9 @@ ClosestPoint closest_point_global(const Path& path, const Vec3& x) {
       best_hit = h;
     }
   }
-  return make_result(path, best, best_hit.t, best_hit.distance2);
+  ClosestPoint r;
+  make_result(path, best, best_hit.t, best_hit.distance2, r);
+  return r;
 }
 
 template <bool kRebasing>
@@ -446,7 +626,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   }
   travelled_m_ += step_m;
   last_x_ = x;
-  rebase_step();
+  if (rebase_next_ != 0 || travelled_m_ > kRebaseTravel_m) rebase_step();
   if (sweep_next_ < 2 * leaves_ - 1) {
     const bool started_this_tick = sweep_next_ == 0;
     std::size_t sweep_work = 0;
@@ -483,10 +663,27 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
   const bool within_segment = rest_known_ && best_hit.t > Real(0) &&
                               std::sqrt(best_hit.distance2) < rest_key_m_ - travelled_m_;
+  // Runs from the home block (docs/architecture.md, "Closest point", Runs).
+  Run ahead;
+  Run behind;
+  // Runs only while tracking: a re-acquiring tick keeps to the capsules'
+  // bounds, whose cost its smaller budget bounds.
+  const bool tracking = last_.valid;
   if (!within_segment) {
-    ++stats_.window_scans;
     Nearest nearest{best, best_hit};
-    const BlockBounds bounds = search_block(path, home, x, best, nearest, &stats_.segments_measured);
+    BlockBounds bounds{0, 0};
+    if (tracking && descend_home(path, home, x, distance_rounding_m(path, x, std::sqrt(best_hit.distance2)), nearest, &bounds.rest2, ahead, behind, &stats_.segments_measured)) {
+      ++stats_.window_descents;
+      bounds.min2 = nearest.hit.distance2;
+    } else {
+      ++stats_.window_scans;
+      if (tracking) {  // what the descent left
+        ahead = Run{};
+        behind = Run{};
+        nearest = Nearest{best, best_hit};
+      }
+      bounds = search_block(path, home, x, best, nearest, &stats_.segments_measured);
+    }
     best = nearest.segment;
     best_hit = nearest.hit;
     rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
@@ -502,11 +699,27 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // A block whose bound undercuts the answer: its capsule's bound, and when
   // that undercuts too, a search. *key becomes its new bound (+ T); false
   // when the tick's budget ran out first.
+  // A bound on block b's distance that measures no segment: as near as its
+  // vertex nearest home when it lies in a run from home, else its capsule's.
+  const auto cheap_bound = [&](std::size_t b) {
+    const bool forward = b > home;
+    Run& run = forward ? ahead : behind;
+    if (run.open || run.reach > 0) {  // neither without a descent
+      const std::size_t steps = forward ? b - home : home - b;
+      if (steps <= kRunBlocks) extend_run(path, home, forward, steps, run);
+      if (run.reach >= steps && steps > run.measured_blocks) {
+        ++stats_.run_blocks;
+        return std::sqrt((path.vertex(forward ? Path::first_vertex(b) : path.last_vertex(b)) - x).squaredNorm()) -
+               run.margin_m;
+      }
+    }
+    return block_bound(path, b, x);
+  };
   const auto examine = [&](std::size_t b, Real* key) {
     if (checks_left == 0) return false;
     --checks_left;
     ++stats_.block_checks;
-    const Real bound = block_bound(path, b, x);
+    const Real bound = cheap_bound(b);
     if (bound >= best_distance) {
       *key = travelled_m_ + bound;
       return true;
@@ -532,14 +745,37 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // The ring first: its keys are checked here, not in the tree, and only
   // when the least of them undercuts the answer.
   if (ring_least_m_ < travelled_m_ + best_distance) {
+    // The ring's blocks in runs from home: each is as near as its vertex
+    // nearest home.
+    if (tracking && ring_end_ > home + 1) {
+      extend_run(path, home, true, ring_end_ - home - 1, ahead);
+    }
+    if (tracking && home > ring_first_) {
+      extend_run(path, home, false, home - ring_first_, behind);
+    }
     Real least = kInfinity;
     // bound: kRingBlocks
     for (std::size_t b = ring_first_; b < ring_end_; ++b) {
       if (b == home) continue;
       Real& key = ring_key_m_[b - ring_first_];
-      if (key < travelled_m_ + best_distance && !examine(b, &key)) {
-        last_.segment = best;  // the next tick's window, and its keys so far, carry on
-        return acquiring();
+      if (key < travelled_m_ + best_distance) {
+        const Run& run = b > home ? ahead : behind;
+        const std::size_t steps = b > home ? b - home : home - b;
+        // A block the descent entered: the rest of it lies in the run, so no
+        // point of it is nearer than the answer (which it may hold).
+        const Real near_m =
+            steps > run.reach ? Real(0)
+            : steps <= run.measured_blocks
+                ? best_distance
+                : std::sqrt((path.vertex(b > home ? Path::first_vertex(b) : path.last_vertex(b)) - x).squaredNorm()) -
+                      run.margin_m;
+        if (near_m >= best_distance && steps <= run.reach) {
+          ++stats_.run_blocks;
+          key = travelled_m_ + near_m;
+        } else if (!examine(b, &key)) {
+          last_.segment = best;  // the next tick's window, and its keys so far, carry on
+          return acquiring();
+        }
       }
       if (key < least) least = key;
     }
@@ -566,6 +802,18 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     set_key(candidate, key);
     cleared = candidate;
   }
+  // One early renewal a tick: the tree's least key, when kEarlyRenewalSteps
+  // more steps like this tick's would bring it under the answer, is renewed
+  // now from a bound that measures nothing, so that keys running out
+  // together are renewed over several ticks rather than on one.
+  if (tracking && checks_left > 0 &&
+      find_block_below(travelled_m_ + best_distance + Real(kEarlyRenewalSteps) * step_m, &candidate) &&
+      candidate != cleared) {
+    --checks_left;
+    ++stats_.early_renewals;
+    const Real key = travelled_m_ + cheap_bound(candidate);
+    if (key > leaf_key(candidate)) set_key(candidate, key);
+  }
   if (best > 0 && !(best_hit.t > Real(0))) {
     // The answer is the segment's first vertex, which the previous segment
     // shares: in the wedge outside a corner both tie exactly. Ties go to the
@@ -578,7 +826,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       rest_known_ = false;  // best may now lie in the previous block
     }
   }
-  last_ = make_result(path, best, best_hit.t, best_hit.distance2);
+  make_result(path, best, best_hit.t, best_hit.distance2, last_);
   return last_;
 }
 

@@ -262,20 +262,22 @@ TEST(ClosestPoint, testThatTrackerCostPerTickIsBoundedAlongPath) {
   }
   CHECK_EQUAL(1U, tracker.stats().acquisitions - start.acquisitions);
   CHECK_TRUE(tracker.stats().acquiring_ticks - start.acquiring_ticks <= vf::reacquire_tick_bound(4096));
-  // The work per tick, in segment measurements (a capsule check counts as
-  // one): the segment of s_hat, the segments of blocks searched that their
-  // chord's bound leaves in reach (the home block's when the one-segment
-  // fast path fails), and capsules. The path is dense (17 um between
-  // vertices, the tool 0.3 mm off), so that the fast path mostly fails and a
-  // neighbour's capsule is checked most ticks; measuring each block searched
-  // whole would be about 9.
+  // The work per tick, in segment measurements (a block's bound counts as
+  // one): the segment of s_hat, the segments a descent measures toward a
+  // falling distance, the segments of blocks searched that their chord's
+  // bound leaves in reach, and block bounds. The path is dense (17 um
+  // between vertices, the tool 0.3 mm off), so that the one-segment fast
+  // path mostly fails and the neighbours' bounds run out every tick or two;
+  // runs bound home and its neighbours without a search, and measuring each
+  // block searched whole would be about 9.
   const vf::TrackerStats& now = tracker.stats();
   const double segments = static_cast<double>(ticks) +
                           static_cast<double>(now.segments_measured - start.segments_measured) +
                           static_cast<double>(now.block_checks - start.block_checks);
   std::printf("\n  tracker work along a dense path: %.2f segments per tick (%.2f block searches)\n", segments / ticks,
               static_cast<double>(now.window_scans - start.window_scans + now.block_scans - start.block_scans) / ticks);
-  CHECK_TRUE(segments / ticks < 4.0);
+  CHECK_TRUE(segments / ticks < 2.0);
+  CHECK_TRUE(now.window_scans - start.window_scans + now.block_scans - start.block_scans < static_cast<unsigned>(ticks) / 50);
 }
 
 // The tool goes along a dense 4,096-vertex path and back until it has
@@ -660,5 +662,160 @@ TEST(ClosestPoint, testThatTheTrackerIsExactFarFromADensePathAndAsItGrows) {
   std::printf("\n  far from a dense path and beside a growing one: %d and %d answers compared, %d errors, %d ticks acquiring\n",
               compared, growing_compared, errors, acquiring);
   CHECK_TRUE(growing_compared > 900);
+  CHECK_EQUAL(0, errors);
+}
+
+// A block's turn radius bounds rho_j = min(l_{j-1}, l_j) / |u_j - u_{j-1}|
+// from below at each of its vertices, ends included: on a circle it is the
+// circle's radius (within the pads), on a straight run it is huge, a corner
+// at a block's first vertex belongs to both blocks, and the path's last
+// vertex, which does not turn, adds nothing.
+TEST(ClosestPoint, testThatABlocksTurnRadiusBoundsItsVerticesTurns) {
+  vf::PathBuffer<256> path;
+  constexpr float kRadius_m = 0.005F;
+  for (int i = 0; i < 200; ++i) {
+    const float a = 6.2831853F * static_cast<float>(i) / 200.0F;
+    (void)path.append(Vec3(kRadius_m * std::cos(a), kRadius_m * std::sin(a), 0.02F));
+  }
+  for (std::size_t b = 0; b < path.block_count(); ++b) {
+    CHECK_TRUE(path.block(b).turn_radius_m <= kRadius_m * 1.0001F);
+    CHECK_TRUE(path.block(b).turn_radius_m >= kRadius_m * 0.999F);
+  }
+
+  path.clear();
+  for (int i = 0; i <= 8; ++i) (void)path.append(Vec3(1e-4F * static_cast<float>(i), 0, 0));
+  CHECK_EQUAL(1U, path.block_count());
+  CHECK_TRUE(path.block(0).turn_radius_m > 1000 * 1e-4F);  // straight, and its end does not turn
+  // A right-angle corner at vertex 8, the first of block 1: |u_8 - u_7| = sqrt(2).
+  (void)path.append(Vec3(8e-4F, 1e-4F, 0));
+  CHECK_EQUAL(2U, path.block_count());
+  const float corner_m = 1e-4F / std::sqrt(2.0F);
+  CHECK_TRUE(path.block(0).turn_radius_m <= corner_m && path.block(0).turn_radius_m > 0.999F * corner_m);
+  CHECK_TRUE(path.block(1).turn_radius_m <= corner_m && path.block(1).turn_radius_m > 0.999F * corner_m);
+  // Going on straight adds no tighter turn.
+  (void)path.append(Vec3(8e-4F, 2e-4F, 0));
+  CHECK_TRUE(path.block(1).turn_radius_m > 0.999F * corner_m);
+}
+
+// Runs (a bound on whole blocks from the blocks' turn radii, no segment
+// measured) carry the tracking where the tool is nearer the path than the
+// path turns, and the answers equal the global search's: on a dense circle
+// of radius 5 mm (4,096 vertices, 7.3 um apart) with the tool 1 mm inside
+// it, and on a circle of radius 2.5 mm sampled every 0.1 mm with the tool
+// 1.2 mm inside (where a segment beyond the window's is nearer whenever the
+// window's foot is past 0.76 of it, although its end vertex is well over the
+// rounding farther), the tool moving up to 10 um a tick forward, then back.
+// Where the tool is farther than the path turns, runs are refused (the next
+// two tests).
+TEST(ClosestPoint, testThatRunsCarryTheTrackingWithinTheTurnRadius) {
+  vf::PathBuffer<4096>& path = g_path_4096;
+  vf::ClosestPointTrackerBuffer<4096>& tracker = g_tracker_4096;
+  struct Circle {
+    float radius_m;
+    int vertices;
+    float inside_m;
+  };
+  for (const Circle& c : {Circle{0.005F, 4096, 0.001F}, Circle{0.0025F, 150, 0.0012F}}) {
+    path.clear();
+    for (int i = 0; i < c.vertices; ++i) {
+      const float a = 6.2831853F * 0.95F * static_cast<float>(i) / static_cast<float>(c.vertices - 1);
+      (void)path.append(Vec3(c.radius_m * std::cos(a), c.radius_m * std::sin(a), 0));
+    }
+    tracker.reset();
+    const vf::TrackerStats start = tracker.stats();
+    vf_test::Rng rng(23);
+    float angle = 0.3F;
+    float r_m = c.radius_m - c.inside_m;
+    float z_m = 0;
+    int compared = 0;
+    int acquiring = 0;
+    const int ticks = 3000;
+    const int errors = tracker_errors(tracker, path, ticks, 3, [&](int t) {
+      // The foot up to 10 um a tick, forward and then back.
+      angle += (t < ticks / 2 ? 1.0F : -1.0F) * rng.uniform(0.0F, 1e-5F / c.radius_m);
+      r_m += rng.uniform(-1e-6F, 1e-6F);
+      z_m += rng.uniform(-1e-6F, 1e-6F);
+      return Vec3(r_m * std::cos(angle), r_m * std::sin(angle), z_m);
+    }, &compared, &acquiring);
+    const vf::TrackerStats& now = tracker.stats();
+    const unsigned descents = now.window_descents - start.window_descents;
+    const unsigned run_blocks = now.run_blocks - start.run_blocks;
+    const int certified = ticks - acquiring;
+    std::printf("\n  %.1f mm inside a circle of %.1f mm, %d vertices: %d answers compared, %d errors; %u descents in %d certified ticks, %u blocks bounded by runs",
+                static_cast<double>(c.inside_m) * 1e3, static_cast<double>(c.radius_m) * 1e3, c.vertices, compared,
+                errors, descents, certified, run_blocks);
+    CHECK_EQUAL(0, errors);
+    CHECK_TRUE(certified > ticks / 2);
+    CHECK_TRUE(compared >= certified / 3);
+    CHECK_TRUE(descents > static_cast<unsigned>(certified) / 2);
+    CHECK_TRUE(run_blocks > static_cast<unsigned>(certified) / 4);
+  }
+  std::printf("\n");
+}
+
+// A run stops at a turn tighter than the tool's distance: a hairpin of
+// radius 50 um joins two legs 0.1 mm apart (8 um between vertices), and the
+// tool, 0.1 mm along the first leg from it, rises from 50 um below that leg
+// to 100 um above it. The answer must move to the second leg when that is
+// nearer, although the second leg's block beside the tool lies five blocks
+// from home along the path, within a run's reach, past the hairpin.
+TEST(ClosestPoint, testThatARunStopsAtATurnTighterThanTheTool) {
+  vf::PathBuffer<512> path;
+  vf::ClosestPointTrackerBuffer<512> tracker;
+  constexpr float kSpacing_m = 8e-6F;
+  constexpr float kLeg_m = 0.001F;
+  constexpr float kTurnRadius_m = 5e-5F;
+  for (float x = 0; x <= kLeg_m; x += kSpacing_m) (void)path.append(Vec3(x, 0, 0));
+  for (int i = 1; i < 20; ++i) {
+    const float a = 3.14159265F * static_cast<float>(i) / 20.0F;
+    (void)path.append(Vec3(kLeg_m + kTurnRadius_m * std::sin(a), kTurnRadius_m * (1 - std::cos(a)), 0));
+  }
+  for (float x = kLeg_m; x >= 0; x -= kSpacing_m) (void)path.append(Vec3(x, 2 * kTurnRadius_m, 0));
+  const std::size_t second_leg = static_cast<std::size_t>(kLeg_m / kSpacing_m) + 20;
+  int compared = 0;
+  int acquiring = 0;
+  bool on_second_leg = false;
+  const int errors = tracker_errors(tracker, path, 1500, 1, [&](int t) {
+    const Vec3 x(kLeg_m - 0.0001F, -5e-5F + 1e-7F * static_cast<float>(t), 1e-6F);
+    on_second_leg = x.y() > kTurnRadius_m;
+    return x;
+  }, &compared, &acquiring);
+  const vf::ClosestPoint last = tracker.update(path, Vec3(kLeg_m - 0.0001F, -5e-5F + 1.5e-4F, 1e-6F));
+  std::printf("\n  beside a hairpin: %d answers compared, %d errors, %d ticks acquiring\n", compared, errors, acquiring);
+  CHECK_TRUE(on_second_leg);
+  CHECK_TRUE(last.valid && last.segment >= second_leg);
+  CHECK_TRUE(compared > 1000);
+  CHECK_EQUAL(0, errors);
+}
+
+// The same within a block or two: a U-turn of two 8 um segments joins legs
+// 16 um apart, and the tool, 8 to 48 um along the first leg from it, rises
+// from 30 um below that leg to 30 um above it. The descent's run from the
+// window must stop at the U-turn whether it lies in home or in the block
+// the descent has crossed into.
+TEST(ClosestPoint, testThatADescentsRunStopsAtATurnInsideABlock) {
+  vf::PathBuffer<512> path;
+  vf::ClosestPointTrackerBuffer<512> tracker;
+  constexpr float kSpacing_m = 8e-6F;
+  int errors = 0;
+  int compared = 0;
+  int acquiring = 0;
+  for (int turn_at = 60; turn_at < 68; ++turn_at) {  // the U-turn's first vertex, at each place in a block
+    path.clear();
+    const float leg_m = kSpacing_m * static_cast<float>(turn_at);
+    for (int i = 0; i <= turn_at; ++i) (void)path.append(Vec3(kSpacing_m * static_cast<float>(i), 0, 0));
+    (void)path.append(Vec3(leg_m + kSpacing_m, kSpacing_m, 0));
+    for (int i = turn_at; i >= 0; --i) (void)path.append(Vec3(kSpacing_m * static_cast<float>(i), 2 * kSpacing_m, 0));
+    for (int back = 1; back <= 6; ++back) {
+      tracker.reset();
+      const float x_m = leg_m - kSpacing_m * static_cast<float>(back);
+      errors += tracker_errors(tracker, path, 600, 1, [&](int t) {
+        return Vec3(x_m, -3e-5F + 1e-7F * static_cast<float>(t), 1e-6F);
+      }, &compared, &acquiring);
+    }
+  }
+  std::printf("\n  beside a U-turn in a block: %d answers compared, %d errors, %d ticks acquiring\n", compared, errors,
+              acquiring);
+  CHECK_TRUE(compared > 20000);
   CHECK_EQUAL(0, errors);
 }

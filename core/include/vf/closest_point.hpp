@@ -6,10 +6,13 @@
 // docs/architecture.md, "Closest point"):
 // - each tick it measures the segment of the last s_hat and, unless that is
 //   certified nearer than the rest of its block (a bound kept like the
-//   blocks' below), searches that block (home): the window. A search
-//   measures only the segments that a bound from the block's chord (the
-//   capsule's radius about the chord's line, and arc length along it) leaves
-//   within reach of the best distance so far;
+//   blocks' below), descends from it: it measures the segments toward which
+//   the distance falls, and bounds the rest of that block (home) and the
+//   blocks beyond by runs, along which the distance cannot fall (from the
+//   blocks' turn radii: path.hpp). Where runs do not hold, it searches home.
+//   A search measures only the segments that a bound from the block's chord
+//   (the capsule's radius about the chord's line, and arc length along it)
+//   leaves within reach of the best distance so far;
 // - every other block carries a lower bound on its distance to the tool,
 //   kept valid as the tool moves by the 1-Lipschitz property of distance
 //   (bound - distance travelled since it was computed). The blocks within
@@ -20,9 +23,10 @@
 //   ring spans home alone until an answer is certified (a search after a
 //   rebuild takes blocks least bound first, from the tree), then grows by a
 //   block on each side a tick;
-// - such blocks are examined (capsule bound, then a search), the ring's
-//   first, at most kMaxBlockChecksPerTick capsule bounds and
-//   kMaxBlockScansPerTick block searches per tick.
+// - such blocks are examined (a run's bound or the capsule's, then a
+//   search), the ring's first, at most kMaxBlockChecksPerTick bounds and
+//   kMaxBlockScansPerTick block searches per tick, and the tree's least key
+//   is renewed early when it is about to undercut the answer, one a tick.
 // No tick searches globally. On start-up, after reset(), after a jump of more
 // than kRestartStep_m, when the path shrinks and when
 // kMaxAppendedBlocksPerTick blocks or more are appended at once, the bounds are rebuilt from the
@@ -61,7 +65,10 @@ ClosestPoint closest_point_global(const Path& path, const Vec3& x);
 struct TrackerStats {
   std::uint32_t acquisitions = 0;     // rebuilds of every bound (start-up, reset, a shorter path)
   std::uint32_t acquiring_ticks = 0;  // ticks that returned no certified answer
-  std::uint32_t window_scans = 0;     // ticks that measured the whole home block, not one segment
+  std::uint32_t window_scans = 0;     // ticks that searched the home block
+  std::uint32_t window_descents = 0;  // ticks that bounded the home block by a descent and runs instead
+  std::uint32_t run_blocks = 0;       // blocks bounded by a run from home
+  std::uint32_t early_renewals = 0;   // keys renewed before they undercut the answer
   std::uint32_t block_checks = 0;     // capsule bounds evaluated
   std::uint32_t block_scans = 0;      // blocks searched segment by segment
   std::uint32_t jumps = 0;            // the answer left the window for a closer block
@@ -90,6 +97,12 @@ class ClosestPointTracker {
   // outside the min-tree.
   static constexpr std::size_t kRingRadius = 2;
   static constexpr std::size_t kRingBlocks = 2 * kRingRadius + 1;
+  // A block this many blocks from home or fewer may be bounded by a run from
+  // home (docs/architecture.md, "Closest point", Runs).
+  static constexpr std::size_t kRunBlocks = 8;
+  // A key that this many more steps like the tick's would bring under the
+  // answer is renewed early, one a tick.
+  static constexpr std::size_t kEarlyRenewalSteps = 2;
   // This many blocks or more appended at once rebuild every bound.
   static constexpr std::size_t kMaxAppendedBlocksPerTick = 8;
   // A step of the tool longer than this between two updates (a jump) rebuilds

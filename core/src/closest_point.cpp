@@ -46,6 +46,14 @@ struct Nearest {
 struct BlockBounds {
   Real min2;
   Real rest2;
+  void add(Real d2) {
+    if (d2 < min2) {
+      rest2 = min2;
+      min2 = d2;
+    } else if (d2 < rest2) {
+      rest2 = d2;
+    }
+  }
 };
 
 // Searches block b for a segment nearer x than `best`, measuring only the
@@ -88,21 +96,13 @@ BlockBounds search_block(const Path& path, std::size_t b, const Vec3& x, std::si
   const Real from_m = bounded ? path.arc_length(first) + foot_m - reach_m : -kInfinity;
   const Real to_m = bounded ? path.arc_length(last) - length + foot_m + reach_m : kInfinity;
   BlockBounds bounds{kInfinity, kInfinity};
-  const auto add = [&bounds](Real d2) {
-    if (d2 < bounds.min2) {
-      bounds.rest2 = bounds.min2;
-      bounds.min2 = d2;
-    } else if (d2 < bounds.rest2) {
-      bounds.rest2 = d2;
-    }
-  };
-  if (measured >= first && measured < last) add(measured2);
+  if (measured >= first && measured < last) bounds.add(measured2);
   std::size_t j = first;
   // bound: kSegmentsPerBlock
   while (j < last && !(path.arc_length(j + 1) > from_m)) ++j;
   if (j > first) {  // the nearest of the segments before the run
     const Real e = foot_m - (path.arc_length(j) - path.arc_length(first)) - pad_m;  // U - hi_{j-1}
-    add(e > Real(0) ? e * e + lateral2 : lateral2);
+    bounds.add(e > Real(0) ? e * e + lateral2 : lateral2);
   }
   // Local copies: stores through the references would reload them every
   // segment.
@@ -113,7 +113,7 @@ BlockBounds search_block(const Path& path, std::size_t b, const Vec3& x, std::si
     if (j == measured) continue;
     const SegmentHit hit = nearest_on_segment(path.vertex(j), path.vertex(j + 1), x);
     ++measured_here;
-    add(hit.distance2);
+    bounds.add(hit.distance2);
     // Ties within a block go to the lower index, as in the global search;
     // a block elsewhere must be strictly nearer to take the answer.
     if (hit.distance2 < nearest.hit.distance2 ||
@@ -125,8 +125,57 @@ BlockBounds search_block(const Path& path, std::size_t b, const Vec3& x, std::si
   *measurements += measured_here;
   if (j < last) {  // the nearest of the segments after the run
     const Real e = (path.arc_length(j) - (path.arc_length(last) - length)) - foot_m - pad_m;  // lo_j - U
-    add(e > Real(0) ? e * e + lateral2 : lateral2);
+    bounds.add(e > Real(0) ? e * e + lateral2 : lateral2);
   }
+  return bounds;
+}
+
+// Re-acquiring, home is searched from what its last search left:
+// memory_m[k] - T bounds the distance to its segment k (k from the block's
+// first), so that only the segments whose bounds undercut the best so far
+// are measured again, and then remembered. When the tool moves fast beside
+// a coarse path, and home's rest bound wears out on every tick, few are.
+// Without a memory (`remembered` false) every segment is measured. `best`
+// is the window's segment, measured already. Returns the bounds on the
+// block's segments; *measurements counts those measured.
+BlockBounds search_home_remembering(const Path& path, std::size_t home, const Vec3& x, Real travelled_m,
+                                    bool remembered, Real* memory_m, Nearest& best, std::uint32_t* measurements) {
+  const std::size_t first = Path::first_vertex(home);
+  const std::size_t last = path.last_vertex(home);
+  const std::size_t window = best.segment;
+  const Real window2 = best.hit.distance2;
+  Real best_m = std::sqrt(window2);
+  BlockBounds bounds{kInfinity, kInfinity};
+  // The least remembered bound: every one is beyond the best, so that only
+  // the least can be the block's second.
+  Real remembered_m = kInfinity;
+  std::uint32_t measured_here = 0;
+  // bound: kSegmentsPerBlock
+  for (std::size_t j = first; j < last; ++j) {
+    Real& memory = memory_m[j - first];
+    if (j == window) {
+      memory = travelled_m + std::sqrt(window2);
+      bounds.add(window2);
+      continue;
+    }
+    const Real bound_m = memory - travelled_m;
+    if (remembered && bound_m > best_m) {
+      if (bound_m < remembered_m) remembered_m = bound_m;
+      continue;
+    }
+    const SegmentHit hit = nearest_on_segment(path.vertex(j), path.vertex(j + 1), x);
+    ++measured_here;
+    const Real hit_m = std::sqrt(hit.distance2);
+    memory = travelled_m + hit_m;
+    bounds.add(hit.distance2);
+    // Ties within the block go to the lower index (best is in it).
+    if (hit.distance2 < best.hit.distance2 || (hit.distance2 == best.hit.distance2 && j < best.segment)) {
+      best = Nearest{j, hit};
+      best_m = hit_m;
+    }
+  }
+  if (remembered_m < kInfinity) bounds.add(remembered_m * remembered_m);
+  *measurements += measured_here;
   return bounds;
 }
 
@@ -411,13 +460,14 @@ void ClosestPointTracker::rebase_step() {
     // the tree stays whole meanwhile (rounding is monotonic, so every inner
     // node stays the minimum of its children).
     rebase_offset_m_ = travelled_m_;
-    rest_key_m_ -= travelled_m_;
+    rest_since_m_ -= travelled_m_;
     home_key_m_ -= travelled_m_;
     ring_least_m_ -= travelled_m_;
     // bound: kRingBlocks
     for (Real& key : ring_key_m_) key -= travelled_m_;
     travelled_m_ = 0;
     rebase_next_ = 2 * leaves_;
+    home_memory_block_ = kNoBlock;
     ++stats_.rebases;
   }
   if (rebase_next_ == 0) return;
@@ -458,9 +508,12 @@ std::size_t ClosestPointTracker::min_block() const {
   return block;
 }
 
+// The rest bound is kept: it bounds the other segments of last_.segment's
+// block, which every return here leaves as the block of the best answer so
+// far (or, during a rebuild, untouched until the rebuild ends and resets it),
+// so that the next tick need not search that block again.
 ClosestPoint ClosestPointTracker::acquiring() {
   ++stats_.acquiring_ticks;
-  rest_known_ = false;
   ClosestPoint r;
   r.acquiring = true;
   return r;
@@ -612,6 +665,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     travelled_m_ = 0;
     last_x_ = x;
     initialized_ = true;
+    home_memory_block_ = kNoBlock;  // T starts again from zero
   }
 
   const Real step_m = std::sqrt((x - last_x_).squaredNorm());
@@ -638,6 +692,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     // full share of both.
     last_.segment = first_segment(min_block());
     rest_known_ = false;
+    scan_owed_ = false;
     if (!started_this_tick && 2 * sweep_work > kSweepWorkPerTick) return acquiring();
   }
 
@@ -662,14 +717,23 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   std::size_t best = last_.segment;
   SegmentHit best_hit = nearest_on_segment(path.vertex(best), path.vertex(best + 1), x);
   const bool within_segment = rest_known_ && best_hit.t > Real(0) &&
-                              std::sqrt(best_hit.distance2) < rest_key_m_ - travelled_m_;
+                              std::sqrt(best_hit.distance2) <= rest_m_ - (travelled_m_ - rest_since_m_);
   // Runs from the home block (docs/architecture.md, "Closest point", Runs).
   Run ahead;
   Run behind;
   // Runs only while tracking: a re-acquiring tick keeps to the capsules'
   // bounds, whose cost its smaller budget bounds.
   const bool tracking = last_.valid;
-  if (!within_segment) {
+  // A re-acquiring tick measures the segments of one block at most (besides
+  // the window's): home's, from what its last search left, or another's. A
+  // tick that measured home's and then found a block to scan leaves that
+  // scan to the next tick, which does not search home (and so certifies
+  // nothing). A tool that holds still keeps home's bounds, and scans a block
+  // on every tick after the first.
+  const bool home_skipped = !within_segment && !tracking && scan_owed_;
+  scan_owed_ = false;
+  bool home_measured_acquiring = false;
+  if (!within_segment && !home_skipped) {
     Nearest nearest{best, best_hit};
     BlockBounds bounds{0, 0};
     if (tracking && descend_home(path, home, x, distance_rounding_m(path, x, std::sqrt(best_hit.distance2)), nearest, &bounds.rest2, ahead, behind, &stats_.segments_measured)) {
@@ -682,11 +746,22 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
         behind = Run{};
         nearest = Nearest{best, best_hit};
       }
-      bounds = search_block(path, home, x, best, nearest, &stats_.segments_measured);
+      if (tracking) {
+        bounds = search_block(path, home, x, best, nearest, &stats_.segments_measured);
+      } else {
+        const std::uint32_t measured_before = stats_.segments_measured;
+        const bool remembered = home_memory_block_ == home && home_memory_revision_ == path_revision_;
+        bounds = search_home_remembering(path, home, x, travelled_m_, remembered, home_memory_m_, nearest,
+                                         &stats_.segments_measured);
+        home_memory_block_ = home;
+        home_memory_revision_ = path_revision_;
+        home_measured_acquiring = stats_.segments_measured - measured_before > kMaxHomeMeasurementsBesideAScan;
+      }
     }
     best = nearest.segment;
     best_hit = nearest.hit;
-    rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
+    rest_m_ = std::sqrt(bounds.rest2);
+    rest_since_m_ = travelled_m_;
     rest_known_ = true;
     home_key_m_ = travelled_m_ + std::sqrt(bounds.min2);  // for when the window leaves the block
   }
@@ -695,26 +770,31 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
 
   // Certify: every other block must be at least as far as the window's best.
   std::size_t checks_left = last_.valid ? kMaxBlockChecksPerTick : kMaxBlockChecksPerAcquiringTick;
-  std::size_t scans_left = last_.valid ? kMaxBlockScansPerTick : kMaxBlockScansPerAcquiringTick;
-  // A block whose bound undercuts the answer: its capsule's bound, and when
-  // that undercuts too, a search. *key becomes its new bound (+ T); false
-  // when the tick's budget ran out first.
-  // A bound on block b's distance that measures no segment: as near as its
-  // vertex nearest home when it lies in a run from home, else its capsule's.
-  const auto cheap_bound = [&](std::size_t b) {
+  std::size_t scans_left = tracking ? kMaxBlockScansPerTick : kMaxBlockScansPerAcquiringTick;
+  // The bound a run from home gives block b, measuring no segment, or none
+  // (-kInfinity) when no run reaches b: a block the descent entered is as
+  // far as the answer (the rest of it lies in the run, and it may hold the
+  // answer), any other as near as its vertex nearest home.
+  const auto run_bound = [&](std::size_t b) -> Real {
     const bool forward = b > home;
     Run& run = forward ? ahead : behind;
-    if (run.open || run.reach > 0) {  // neither without a descent
-      const std::size_t steps = forward ? b - home : home - b;
-      if (steps <= kRunBlocks) extend_run(path, home, forward, steps, run);
-      if (run.reach >= steps && steps > run.measured_blocks) {
-        ++stats_.run_blocks;
-        return std::sqrt((path.vertex(forward ? Path::first_vertex(b) : path.last_vertex(b)) - x).squaredNorm()) -
-               run.margin_m;
-      }
-    }
-    return block_bound(path, b, x);
+    const std::size_t steps = forward ? b - home : home - b;
+    if (steps <= kRunBlocks) extend_run(path, home, forward, steps, run);
+    if (run.reach < steps) return -kInfinity;  // no run without a descent
+    ++stats_.run_blocks;
+    if (steps <= run.measured_blocks) return best_distance;
+    return std::sqrt((path.vertex(forward ? Path::first_vertex(b) : path.last_vertex(b)) - x).squaredNorm()) -
+           run.margin_m;
   };
+  // A bound on block b's distance that measures no segment: a run's, else
+  // its capsule's.
+  const auto cheap_bound = [&](std::size_t b) {
+    const Real bound = run_bound(b);
+    return bound > -kInfinity ? bound : block_bound(path, b, x);
+  };
+  // A block whose bound undercuts the answer: its cheap bound, and when that
+  // undercuts too, a search. *key becomes its new bound (+ T); false when the
+  // tick's budget ran out first.
   const auto examine = [&](std::size_t b, Real* key) {
     if (checks_left == 0) return false;
     --checks_left;
@@ -724,7 +804,10 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       *key = travelled_m_ + bound;
       return true;
     }
-    if (scans_left == 0) return false;
+    if (scans_left == 0 || home_measured_acquiring) {
+      scan_owed_ = home_measured_acquiring;
+      return false;
+    }
     --scans_left;
     ++stats_.block_scans;
     Nearest nearest{best, best_hit};
@@ -737,7 +820,8 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       // The answer moves to this block, whose other segments the search bounded.
       best_distance = block_distance;
       ++stats_.jumps;
-      rest_key_m_ = travelled_m_ + std::sqrt(bounds.rest2);
+      rest_m_ = std::sqrt(bounds.rest2);
+      rest_since_m_ = travelled_m_;
       rest_known_ = true;
     }
     return true;
@@ -745,32 +829,14 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // The ring first: its keys are checked here, not in the tree, and only
   // when the least of them undercuts the answer.
   if (ring_least_m_ < travelled_m_ + best_distance) {
-    // The ring's blocks in runs from home: each is as near as its vertex
-    // nearest home.
-    if (tracking && ring_end_ > home + 1) {
-      extend_run(path, home, true, ring_end_ - home - 1, ahead);
-    }
-    if (tracking && home > ring_first_) {
-      extend_run(path, home, false, home - ring_first_, behind);
-    }
     Real least = kInfinity;
     // bound: kRingBlocks
     for (std::size_t b = ring_first_; b < ring_end_; ++b) {
       if (b == home) continue;
       Real& key = ring_key_m_[b - ring_first_];
       if (key < travelled_m_ + best_distance) {
-        const Run& run = b > home ? ahead : behind;
-        const std::size_t steps = b > home ? b - home : home - b;
-        // A block the descent entered: the rest of it lies in the run, so no
-        // point of it is nearer than the answer (which it may hold).
-        const Real near_m =
-            steps > run.reach ? Real(0)
-            : steps <= run.measured_blocks
-                ? best_distance
-                : std::sqrt((path.vertex(b > home ? Path::first_vertex(b) : path.last_vertex(b)) - x).squaredNorm()) -
-                      run.margin_m;
-        if (near_m >= best_distance && steps <= run.reach) {
-          ++stats_.run_blocks;
+        const Real near_m = run_bound(b);
+        if (near_m >= best_distance) {
           key = travelled_m_ + near_m;
         } else if (!examine(b, &key)) {
           last_.segment = best;  // the next tick's window, and its keys so far, carry on
@@ -813,6 +879,10 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
     ++stats_.early_renewals;
     const Real key = travelled_m_ + cheap_bound(candidate);
     if (key > leaf_key(candidate)) set_key(candidate, key);
+  }
+  if (home_skipped) {  // home's other segments are not bounded this tick
+    last_.segment = best;
+    return acquiring();
   }
   if (best > 0 && !(best_hit.t > Real(0))) {
     // The answer is the segment's first vertex, which the previous segment

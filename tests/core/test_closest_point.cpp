@@ -184,10 +184,14 @@ TEST(ClosestPoint, testThatResolvedTrackerIsExactWheneverMinimiserIsUnique) {
   vf::PathBuffer<512> path;
   vf::ClosestPointTrackerBuffer<512> tracker;
   int compared = 0;
+  // Segments measured in a tick from a rebuild of the bounds (start-up, a
+  // jump) to the first certified answer.
+  std::size_t most_measured_acquiring = 0;
   for (int trial = 0; trial < 10; ++trial) {
     random_polyline(path, rng, 64 + static_cast<std::size_t>(trial) * 40, 0.004F);
     tracker.reset();
     Vec3 x = path.vertex(0);
+    bool reacquiring = false;
     for (int tick = 0; tick < 1500; ++tick) {
       if (rng.uniform(0, 1) < 0.02F) {
         x = rng.vec3(-0.05F, 0.05F);  // a jump
@@ -195,7 +199,12 @@ TEST(ClosestPoint, testThatResolvedTrackerIsExactWheneverMinimiserIsUnique) {
         const Vec3 d = rng.vec3(-0.0005F, 0.0005F);
         x += d;
       }
+      const vf::TrackerStats tick_start = tracker.stats();
       const vf::ClosestPoint cp = tracker.update(path, x);
+      const std::size_t measured = tracker.stats().segments_measured - tick_start.segments_measured;
+      if (tracker.stats().acquisitions != tick_start.acquisitions) reacquiring = true;
+      if (reacquiring && measured > most_measured_acquiring) most_measured_acquiring = measured;
+      if (cp.valid) reacquiring = false;
       if (!cp.valid) {
         CHECK_TRUE(cp.acquiring);
         continue;
@@ -207,13 +216,15 @@ TEST(ClosestPoint, testThatResolvedTrackerIsExactWheneverMinimiserIsUnique) {
       ++compared;
     }
   }
-  std::printf("\n  random walk: %d ticks compared with brute force, %u acquiring\n", compared,
-              static_cast<unsigned>(tracker.stats().acquiring_ticks));
+  std::printf("\n  random walk: %d ticks compared with brute force, %u acquiring, at most %zu segments measured in a tick re-acquiring\n",
+              compared, static_cast<unsigned>(tracker.stats().acquiring_ticks), most_measured_acquiring);
   // Steps of up to 0.87 mm per tick (58 times v_max at 1 kHz) and a jump
   // every 50 ticks: bounded work per tick leaves about a fifth of the ticks
   // acquiring (hard fixtures hold, soft ones go isotropic at c_tau).
   CHECK_TRUE(compared > 11000);
   CHECK_TRUE(tracker.stats().acquiring_ticks < 15000 / 4);
+  // One block's segments and a few of home's at most (besides the window's).
+  CHECK_TRUE(most_measured_acquiring <= vf::kSegmentsPerBlock + vf::ClosestPointTracker::kMaxHomeMeasurementsBesideAScan);
 }
 
 // A hairpin: two legs 2 mm apart joined by a U-turn. Moving along the path,
@@ -455,8 +466,11 @@ TEST(ClosestPoint, testThatAJumpIsReacquiredWithinTheBoundAndBudget) {
   // Until it certifies an answer, no tick checks more than the re-acquiring
   // budget of capsules (the tracking budget is twice that). The tool creeps
   // on at 2 um a tick, so that the keys fall below the answer and are checked.
+  // Nor does it measure the segments of more than one block, and a few of
+  // home's, beside the window's.
   std::size_t ticks = 0;
   std::size_t most_checks = 0;
+  std::size_t most_measured = 0;
   Vec3 x = jumped;
   do {
     const vf::TrackerStats tick_start = tracker.stats();
@@ -465,10 +479,13 @@ TEST(ClosestPoint, testThatAJumpIsReacquiredWithinTheBoundAndBudget) {
     ++ticks;
     const std::size_t checks = tracker.stats().block_checks - tick_start.block_checks;
     if (checks > most_checks) most_checks = checks;
+    const std::size_t measured = tracker.stats().segments_measured - tick_start.segments_measured;
+    if (measured > most_measured) most_measured = measured;
   } while (!cp.valid && ticks <= vf::reacquire_tick_bound(kCapacity));
-  std::printf("\n  a 20 mm jump on a dense 4,096-vertex path: re-acquired in %zu ticks, at most %zu capsule checks a tick\n",
-              ticks, most_checks);
+  std::printf("\n  a 20 mm jump on a dense 4,096-vertex path: re-acquired in %zu ticks, at most %zu capsule checks and %zu segments a tick\n",
+              ticks, most_checks, most_measured);
   CHECK_TRUE(most_checks <= vf::ClosestPointTracker::kMaxBlockChecksPerAcquiringTick);
+  CHECK_TRUE(most_measured <= vf::kSegmentsPerBlock + vf::ClosestPointTracker::kMaxHomeMeasurementsBesideAScan);
   CHECK_TRUE(ticks > 1);
   CHECK_TRUE(ticks <= vf::reacquire_tick_bound(kCapacity));
   const vf::ClosestPoint global = vf::closest_point_global(path, x);
@@ -683,17 +700,20 @@ TEST(ClosestPoint, testThatABlocksTurnRadiusBoundsItsVerticesTurns) {
   }
 
   path.clear();
-  for (int i = 0; i <= 8; ++i) (void)path.append(Vec3(1e-4F * static_cast<float>(i), 0, 0));
+  constexpr int kCorner = static_cast<int>(vf::kSegmentsPerBlock);  // block 1's first vertex
+  for (int i = 0; i <= kCorner; ++i) (void)path.append(Vec3(1e-4F * static_cast<float>(i), 0, 0));
   CHECK_EQUAL(1U, path.block_count());
   CHECK_TRUE(path.block(0).turn_radius_m > 1000 * 1e-4F);  // straight, and its end does not turn
-  // A right-angle corner at vertex 8, the first of block 1: |u_8 - u_7| = sqrt(2).
-  (void)path.append(Vec3(8e-4F, 1e-4F, 0));
+  // A right-angle corner at kCorner, the first vertex of block 1:
+  // |u_k - u_{k-1}| = sqrt(2).
+  const float corner_x_m = 1e-4F * static_cast<float>(kCorner);
+  (void)path.append(Vec3(corner_x_m, 1e-4F, 0));
   CHECK_EQUAL(2U, path.block_count());
   const float corner_m = 1e-4F / std::sqrt(2.0F);
   CHECK_TRUE(path.block(0).turn_radius_m <= corner_m && path.block(0).turn_radius_m > 0.999F * corner_m);
   CHECK_TRUE(path.block(1).turn_radius_m <= corner_m && path.block(1).turn_radius_m > 0.999F * corner_m);
   // Going on straight adds no tighter turn.
-  (void)path.append(Vec3(8e-4F, 2e-4F, 0));
+  (void)path.append(Vec3(corner_x_m, 2e-4F, 0));
   CHECK_TRUE(path.block(1).turn_radius_m > 0.999F * corner_m);
 }
 
@@ -701,10 +721,11 @@ TEST(ClosestPoint, testThatABlocksTurnRadiusBoundsItsVerticesTurns) {
 // measured) carry the tracking where the tool is nearer the path than the
 // path turns, and the answers equal the global search's: on a dense circle
 // of radius 5 mm (4,096 vertices, 7.3 um apart) with the tool 1 mm inside
-// it, and on a circle of radius 2.5 mm sampled every 0.1 mm with the tool
+// it, and on a circle of radius 3 mm sampled every 0.05 mm with the tool
 // 1.2 mm inside (where a segment beyond the window's is nearer whenever the
-// window's foot is past 0.76 of it, although its end vertex is well over the
-// rounding farther), the tool moving up to 10 um a tick forward, then back.
+// window's foot is past 0.5 + 1.8 / (2 x 3) = 0.8 of it, although its end
+// vertex is well over the rounding farther), the tool moving up to 10 um a
+// tick forward, then back.
 // Where the tool is farther than the path turns, runs are refused (the next
 // two tests).
 TEST(ClosestPoint, testThatRunsCarryTheTrackingWithinTheTurnRadius) {
@@ -715,7 +736,7 @@ TEST(ClosestPoint, testThatRunsCarryTheTrackingWithinTheTurnRadius) {
     int vertices;
     float inside_m;
   };
-  for (const Circle& c : {Circle{0.005F, 4096, 0.001F}, Circle{0.0025F, 150, 0.0012F}}) {
+  for (const Circle& c : {Circle{0.005F, 4096, 0.001F}, Circle{0.003F, 360, 0.0012F}}) {
     path.clear();
     for (int i = 0; i < c.vertices; ++i) {
       const float a = 6.2831853F * 0.95F * static_cast<float>(i) / static_cast<float>(c.vertices - 1);

@@ -24,6 +24,23 @@ using vf_test::sine_path;
 
 constexpr float kC = 0.005F;
 
+// The fixture's output at x once the tracker, just reset, has certified its
+// closest point: until then the fixture holds (D = 0), which would pass the
+// tests below without testing the tube. A tool that holds still is
+// certified within reacquire_tick_bound ticks.
+template <std::size_t N>
+vf::FixtureOutput step_certified(vf::VirtualFixture& fixture, const vf::ClosestPointTrackerBuffer<N>& tracker,
+                                 const Vec3& x, const Vec3& f) {
+  vf::FixtureOutput out;
+  for (std::size_t tick = 0; tick < vf::reacquire_tick_bound(N); ++tick) {
+    const std::uint32_t acquiring = tracker.stats().acquiring_ticks;
+    out = fixture.step({x, f});
+    if (tracker.stats().acquiring_ticks == acquiring) return out;
+  }
+  FAIL("the tracker did not certify a closest point within its bound");
+  return out;
+}
+
 // Eqs. (19)-(21) and (6) in double, written from the paper.
 Vec3d tube_oracle(const Vec3d& p, const Vec3d& t, const Vec3d& x, const Vec3d& f, double r,
                   double eps, int n, double k_d, double c_tau, double* c_tu_out) {
@@ -156,7 +173,7 @@ TEST(Tube, testThatHardTubeOutsideNeverMovesFurtherOut) {
     const Vec3 x = path.point_at(rng.uniform(0, path.length_m())) + rng.vec3(-0.006F, 0.006F);
     const Vec3 f = (i % 3 == 0) ? Vec3(rng.vec3(-10, 10)) : Vec3(rng.vec3(-3, 3));
     tracker.reset();
-    const vf::FixtureOutput out = fixture.step({x, f});
+    const vf::FixtureOutput out = step_certified(fixture, tracker, x, f);
     const vf::ClosestPoint cp = vf::closest_point_global(path, x);
     const Vec3 away = x - cp.point;  // the outward normal of the distance
     if (away.norm() <= 0.0017F) continue;
@@ -188,7 +205,7 @@ TEST(Tube, testThatHardTubeOutsideNeverOpposesThePush) {
     const Vec3 x = path.vertex(1 + static_cast<std::size_t>(i % 6)) + rng.vec3(-0.004F, 0.004F);
     const Vec3 f = rng.vec3(-3, 3);
     tracker.reset();
-    const vf::FixtureOutput out = fixture.step({x, f});
+    const vf::FixtureOutput out = step_certified(fixture, tracker, x, f);
     const vf::ClosestPoint cp = vf::closest_point_global(path, x);
     const Vec3 e = cp.point - x;
     if (e.norm() <= r) continue;
@@ -251,7 +268,7 @@ TEST(Tube, testThatHardTubeInsideIsFree) {
     const Vec3 x = path.point_at(rng.uniform(0, path.length_m())) + rng.vec3(-0.0007F, 0.0007F);
     const Vec3 f = rng.vec3(-3, 3);
     tracker.reset();
-    const vf::FixtureOutput out = fixture.step({x, f});
+    const vf::FixtureOutput out = step_certified(fixture, tracker, x, f);
     const vf::ClosestPoint cp = vf::closest_point_global(path, x);
     if (cp.distance_m > 0.0017F - 0.000425F) continue;  // deeper than the band
     CHECK_TRUE((out.v - kC * f).norm() <= 1e-6F * kC * f.norm());

@@ -87,8 +87,11 @@ class ClosestPointTracker {
   // holds meanwhile), a tick checks at most this many capsules and scans at
   // most this many blocks, so that a re-acquiring tick costs no more than a
   // tracking one.
-  static constexpr std::size_t kMaxBlockChecksPerAcquiringTick = 3;
+  static constexpr std::size_t kMaxBlockChecksPerAcquiringTick = 2;
   static constexpr std::size_t kMaxBlockScansPerAcquiringTick = 1;
+  // A re-acquiring tick that measures more of home's segments than this
+  // (besides the window's) scans no other block.
+  static constexpr std::size_t kMaxHomeMeasurementsBesideAScan = 1;
   static_assert(kMaxBlockChecksPerAcquiringTick >= 1 && kMaxBlockChecksPerAcquiringTick <= kMaxBlockChecksPerTick,
                 "a re-acquiring tick checks at least one capsule and no more than a tracking tick");
   static_assert(kMaxBlockScansPerAcquiringTick >= 1 && kMaxBlockScansPerAcquiringTick <= kMaxBlockScansPerTick,
@@ -175,9 +178,21 @@ class ClosestPointTracker {
   std::size_t block_count_ = 0;
   std::uint32_t path_revision_ = 0;
   bool initialized_ = false;
-  // rest_key_m_ - T bounds the distance to the segments of last_.segment's
-  // block other than last_.segment, when rest_known_.
-  Real rest_key_m_ = 0;
+  // rest_m_ - (T - rest_since_m_) bounds the distance to the segments of
+  // last_.segment's block other than last_.segment, when rest_known_. The
+  // travel since is taken apart from the bound, so that a tool that holds
+  // still keeps it exactly: neighbouring segments of a dense path, seen from
+  // afar, differ by less than T's rounding.
+  Real rest_m_ = 0;
+  Real rest_since_m_ = 0;
+  // Re-acquiring: home_memory_m_[k] - T bounds segment k of block
+  // home_memory_block_ (from its first), as measured at path revision
+  // home_memory_revision_.
+  static constexpr std::size_t kNoBlock = ~std::size_t{0};
+  Real home_memory_m_[kSegmentsPerBlock] = {};
+  std::size_t home_memory_block_ = kNoBlock;
+  std::uint32_t home_memory_revision_ = 0;
+  bool scan_owed_ = false;  // re-acquiring: the last tick searched home and left a block unscanned
   bool rest_known_ = false;
   std::size_t sweep_next_ = 0;  // next tree node of the rebuild; 2 * leaves_ - 1 when whole
   // A rebase in progress: nodes [1, rebase_next_) still hold key + rebase_offset_m_
@@ -213,11 +228,12 @@ constexpr std::size_t tracker_leaf_count(std::size_t vertex_capacity) {
 // Ticks from start-up (or a jump whose answer the window cannot certify) to a
 // certified answer, for a tool that holds still, on a path of
 // `vertex_capacity` vertices: the rebuild (whose last tick certifies nothing
-// when the rebuild filled over half of it), then ticks that each clear at least
+// when the rebuild filled over half of it), the tick that first searches home
+// (and so scans no other block), then ticks that each clear at least
 // kMaxBlockScansPerAcquiringTick blocks for good (a cleared block's key is at least
 // the best distance, which only falls; the smaller capsule budget of a
-// re-acquiring tick, at least 1, does not change that), then the certifying
-// tick. Tested at
+// re-acquiring tick, at least 1, does not change that; home's bound, kept
+// apart from the travel, holds exactly), then the certifying tick. Tested at
 // full capacity with every block equally near (the tool at a circle's centre).
 constexpr std::size_t reacquire_tick_bound(std::size_t vertex_capacity) {
   const std::size_t leaves = tracker_leaf_count(vertex_capacity);
@@ -227,7 +243,7 @@ constexpr std::size_t reacquire_tick_bound(std::size_t vertex_capacity) {
   const std::size_t sweep_ticks = (sweep_work + ClosestPointTracker::kSweepWorkPerTick - 1) /
                                       (ClosestPointTracker::kSweepWorkPerTick - ClosestPointTracker::kSweepLeafWork + 1) +
                                   1;
-  return sweep_ticks +
+  return sweep_ticks + 1 +
          (blocks + ClosestPointTracker::kMaxBlockScansPerAcquiringTick - 1) /
              ClosestPointTracker::kMaxBlockScansPerAcquiringTick +
          1;

@@ -12,7 +12,10 @@
 namespace vf {
 
 constexpr std::size_t kDefaultPathCapacity = 1024;
-constexpr std::size_t kSegmentsPerBlock = 8;
+// Long enough that beside a dense path few neighbours' bounds wear out each
+// tick, short enough that a block's search fits a re-acquiring tick
+// (docs/architecture.md, "Closest point").
+constexpr std::size_t kSegmentsPerBlock = 16;
 
 constexpr std::size_t path_block_count(std::size_t vertex_capacity) {
   return vertex_capacity < 2 ? 1 : (vertex_capacity - 2) / kSegmentsPerBlock + 1;

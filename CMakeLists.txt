@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 project(vfcore VERSION 0.1.0 LANGUAGES CXX C ASM)
+if(DEFINED VF_CPU_FLAGS)  # a cross build: its toolchain's CPU flags must be in use
+  include(${PROJECT_SOURCE_DIR}/toolchain/check-cpu-flags.cmake)
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -1,6 +1,9 @@
 # Cortex-M4F flags: the single-precision FPU (fpv4-sp-d16) with the hard-float
-# ABI, Thumb-2 only. Set through *_FLAGS_INIT so a user's CMAKE_<LANG>_FLAGS
-# still adds to them (never CACHE ... FORCE).
+# ABI, Thumb-2 only. Set through *_FLAGS_INIT (never CACHE ... FORCE), which
+# only create the CMAKE_<LANG>_FLAGS cache entries: a user's
+# -DCMAKE_<LANG>_FLAGS=... replaces them, and check-cpu-flags.cmake then stops
+# the configure saying so. Flags of a user's own go in
+# CMAKE_<LANG>_FLAGS_<CONFIG>, which add to these.
 include(${CMAKE_CURRENT_LIST_DIR}/arm-none-eabi.cmake)
 
 set(VF_CPU_FLAGS "-mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb")

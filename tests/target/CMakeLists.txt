@@ -114,6 +114,14 @@ foreach(mode install subdir)
   set_tests_properties(packaging_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK vf_build_tree)
 endforeach()
 
+# A user's CMAKE_CXX_FLAGS on the command line replaces the toolchain's CPU
+# flags: the configure must stop and say so (toolchain/check-cpu-flags.cmake).
+add_test(NAME toolchain_cpu_flags_refused
+  COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/cpu_flags_refused
+    -DCMAKE_TOOLCHAIN_FILE=${CMAKE_TOOLCHAIN_FILE} -DVF_BOARD=${VF_BOARD} -DCMAKE_CXX_FLAGS=-g)
+set_tests_properties(toolchain_cpu_flags_refused PROPERTIES TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "CMAKE_CXX_FLAGS is \"-g\": it lacks -mcpu=cortex-m4")
+
 # The stack guard (boards/cortex_m/fault.cpp): a stack overflow on purpose
 # must end in a fault recorded as one, with the safe state applied. _guard:
 # the MPU's guard region stops a recursion; _limit: the tick's stack-pointer

@@ -330,6 +330,22 @@ bool fail(const char* name, const char* what, std::uint32_t faults = 0, const ch
 // Full controller tick for one fixture configuration. With a fixture rate
 // divisor above 1 (two rates), the servo-only ticks and the ticks that also
 // run the reference and fixture stages are reported apart as well.
+// The last case's mean over the 64-vertex tube's (x 1000), printed, and
+// false when over limit_x1000.
+bool check_path_ratio(const char* name, std::uint32_t tube_64_mean, std::uint32_t limit_x1000) {
+  const std::uint32_t ratio =
+      tube_64_mean == 0 ? 0 : static_cast<std::uint32_t>(1000UL * g_last_tally.mean_insns() / tube_64_mean);
+  vf::semihost::write("bench ");
+  vf::semihost::write(name);
+  vf::semihost::write(" ratio_x1000=");
+  vf::semihost::write_unsigned(ratio);
+  vf::semihost::write(" limit_x1000=");
+  vf::semihost::write_unsigned(limit_x1000);
+  vf::semihost::write("\n");
+  if (tube_64_mean == 0 || ratio > limit_x1000) return fail(name, "the mean is over its limit against the 64-vertex tube's");
+  return true;
+}
+
 __attribute__((noinline)) bool run_controller_case(const char* name, vf::Path& path, vf::ClosestPointTracker& tracker,
                          const vf::FixtureConfig& fixture, std::uint16_t fixture_rate_divisor = 1,
                          bool bounds_enforced = false, bool goals_enforced = false) {
@@ -817,20 +833,17 @@ int main() {
   ok = run_controller_case("tube_1024_fixture_100hz", g_path_1024, g_tracker_1024, tube, 10, true, true) && ok;
   fill_sine_path(g_path_4096, 4096, spacing_m);
   ok = run_controller_case("tube_4096", g_path_4096, g_tracker_4096, tube, 1, true) && ok;
-  // The tracker's cost must not grow with the path (goal: <= 1.1).
-  vf::semihost::write("bench tube_4096_over_64 ratio_x1000=");
-  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_tally.mean_insns() / tube_64);
-  vf::semihost::write("\n");
+  // The tracker's cost must not grow with the path: at most 1.1 times the
+  // 64-vertex mean (enforced).
+  ok = check_path_ratio("tube_4096_over_64", tube_64, 1100) && ok;
   // The same 0.1 m path sampled 16x and 64x more densely (24 um spacing at
   // 4096): the tool crosses several segments per tick.
   fill_sine_path(g_path_1024, 1024);
   ok = run_controller_case("tube_1024_dense", g_path_1024, g_tracker_1024, tube, 1, true) && ok;
   fill_sine_path(g_path_4096, 4096);
   ok = run_controller_case("tube_4096_dense", g_path_4096, g_tracker_4096, tube, 1, true) && ok;
-  // Goal: <= 1.2 (reported, not enforced).
-  vf::semihost::write("bench tube_4096_dense_over_64 ratio_x1000=");
-  vf::semihost::write_unsigned(tube_64 == 0 ? 0 : 1000UL * g_last_tally.mean_insns() / tube_64);
-  vf::semihost::write("\n");
+  // ... nor with its density: at most 1.2 times (enforced).
+  ok = check_path_ratio("tube_4096_dense_over_64", tube_64, 1200) && ok;
   ok = run_jump_case(tube) && ok;
 
   vf::FixtureConfig cone = base_fixture(vf::FixtureKind::Cone);

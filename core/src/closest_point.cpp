@@ -724,12 +724,13 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   // Runs only while tracking: a re-acquiring tick keeps to the capsules'
   // bounds, whose cost its smaller budget bounds.
   const bool tracking = last_.valid;
-  // A re-acquiring tick measures the segments of one block at most (besides
-  // the window's): home's, from what its last search left, or another's. A
-  // tick that measured home's and then found a block to scan leaves that
-  // scan to the next tick, which does not search home (and so certifies
-  // nothing). A tool that holds still keeps home's bounds, and scans a block
-  // on every tick after the first.
+  // A re-acquiring tick measures the segments of one block at most, besides
+  // the window's and kMaxHomeMeasurementsBesideAScan of home's: home's, from
+  // what its last search left, or another block's. A tick that measured more
+  // of home's than that, and then found a block to scan, leaves the scan to
+  // the next tick, which does not search home (and so certifies nothing). A
+  // tool that holds still keeps home's bounds, and scans a block on every
+  // tick after the first.
   const bool home_skipped = !within_segment && !tracking && scan_owed_;
   scan_owed_ = false;
   bool home_measured_acquiring = false;
@@ -741,12 +742,10 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
       bounds.min2 = nearest.hit.distance2;
     } else {
       ++stats_.window_scans;
-      if (tracking) {  // what the descent left
-        ahead = Run{};
+      if (tracking) {
+        ahead = Run{};  // what the descent left
         behind = Run{};
         nearest = Nearest{best, best_hit};
-      }
-      if (tracking) {
         bounds = search_block(path, home, x, best, nearest, &stats_.segments_measured);
       } else {
         const std::uint32_t measured_before = stats_.segments_measured;

@@ -631,6 +631,7 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
   const bool path_changed = path.revision() != path_revision_;
   if (path_changed) {
     rest_known_ = false;  // the home block may have gained segments
+    home_memory_block_ = kNoBlock;  // and its memory holds none of theirs
     ring_settled_ = false;  // the ring may reach blocks appended at its end
     const std::size_t old_blocks = block_count_;
     block_count_ = path.block_count();
@@ -748,13 +749,12 @@ ClosestPoint ClosestPointTracker::update(const Path& path, const Vec3& x) {
         nearest = Nearest{best, best_hit};
         bounds = search_block(path, home, x, best, nearest, &stats_.segments_measured);
       } else {
-        const std::uint32_t measured_before = stats_.segments_measured;
-        const bool remembered = home_memory_block_ == home && home_memory_revision_ == path_revision_;
-        bounds = search_home_remembering(path, home, x, travelled_m_, remembered, home_memory_m_, nearest,
-                                         &stats_.segments_measured);
+        std::uint32_t home_measured = 0;
+        bounds = search_home_remembering(path, home, x, travelled_m_, home_memory_block_ == home, home_memory_m_,
+                                         nearest, &home_measured);
+        stats_.segments_measured += home_measured;
         home_memory_block_ = home;
-        home_memory_revision_ = path_revision_;
-        home_measured_acquiring = stats_.segments_measured - measured_before > kMaxHomeMeasurementsBesideAScan;
+        home_measured_acquiring = home_measured > kMaxHomeMeasurementsBesideAScan;
       }
     }
     best = nearest.segment;

@@ -186,12 +186,11 @@ class ClosestPointTracker {
   Real rest_m_ = 0;
   Real rest_since_m_ = 0;
   // Re-acquiring: home_memory_m_[k] - T bounds segment k of block
-  // home_memory_block_ (from its first), as measured at path revision
-  // home_memory_revision_.
+  // home_memory_block_ (from its first); kNoBlock after a change of the path,
+  // a rebuild or a rebase.
   static constexpr std::size_t kNoBlock = ~std::size_t{0};
   Real home_memory_m_[kSegmentsPerBlock] = {};
   std::size_t home_memory_block_ = kNoBlock;
-  std::uint32_t home_memory_revision_ = 0;
   bool scan_owed_ = false;  // re-acquiring: the last tick searched home and left a block unscanned
   bool rest_known_ = false;
   std::size_t sweep_next_ = 0;  // next tree node of the rebuild; 2 * leaves_ - 1 when whole
